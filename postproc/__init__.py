@@ -1,0 +1,1 @@
+"""What it means: amplitude fits, PSDs, third-octave RMS, lift-off, comparison, reports."""

@@ -1,0 +1,1 @@
+"""What happens: time-domain rides of the MuJoCo vehicle and batch campaigns."""
