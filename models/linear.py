@@ -6,8 +6,8 @@ z - b*phi) and road inputs x1 (front) and x2 (rear)::
 
     m z''   = -F1 - F2
     J phi'' = -a F1 + b F2
-    F1 = k1 (z + a phi - x1) + c1 (z' + a phi' - x1')      (front tyre force, + = compression
-    F2 = k2 (z - b phi - x2) + c2 (z' - b phi' - x2')       change from static)
+    F1 = k1 (z + a phi - x1) + c1 (z' + a phi' - x1')      (front tyre, + = extension:
+    F2 = k2 (z - b phi - x2) + c2 (z' - b phi' - x2')       -F_i is the dynamic upward force)
 
 With K_i = k_i + j w c_i this gives, in the frequency domain, the 2x2 system
 ``D(jw) [Z, PHI]^T = [K1 X1 + K2 X2, a K1 X1 - b K2 X2]^T`` whose solution for a unit input
@@ -90,9 +90,17 @@ def axle_transfer_functions(vehicle: Vehicle, freq_hz):
 
 
 def _delay_factor(vehicle: Vehicle, freq_hz, speed_m_s):
+    """exp(-jw (a+b)/V), eqs. (3)-(4), broadcast over ``freq_hz`` and ``speed_m_s``."""
     f = _check_freq(freq_hz)
     v = _check_speed(speed_m_s)
-    return np.exp(-2j * np.pi * f * vehicle.wheelbase_m / v)
+    phase = f * (2.0 * np.pi * vehicle.wheelbase_m) / v
+    # cos and sin straight into the complex result: about twice as fast as np.exp(-1j*phase),
+    # which dominates the cost of T on a large frequency x speed grid (benchmarks/).
+    out = np.empty(phase.shape, dtype=complex)
+    np.cos(phase, out=out.real)
+    np.sin(phase, out=out.imag)
+    np.negative(out.imag, out=out.imag)
+    return out
 
 
 def transmittance(vehicle: Vehicle, freq_hz, speed_m_s):
@@ -115,11 +123,19 @@ def transmittance(vehicle: Vehicle, freq_hz, speed_m_s):
         Pitch angle per metre of front road height; phi positive nose-up.
     """
     tf = axle_transfer_functions(vehicle, freq_hz)
-    return tf["pitch_x1"] + tf["pitch_x2"] * _delay_factor(vehicle, freq_hz, speed_m_s)
+    # T_x1, T_x2 depend on frequency only; on a (n_f, 1) x (1, n_v) grid they are computed once
+    # per frequency and only the delay factor is evaluated on the full grid, in place.
+    out = _delay_factor(vehicle, freq_hz, speed_m_s)
+    out *= tf["pitch_x2"]
+    out += tf["pitch_x1"]
+    return out
 
 
 def bounce_transmittance(vehicle: Vehicle, freq_hz, speed_m_s):
-    """Bounce response Z/X1 [m/m] with the delayed rear input; broadcasts as :func:`transmittance`."""
+    """Bounce response Z/X1 [m/m] with the delayed rear input.
+
+    Broadcasts ``freq_hz`` against ``speed_m_s`` as :func:`transmittance`; z positive up.
+    """
     tf = axle_transfer_functions(vehicle, freq_hz)
     return tf["bounce_x1"] + tf["bounce_x2"] * _delay_factor(vehicle, freq_hz, speed_m_s)
 
@@ -225,7 +241,9 @@ def modes(vehicle: Vehicle) -> Modes:
         shapes[:, i] = vecs[:, i] / scale
         node[i] = -z / phi if phi != 0.0 else np.inf
     if names[0] == names[1]:  # degenerate naming: call the one with more pitch energy "pitch"
-        ratio = [vehicle.J * vecs[1, i] ** 2 / (vehicle.m * vecs[0, i] ** 2 + 1e-300) for i in (0, 1)]
+        ratio = [
+            vehicle.J * vecs[1, i] ** 2 / (vehicle.m * vecs[0, i] ** 2 + 1e-300) for i in (0, 1)
+        ]
         names = ["pitch", "bounce"] if ratio[0] > ratio[1] else ["bounce", "pitch"]
     return Modes(freq_hz=freq, shapes=shapes, node_x_m=node, names=tuple(names))
 
