@@ -1,0 +1,582 @@
+"""Campaign configuration: a TOML file that expands into cases, each keyed by what determines it.
+
+A campaign file (``campaigns/paper.toml`` is the embedded default)::
+
+    name = "paper"
+    description = "..."
+    vehicles = ["base"]                 # bundled names or paths to vehicle .toml files
+    speeds_m_s = [1.0, 2.0, 3.0]
+    output_rate_hz = 100.0              # rate of the stored time series
+    timestep_s = 0.001                  # MuJoCo step
+
+    [harmonic]                          # optional: harmonic roads
+    amplitude_m = 0.015
+    frequencies_hz = [0.5, 1.0, 1.5]    # or wavelengths_m = [...], not both
+    settle_s = 0.0                      # 0 = automatic from the vehicle's slowest decay
+    steady_s = 10.0                     # record kept after the transient, for the sine fit
+
+    [random]                            # optional: random roads
+    gd_omega0_m3 = 1.55e-4              # or gd_n0_m3 = ..., or iso_class = "D"
+    waviness = 2.0
+    duration_s = 150.0
+    seeds = [1]
+    min_wavelength_m = 0.0              # optional band limits; 0 = the road model's default
+    max_wavelength_m = 0.0
+
+    [postproc]                          # optional
+    band_lo_hz = 0.5
+    band_hi_hz = 20.0
+    confidence = 0.90
+    welch_segment_s = 20.0
+
+Every key is checked before any case runs: an unknown key, a wrong type, an impossible value
+or an unknown vehicle fails at once with a message naming the file, the key and the value.
+"""
+
+from __future__ import annotations
+
+import enum
+import hashlib
+import json
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from models import Vehicle, VehicleFileError, load_vehicle
+from models.linear import modes
+from roads import HarmonicRoad, IsoClass, RoadSpectrum
+
+__all__ = [
+    "CASE_MODEL_VERSION",
+    "Case",
+    "CaseKind",
+    "CampaignConfig",
+    "CampaignConfigError",
+    "HarmonicSpec",
+    "PostprocSpec",
+    "RandomSpec",
+    "default_campaign_path",
+    "load_campaign",
+]
+
+# Bump when a change of the simulation code changes the numbers of an existing case: it is
+# part of every case key, so stored results of the old code are run again.
+CASE_MODEL_VERSION = 1
+
+_CAMPAIGN_DIR = Path(__file__).resolve().parent.parent / "campaigns"
+
+
+class CampaignConfigError(ValueError):
+    """A campaign file with a missing, unknown or impossible entry."""
+
+
+class CaseKind(enum.Enum):
+    HARMONIC = "harmonic"
+    RANDOM = "random"
+
+
+def default_campaign_path() -> Path:
+    """The embedded paper campaign, ``campaigns/paper.toml``."""
+    return _CAMPAIGN_DIR / "paper.toml"
+
+
+def _err(src: str, key: str, value, allowed: str) -> CampaignConfigError:
+    return CampaignConfigError(f"{src}: {key} = {value!r} is not allowed; allowed: {allowed}")
+
+
+def _num(src: str, key: str, value, *, lo: float = -math.inf, lo_open=False, allowed="") -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise _err(src, key, value, allowed or "a finite number")
+    value = float(value)
+    if value < lo or (lo_open and value == lo):
+        raise _err(src, key, value, allowed or (f"> {lo}" if lo_open else f">= {lo}"))
+    return value
+
+
+def _num_list(src: str, key: str, value, *, allowed: str) -> tuple[float, ...]:
+    if not isinstance(value, list) or not value:
+        raise _err(src, key, value, f"a non-empty list of numbers, each {allowed}")
+    out = tuple(
+        _num(src, f"{key}[{i}]", x, lo=0.0, lo_open=True, allowed=allowed)
+        for i, x in enumerate(value)
+    )
+    if len(set(out)) != len(out):
+        raise _err(src, key, value, "a list without repeated values")
+    return out
+
+
+def _check_keys(src: str, section: str, table: dict, allowed: set[str]) -> None:
+    for key in table:
+        if key not in allowed:
+            where = f"{section}.{key}" if section else key
+            raise CampaignConfigError(
+                f"{src}: unknown key {where}; allowed: {', '.join(sorted(allowed))}"
+            )
+
+
+@dataclass(frozen=True)
+class HarmonicSpec:
+    """Harmonic-road cases: one per (vehicle, speed, frequency or wavelength).
+
+    ``settle_s`` = 0 picks the transient length from the vehicle: 7 time constants of its
+    slowest-decaying mode (amplitude e^-7 < 0.1 % of the initial transient).
+    """
+
+    amplitude_m: float = 0.015
+    frequencies_hz: tuple[float, ...] = ()
+    wavelengths_m: tuple[float, ...] = ()
+    settle_s: float = 0.0
+    steady_s: float = 10.0
+
+    def __post_init__(self) -> None:
+        if bool(self.frequencies_hz) == bool(self.wavelengths_m):
+            raise CampaignConfigError(
+                "harmonic: give exactly one of frequencies_hz and wavelengths_m"
+            )
+
+
+@dataclass(frozen=True)
+class RandomSpec:
+    """Random-road cases: one per (vehicle, speed, seed)."""
+
+    spectrum: RoadSpectrum = field(default_factory=RoadSpectrum.paper)
+    duration_s: float = 150.0
+    seeds: tuple[int, ...] = (1,)
+    min_wavelength_m: float = 0.0
+    max_wavelength_m: float = 0.0
+
+
+@dataclass(frozen=True)
+class PostprocSpec:
+    """Post-processing options: third-octave range, confidence level, Welch segment length."""
+
+    band_lo_hz: float = 0.5
+    band_hi_hz: float = 20.0
+    confidence: float = 0.90
+    welch_segment_s: float = 20.0
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.band_lo_hz < self.band_hi_hz:
+            raise CampaignConfigError(
+                f"postproc: band_lo_hz = {self.band_lo_hz!r}, band_hi_hz = {self.band_hi_hz!r}; "
+                "allowed: 0 < band_lo_hz < band_hi_hz"
+            )
+        if not 0.0 < self.confidence < 1.0:
+            raise CampaignConfigError(
+                f"postproc: confidence = {self.confidence!r}; allowed: 0 < confidence < 1"
+            )
+
+
+@dataclass(frozen=True)
+class Case:
+    """One ride of a campaign.
+
+    Attributes
+    ----------
+    kind : CaseKind
+    vehicle : Vehicle
+    speed_m_s : float
+    duration_s : float
+        Simulated time [s] (settle + steady for harmonic cases).
+    output_rate_hz, timestep_s : float
+    amplitude_m, wavelength_m : float
+        Harmonic road (0 for random cases).
+    settle_s : float
+        Transient to discard before the sine fit [s] (harmonic cases).
+    spectrum : RoadSpectrum or None, seed : int
+        Random road; ``min_wavelength_m``/``max_wavelength_m`` its band limits (0 = default).
+    """
+
+    kind: CaseKind
+    vehicle: Vehicle
+    speed_m_s: float
+    duration_s: float
+    output_rate_hz: float
+    timestep_s: float
+    amplitude_m: float = 0.0
+    wavelength_m: float = 0.0
+    settle_s: float = 0.0
+    spectrum: RoadSpectrum | None = None
+    seed: int = 0
+    min_wavelength_m: float = 0.0
+    max_wavelength_m: float = 0.0
+
+    @property
+    def input_frequency_hz(self) -> float:
+        """Input frequency V / lambda [Hz] of a harmonic case (0 for random cases)."""
+        return self.speed_m_s / self.wavelength_m if self.kind is CaseKind.HARMONIC else 0.0
+
+    def to_attrs(self) -> dict:
+        """Everything that determines the case's result, as plain JSON-able values."""
+        out = {
+            "kind": self.kind.value,
+            "vehicle": self.vehicle.to_dict(),
+            "speed_m_s": self.speed_m_s,
+            "duration_s": self.duration_s,
+            "output_rate_hz": self.output_rate_hz,
+            "timestep_s": self.timestep_s,
+            "model_version": CASE_MODEL_VERSION,
+        }
+        if self.kind is CaseKind.HARMONIC:
+            out |= {
+                "amplitude_m": self.amplitude_m,
+                "wavelength_m": self.wavelength_m,
+                "settle_s": self.settle_s,
+            }
+        else:
+            out |= {
+                "gd_n0_m3": self.spectrum.gd_n0_m3,
+                "waviness": self.spectrum.waviness,
+                "seed": self.seed,
+                "min_wavelength_m": self.min_wavelength_m,
+                "max_wavelength_m": self.max_wavelength_m,
+            }
+        return out
+
+    @property
+    def key(self) -> str:
+        """sha256 (first 16 hex digits) of :meth:`to_attrs` in canonical JSON."""
+        text = json.dumps(self.to_attrs(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    @property
+    def label(self) -> str:
+        """Short human-readable name of the case."""
+        v = f"{self.vehicle.name} V={self.speed_m_s:g} m/s"
+        if self.kind is CaseKind.HARMONIC:
+            return f"{v} harmonic f={self.input_frequency_hz:.4g} Hz A={self.amplitude_m:g} m"
+        return f"{v} random seed={self.seed}"
+
+    def road(self):
+        """The road this case drives on."""
+        if self.kind is CaseKind.HARMONIC:
+            return HarmonicRoad(wavelength_m=self.wavelength_m, amplitude_m=self.amplitude_m)
+        from roads import RandomRoad
+
+        # The front wheel covers V * duration; the rear wheel starts (a + b) behind.
+        kwargs = {}
+        if self.min_wavelength_m > 0.0:
+            kwargs["min_wavelength_m"] = self.min_wavelength_m
+        if self.max_wavelength_m > 0.0:
+            kwargs["max_wavelength_m"] = self.max_wavelength_m
+        return RandomRoad(
+            spectrum=self.spectrum,
+            length_m=self.speed_m_s * self.duration_s + 1.0,
+            seed=self.seed,
+            **kwargs,
+        )
+
+
+def _settle_s(vehicle: Vehicle) -> float:
+    """7 time constants of the slowest modal decay (modal damping from the undamped modes)."""
+    import numpy as np
+
+    md = modes(vehicle)
+    a, b = vehicle.a, vehicle.b
+    c = np.array(
+        [
+            [vehicle.c1 + vehicle.c2, vehicle.c1 * a - vehicle.c2 * b],
+            [vehicle.c1 * a - vehicle.c2 * b, vehicle.c1 * a * a + vehicle.c2 * b * b],
+        ]
+    )
+    mass = np.diag([vehicle.m, vehicle.J])
+    sigmas = []
+    for i in range(2):
+        phi = md.shapes[:, i]
+        sigmas.append(0.5 * (phi @ c @ phi) / (phi @ mass @ phi))
+    sigma = min(sigmas)
+    if sigma <= 0.0:
+        raise CampaignConfigError(
+            f"vehicle {vehicle.name}: a mode has no damping, so no steady state is reached; "
+            "give harmonic.settle_s > 0 explicitly"
+        )
+    return 7.0 / sigma
+
+
+@dataclass(frozen=True)
+class CampaignConfig:
+    """A whole campaign, validated; :meth:`cases` expands it."""
+
+    name: str
+    description: str
+    vehicles: tuple[Vehicle, ...]
+    speeds_m_s: tuple[float, ...]
+    output_rate_hz: float = 100.0
+    timestep_s: float = 0.001
+    harmonic: HarmonicSpec | None = None
+    random: RandomSpec | None = None
+    postproc: PostprocSpec = field(default_factory=PostprocSpec)
+    source: str = "<in memory>"
+
+    def cases(self) -> list[Case]:
+        """All cases, harmonic first, in a stable order."""
+        out: list[Case] = []
+        common = {"output_rate_hz": self.output_rate_hz, "timestep_s": self.timestep_s}
+        for vehicle in self.vehicles:
+            h = self.harmonic
+            if h is not None:
+                settle = h.settle_s if h.settle_s > 0.0 else _settle_s(vehicle)
+                for v in self.speeds_m_s:
+                    lambdas = h.wavelengths_m or tuple(v / f for f in h.frequencies_hz)
+                    for lam in lambdas:
+                        out.append(
+                            Case(
+                                CaseKind.HARMONIC,
+                                vehicle,
+                                v,
+                                settle + h.steady_s,
+                                amplitude_m=h.amplitude_m,
+                                wavelength_m=lam,
+                                settle_s=settle,
+                                **common,
+                            )
+                        )
+            r = self.random
+            if r is not None:
+                for v in self.speeds_m_s:
+                    for seed in r.seeds:
+                        out.append(
+                            Case(
+                                CaseKind.RANDOM,
+                                vehicle,
+                                v,
+                                r.duration_s,
+                                spectrum=r.spectrum,
+                                seed=seed,
+                                min_wavelength_m=r.min_wavelength_m,
+                                max_wavelength_m=r.max_wavelength_m,
+                                **common,
+                            )
+                        )
+        return out
+
+    def to_attrs(self) -> dict:
+        return {
+            "name": self.name,
+            "description": self.description,
+            "source": self.source,
+            "vehicles": [v.name for v in self.vehicles],
+            "speeds_m_s": list(self.speeds_m_s),
+            "output_rate_hz": self.output_rate_hz,
+            "timestep_s": self.timestep_s,
+            "postproc": {
+                "band_lo_hz": self.postproc.band_lo_hz,
+                "band_hi_hz": self.postproc.band_hi_hz,
+                "confidence": self.postproc.confidence,
+                "welch_segment_s": self.postproc.welch_segment_s,
+            },
+        }
+
+
+_TOP = {
+    "name",
+    "description",
+    "vehicles",
+    "speeds_m_s",
+    "output_rate_hz",
+    "timestep_s",
+    "harmonic",
+    "random",
+    "postproc",
+}
+_HARM = {"amplitude_m", "frequencies_hz", "wavelengths_m", "settle_s", "steady_s"}
+_RAND = {
+    "gd_omega0_m3",
+    "gd_n0_m3",
+    "iso_class",
+    "waviness",
+    "duration_s",
+    "seeds",
+    "min_wavelength_m",
+    "max_wavelength_m",
+}
+_POST = {"band_lo_hz", "band_hi_hz", "confidence", "welch_segment_s"}
+
+
+def _parse_harmonic(src: str, t: dict) -> HarmonicSpec:
+    _check_keys(src, "harmonic", t, _HARM)
+    kw = {}
+    if "amplitude_m" in t:
+        kw["amplitude_m"] = _num(
+            src, "harmonic.amplitude_m", t["amplitude_m"], lo=0.0, lo_open=True, allowed="> 0 m"
+        )
+    for key, unit in (("frequencies_hz", "Hz"), ("wavelengths_m", "m")):
+        if key in t:
+            kw[key] = _num_list(src, f"harmonic.{key}", t[key], allowed=f"> 0 {unit}")
+    if ("frequencies_hz" in t) == ("wavelengths_m" in t):
+        raise CampaignConfigError(
+            f"{src}: [harmonic] needs exactly one of frequencies_hz and wavelengths_m"
+        )
+    if "settle_s" in t:
+        kw["settle_s"] = _num(
+            src, "harmonic.settle_s", t["settle_s"], lo=0.0, allowed=">= 0 s (0 = automatic)"
+        )
+    if "steady_s" in t:
+        kw["steady_s"] = _num(
+            src, "harmonic.steady_s", t["steady_s"], lo=0.0, lo_open=True, allowed="> 0 s"
+        )
+    return HarmonicSpec(**kw)
+
+
+def _parse_random(src: str, t: dict) -> RandomSpec:
+    _check_keys(src, "random", t, _RAND)
+    given = [k for k in ("gd_omega0_m3", "gd_n0_m3", "iso_class") if k in t]
+    if len(given) > 1:
+        raise CampaignConfigError(
+            f"{src}: [random] gives {', '.join(given)}; allowed: at most one of "
+            "gd_omega0_m3, gd_n0_m3, iso_class"
+        )
+    waviness = _num(
+        src, "random.waviness", t.get("waviness", 2.0), lo=0.0, lo_open=True, allowed="> 0"
+    )
+    if "iso_class" in t:
+        if t["iso_class"] not in [c.name for c in IsoClass]:
+            raise _err(src, "random.iso_class", t["iso_class"], "one of A, B, C, D, E, F, G, H")
+        spectrum = RoadSpectrum(IsoClass[t["iso_class"]].gd_n0_m3, waviness)
+    elif "gd_n0_m3" in t:
+        spectrum = RoadSpectrum(
+            _num(src, "random.gd_n0_m3", t["gd_n0_m3"], lo=0.0, lo_open=True, allowed="> 0 m^3"),
+            waviness,
+        )
+    else:
+        gd = _num(
+            src,
+            "random.gd_omega0_m3",
+            t.get("gd_omega0_m3", 1.55e-4),
+            lo=0.0,
+            lo_open=True,
+            allowed="> 0 m^3",
+        )
+        spectrum = RoadSpectrum.from_omega_form(gd, waviness)
+    kw = {"spectrum": spectrum}
+    if "duration_s" in t:
+        kw["duration_s"] = _num(
+            src, "random.duration_s", t["duration_s"], lo=0.0, lo_open=True, allowed="> 0 s"
+        )
+    if "seeds" in t:
+        seeds = t["seeds"]
+        if (
+            not isinstance(seeds, list)
+            or not seeds
+            or not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds)
+            or len(set(seeds)) != len(seeds)
+        ):
+            raise _err(src, "random.seeds", seeds, "a non-empty list of distinct integers >= 0")
+        kw["seeds"] = tuple(seeds)
+    for key in ("min_wavelength_m", "max_wavelength_m"):
+        if key in t:
+            kw[key] = _num(
+                src,
+                f"random.{key}",
+                t[key],
+                lo=0.0,
+                allowed=">= 0 m (0 = the road model's default)",
+            )
+    if 0.0 < kw.get("max_wavelength_m", 0.0) <= kw.get("min_wavelength_m", 0.0):
+        raise CampaignConfigError(
+            f"{src}: random.max_wavelength_m = {kw['max_wavelength_m']!r} must exceed "
+            f"random.min_wavelength_m = {kw['min_wavelength_m']!r}"
+        )
+    return RandomSpec(**kw)
+
+
+def _parse_postproc(src: str, t: dict) -> PostprocSpec:
+    _check_keys(src, "postproc", t, _POST)
+    kw = {
+        k: _num(src, f"postproc.{k}", t[k], lo=0.0, lo_open=True, allowed="> 0")
+        for k in _POST
+        if k in t
+    }
+    try:
+        return PostprocSpec(**kw)
+    except CampaignConfigError as exc:
+        raise CampaignConfigError(f"{src}: {exc}") from None
+
+
+def parse_campaign(data: dict, src: str = "<in memory>") -> CampaignConfig:
+    """Validate a campaign given as the dict of its TOML file."""
+    _check_keys(src, "", data, _TOP)
+    for key in ("vehicles", "speeds_m_s"):
+        if key not in data:
+            raise CampaignConfigError(f"{src}: missing key {key} (required)")
+    vehicles = data["vehicles"]
+    if (
+        not isinstance(vehicles, list)
+        or not vehicles
+        or not all(isinstance(v, str) for v in vehicles)
+    ):
+        raise _err(src, "vehicles", vehicles, "a non-empty list of vehicle names or paths")
+    loaded = []
+    base_dir = Path(src).parent if src != "<in memory>" else Path.cwd()
+    for name in vehicles:
+        ref = name
+        if name.endswith(".toml") and not Path(name).is_absolute():
+            candidate = base_dir / name
+            ref = str(candidate) if candidate.exists() else name
+        try:
+            loaded.append(load_vehicle(ref))
+        except VehicleFileError as exc:
+            raise CampaignConfigError(f"{src}: vehicles: {exc}") from None
+    speeds = _num_list(src, "speeds_m_s", data["speeds_m_s"], allowed="> 0 m/s")
+    out_rate = _num(
+        src,
+        "output_rate_hz",
+        data.get("output_rate_hz", 100.0),
+        lo=0.0,
+        lo_open=True,
+        allowed="> 0 Hz",
+    )
+    dt = _num(
+        src, "timestep_s", data.get("timestep_s", 0.001), lo=0.0, lo_open=True, allowed="> 0 s"
+    )
+    steps_per_sample = 1.0 / (out_rate * dt)
+    if (
+        abs(steps_per_sample - round(steps_per_sample)) > 1e-9 * steps_per_sample
+        or round(steps_per_sample) < 1
+    ):
+        raise CampaignConfigError(
+            f"{src}: output_rate_hz = {out_rate!r} with timestep_s = {dt!r}; allowed: "
+            "1/(output_rate_hz * timestep_s) a whole number >= 1"
+        )
+    for key in ("harmonic", "random", "postproc"):
+        if key in data and not isinstance(data[key], dict):
+            raise _err(src, key, data[key], "a table")
+    if "harmonic" not in data and "random" not in data:
+        raise CampaignConfigError(f"{src}: no [harmonic] and no [random] table: nothing to run")
+    for key in ("name", "description"):
+        if key in data and not isinstance(data[key], str):
+            raise _err(src, key, data[key], "a string")
+    harmonic = _parse_harmonic(src, data["harmonic"]) if "harmonic" in data else None
+    random = _parse_random(src, data["random"]) if "random" in data else None
+    post = _parse_postproc(src, data.get("postproc", {}))
+    if out_rate < 2.0 * post.band_hi_hz * 1.25:
+        raise CampaignConfigError(
+            f"{src}: output_rate_hz = {out_rate!r} cannot resolve the top third-octave band "
+            f"(postproc.band_hi_hz = {post.band_hi_hz!r}); allowed: output_rate_hz >= "
+            f"{2.5 * post.band_hi_hz:g}"
+        )
+    return CampaignConfig(
+        name=data.get("name", Path(src).stem),
+        description=data.get("description", ""),
+        vehicles=tuple(loaded),
+        speeds_m_s=speeds,
+        output_rate_hz=out_rate,
+        timestep_s=dt,
+        harmonic=harmonic,
+        random=random,
+        postproc=post,
+        source=src,
+    )
+
+
+def load_campaign(path: str | Path | None = None) -> CampaignConfig:
+    """Load and validate a campaign file (default: the embedded ``campaigns/paper.toml``)."""
+    p = Path(path) if path is not None else default_campaign_path()
+    if not p.exists():
+        raise CampaignConfigError(f"{p}: campaign file not found")
+    try:
+        data = tomllib.loads(p.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise CampaignConfigError(f"{p}: not valid TOML: {exc}") from exc
+    return parse_campaign(data, str(p))

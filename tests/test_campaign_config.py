@@ -1,0 +1,86 @@
+"""Campaign files: expansion into cases, case keys, and bad configs refused before any run."""
+
+import pytest
+
+from sim.campaign import CampaignConfigError, CaseKind, load_campaign, parse_campaign
+
+GOOD = {
+    "name": "t",
+    "vehicles": ["base"],
+    "speeds_m_s": [4.0, 12.0],
+    "output_rate_hz": 100.0,
+    "timestep_s": 0.001,
+    "harmonic": {"amplitude_m": 0.015, "frequencies_hz": [1.0, 2.0], "steady_s": 5.0},
+    "random": {"gd_omega0_m3": 1.55e-4, "duration_s": 20.0, "seeds": [1, 2]},
+}
+
+
+def test_paper_campaign_reproduces_the_paper():
+    c = load_campaign()
+    assert [v.name for v in c.vehicles] == ["base"]
+    assert min(c.speeds_m_s) <= 1.0 and max(c.speeds_m_s) >= 12.0
+    assert c.harmonic.amplitude_m == 0.015
+    assert c.random.duration_s == 150.0
+    # The paper's road, G_d(Omega0 = 1 rad/m) = 1.55e-4 m^3, w = 2.
+    assert c.random.spectrum.gd_omega0_m3 == pytest.approx(1.55e-4, rel=1e-12)
+    # Resonance (about 1.78 Hz) resolved to 0.1 Hz.
+    f = sorted(c.harmonic.frequencies_hz)
+    assert any(abs(x - 1.78) <= 0.05 for x in f)
+
+
+def test_expansion_and_keys():
+    c = parse_campaign(GOOD)
+    cases = c.cases()
+    assert len(cases) == 2 * 2 + 2 * 2
+    harm = [x for x in cases if x.kind is CaseKind.HARMONIC]
+    assert {round(x.input_frequency_hz, 12) for x in harm} == {1.0, 2.0}
+    assert len({x.key for x in cases}) == len(cases)
+    # Same config -> same keys; a change that changes a result -> a new key for that case only.
+    again = parse_campaign(GOOD).cases()
+    assert [x.key for x in again] == [x.key for x in cases]
+    changed = dict(GOOD, harmonic=dict(GOOD["harmonic"], amplitude_m=0.010))
+    new = parse_campaign(changed).cases()
+    assert {x.key for x in new if x.kind is CaseKind.RANDOM} == {
+        x.key for x in cases if x.kind is CaseKind.RANDOM
+    }
+    assert not {x.key for x in new if x.kind is CaseKind.HARMONIC} & {x.key for x in harm}
+
+
+def test_automatic_settle_time_covers_slowest_mode():
+    c = parse_campaign(GOOD)
+    case = c.cases()[0]
+    # 7 time constants of the slowest mode: the base vehicle's pitch mode decays at about
+    # sigma = (c1 a^2 + c2 b^2) / (2 J) = 0.66 1/s, so about 10.6 s.
+    assert case.settle_s == pytest.approx(10.6, abs=0.3)
+    assert case.duration_s == pytest.approx(case.settle_s + 5.0)
+
+
+@pytest.mark.parametrize(
+    ("change", "words"),
+    [
+        ({"speedz_m_s": [1.0]}, ["unknown key speedz_m_s"]),
+        ({"speeds_m_s": [-1.0]}, ["speeds_m_s[0]", "-1.0", "> 0 m/s"]),
+        ({"speeds_m_s": []}, ["speeds_m_s", "non-empty"]),
+        ({"vehicles": ["v9"]}, ["unknown vehicle", "v9"]),
+        ({"timestep_s": 0.0}, ["timestep_s", "> 0"]),
+        ({"output_rate_hz": 300.0}, ["output_rate_hz", "whole number"]),
+        ({"output_rate_hz": 20.0}, ["output_rate_hz", "top third-octave"]),
+        ({"harmonic": {"frequencies_hz": [1.0], "wavelengths_m": [3.0]}}, ["exactly one"]),
+        ({"harmonic": {"frequencies_hz": [1.0], "amplitude": 1}}, ["harmonic.amplitude"]),
+        ({"random": {"seeds": [1, 1]}}, ["random.seeds"]),
+        ({"random": {"iso_class": "Z"}}, ["iso_class", "'Z'", "A, B"]),
+        ({"random": {"gd_n0_m3": 1e-3, "iso_class": "C"}}, ["at most one"]),
+        ({"postproc": {"confidence": 1.5}}, ["confidence"]),
+    ],
+)
+def test_bad_configs_fail_with_the_reason(change, words):
+    data = dict(GOOD) | change
+    with pytest.raises(CampaignConfigError) as err:
+        parse_campaign(data, "bad.toml")
+    for w in words:
+        assert w in str(err.value)
+
+
+def test_missing_file():
+    with pytest.raises(CampaignConfigError, match="not found"):
+        load_campaign("no/such/campaign.toml")
