@@ -42,7 +42,7 @@ __all__ = [
 def _check_speed(speed_m_s) -> np.ndarray:
     v = np.asarray(speed_m_s, dtype=float)
     if not np.all(np.isfinite(v)) or np.any(v <= 0.0):
-        bad = v[~(np.isfinite(v) & (v > 0.0))].ravel()[0]
+        bad = float(v[~(np.isfinite(v) & (v > 0.0))].ravel()[0])
         raise ValueError(f"speed_m_s = {bad!r} is out of range; allowed: finite and > 0 m/s")
     return v
 
@@ -50,7 +50,7 @@ def _check_speed(speed_m_s) -> np.ndarray:
 def _check_freq(freq_hz) -> np.ndarray:
     f = np.asarray(freq_hz, dtype=float)
     if not np.all(np.isfinite(f)) or np.any(f < 0.0):
-        bad = f[~(np.isfinite(f) & (f >= 0.0))].ravel()[0]
+        bad = float(f[~(np.isfinite(f) & (f >= 0.0))].ravel()[0])
         raise ValueError(f"freq_hz = {bad!r} is out of range; allowed: finite and >= 0 Hz")
     return f
 

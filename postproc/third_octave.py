@@ -192,10 +192,11 @@ def band_rms_from_psd(bands: ThirdOctaveBands, freq_hz, psd) -> np.ndarray:
         raise ValueError(f"psd has shape {g.shape}; its last axis must match freq_hz {f.shape}")
     if not np.all(np.isfinite(g)) or np.any(g < 0.0):
         raise ValueError("psd must be finite and >= 0 (a one-sided power spectral density)")
-    lo, hi = bands.lower_hz[0], bands.upper_hz[-1]
+    lo, hi = float(bands.lower_hz[0]), float(bands.upper_hz[-1])
     if f[0] > lo or f[-1] < hi:
         raise ValueError(
-            f"freq_hz spans {f[0]!r} .. {f[-1]!r} Hz; the bands need {lo!r} .. {hi!r} Hz"
+            f"freq_hz spans {float(f[0])!r} .. {float(f[-1])!r} Hz; the bands need "
+            f"{lo!r} .. {hi!r} Hz"
         )
     cum = _cumulative_linear(f, g, bands.edges_hz)
     return np.sqrt(np.maximum(np.diff(cum, axis=-1), 0.0))
@@ -282,7 +283,7 @@ def band_rms_from_signal(
     if not (math.isfinite(fs_hz) and fs_hz > 2.0 * bands.upper_hz[-1]):
         raise ValueError(
             f"fs_hz = {fs_hz!r} is out of range; allowed: > 2 x the top band edge = "
-            f"{2.0 * bands.upper_hz[-1]!r} Hz"
+            f"{float(2.0 * bands.upper_hz[-1])!r} Hz"
         )
     n = y.shape[-1]
     y = y - y.mean(axis=-1, keepdims=True)
@@ -305,8 +306,8 @@ def band_rms_from_signal(
     if np.any(counts == 0):
         empty = bands.labels[int(np.argmin(counts))]
         raise ValueError(
-            f"band {empty} Hz holds no frequency bin at resolution {freq[1] - freq[0]!r} Hz; "
-            "use a longer record (or a larger nperseg)"
+            f"band {empty} Hz holds no frequency bin at resolution "
+            f"{float(freq[1] - freq[0])!r} Hz; use a longer record (or a larger nperseg)"
         )
     member = which[inside][:, None] == np.arange(bands.n_bands)[None, :]  # (n_bins, n_bands)
     return np.sqrt(power[..., inside] @ member.astype(float))
