@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import numbers
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -171,7 +172,8 @@ class MeasuredRoad(Road):
 
     def __post_init__(self) -> None:
         if self.spacing_m is not None and not (
-            isinstance(self.spacing_m, int | float)
+            isinstance(self.spacing_m, numbers.Real)
+            and not isinstance(self.spacing_m, bool)
             and math.isfinite(self.spacing_m)
             and self.spacing_m > 0.0
         ):

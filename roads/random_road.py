@@ -45,6 +45,7 @@ from __future__ import annotations
 
 import enum
 import math
+import numbers
 from dataclasses import dataclass, fields
 from functools import cached_property
 
@@ -175,7 +176,8 @@ class RandomRoad(Road):
                 ) from None
         for name in ("length_m", "spacing_m", "min_wavelength_m", "max_wavelength_m"):
             value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0.0):
+            real = isinstance(value, numbers.Real) and not isinstance(value, bool)
+            if not (real and math.isfinite(value) and value > 0.0):
                 raise ValueError(f"{name} = {value!r} is out of range; allowed: > 0 m")
         n = round(self.length_m / self.spacing_m)
         if n < 2 or abs(n * self.spacing_m - self.length_m) > 1e-9 * self.length_m:
