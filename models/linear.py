@@ -128,7 +128,7 @@ def transmittance(vehicle: Vehicle, freq_hz, speed_m_s):
     out = _delay_factor(vehicle, freq_hz, speed_m_s)
     out *= tf["pitch_x2"]
     out += tf["pitch_x1"]
-    return out
+    return out[()]  # a numpy scalar for scalar inputs, as numpy ufuncs give
 
 
 def bounce_transmittance(vehicle: Vehicle, freq_hz, speed_m_s):
