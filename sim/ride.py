@@ -382,15 +382,15 @@ def run_rides(configs, nthread: int | None = None) -> list[RideResult]:
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
     state0 = np.zeros((nb, mujoco.mj_stateSize(m0, spec)))
     for i, (m, c) in enumerate(zip(models, configs, strict=True)):
-        # Start at rest on the road (each tyre at its static load): no step at t = 0 when
-        # the road does not start at height 0. Also fails early if the road is too short.
+        # Start at rest with the contact points at the road height (static tyre deflection):
+        # no spring step at t = 0 when the road does not start at height 0 (the dampers see
+        # the road rate, a finite force). Also fails early if the road is too short.
         h, _ = c.wheel_inputs(np.array([0.0, c.n_steps * dt]))
         d = mujoco.MjData(m)
-        x1, x2 = h[0]
-        d.qpos[m.jnt_qposadr[m.joint("pitch").id]] = (x1 - x2) / c.vehicle.wheelbase_m
-        d.qpos[m.jnt_qposadr[m.joint("bounce").id]] = (c.vehicle.b * x1 + c.vehicle.a * x2) / (
-            c.vehicle.wheelbase_m
-        )
+        wb, a, b_ = c.vehicle.wheelbase_m, c.vehicle.a, c.vehicle.b
+        pitch, bounce = m.joint("pitch").id, m.joint("bounce").id
+        d.qpos[m.jnt_qposadr[pitch]] = (h[0, 0] - h[0, 1]) / wb
+        d.qpos[m.jnt_qposadr[bounce]] = (b_ * h[0, 0] + a * h[0, 1]) / wb
         mujoco.mj_getState(m, d, state0[i], spec)
     act = [m0.actuator(f"{s}_tyre").id for s in ("front", "rear")]
     sens = {

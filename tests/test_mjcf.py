@@ -1,0 +1,153 @@
+"""The MJCF vehicle: names, exact mass and inertia, static equilibrium, natural frequencies."""
+
+import dataclasses
+import math
+
+import mujoco
+import numpy as np
+import pytest
+from mujoco import rollout
+
+from models import load_vehicle
+from models.linear import modes, static_axle_loads
+from models.mjcf import (
+    DEFAULT_TIMESTEP_S,
+    ELEMENT_NAMES,
+    Integrator,
+    axle_inertia_kg_m2,
+    build_mjcf,
+    build_model,
+)
+
+_OBJ = {
+    "body": mujoco.mjtObj.mjOBJ_BODY,
+    "joint": mujoco.mjtObj.mjOBJ_JOINT,
+    "geom": mujoco.mjtObj.mjOBJ_GEOM,
+    "tendon": mujoco.mjtObj.mjOBJ_TENDON,
+    "actuator": mujoco.mjtObj.mjOBJ_ACTUATOR,
+    "sensor": mujoco.mjtObj.mjOBJ_SENSOR,
+}
+
+
+def with_unsprung(vehicle, front_kg=900.0, rear_kg=650.0):
+    return dataclasses.replace(
+        vehicle,
+        front=dataclasses.replace(vehicle.front, unsprung_mass_kg=front_kg),
+        rear=dataclasses.replace(vehicle.rear, unsprung_mass_kg=rear_kg, wheel_radius_m=0.65),
+    )
+
+
+@pytest.fixture(scope="module")
+def base():
+    return load_vehicle("base")
+
+
+def test_every_element_is_named(base):
+    model = build_model(with_unsprung(base))
+    counts = {
+        "body": model.nbody,
+        "joint": model.njnt,
+        "geom": model.ngeom,
+        "tendon": model.ntendon,
+        "actuator": model.nu,
+        "sensor": model.nsensor,
+    }
+    for kind, n in counts.items():
+        names = tuple(mujoco.mj_id2name(model, _OBJ[kind], i) for i in range(n))
+        assert names == ELEMENT_NAMES[kind], kind
+
+
+def test_visual_geoms_do_not_collide(base):
+    model = build_model(base)
+    assert np.all(model.geom_contype == 0) and np.all(model.geom_conaffinity == 0)
+    wheel = model.geom("front_wheel")
+    assert wheel.size[0] == base.front.wheel_radius_m
+
+
+@pytest.mark.parametrize("unsprung", [False, True])
+@pytest.mark.parametrize("pitch_rad", [0.0, 0.05])
+def test_total_mass_cg_and_pitch_inertia_exact(base, unsprung, pitch_rad):
+    v = with_unsprung(base) if unsprung else base
+    model = build_model(v)
+    data = mujoco.MjData(model)
+    data.qpos[model.joint("pitch").qposadr[0]] = pitch_rad
+    mujoco.mj_forward(model, data)
+    chassis = model.body("chassis").id
+    # Exact up to rounding (1e-12): the chassis' own inertial is reduced by the axles'.
+    assert model.body_subtreemass[chassis] == pytest.approx(v.m, rel=1e-12)
+    np.testing.assert_allclose(data.subtree_com[chassis], data.xpos[chassis], atol=1e-12)
+    mass_matrix = np.zeros((model.nv, model.nv))
+    mujoco.mj_fullM(model, data, mass_matrix)
+    # Joint-space inertia diag(m, J): bounce and pitch about the CG decouple exactly.
+    np.testing.assert_allclose(mass_matrix, np.diag([v.m, v.J]), rtol=1e-12, atol=1e-9)
+    if unsprung:
+        assert model.body("front_axle").mass[0] == 900.0
+        np.testing.assert_allclose(
+            model.body("front_axle").inertia, axle_inertia_kg_m2(900.0, base.front.wheel_radius_m)
+        )
+
+
+def test_too_small_inertia_for_the_axles_is_refused(base):
+    v = dataclasses.replace(with_unsprung(base, 3000.0, 3000.0), pitch_inertia_kg_m2=1000.0)
+    with pytest.raises(ValueError, match="pitch_inertia_kg_m2"):
+        build_mjcf(v)
+
+
+def test_bad_arguments_are_refused(base):
+    with pytest.raises(ValueError, match="timestep_s"):
+        build_mjcf(base, timestep_s=0.0)
+    with pytest.raises(TypeError, match="Integrator"):
+        build_mjcf(base, integrator="Euler")
+
+
+def _rollout(model, qpos, ctrl_steps):
+    data = mujoco.MjData(model)
+    data.qpos[:] = qpos
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    state0 = np.zeros(mujoco.mj_stateSize(model, spec))
+    mujoco.mj_getState(model, data, state0, spec)
+    _, sensordata = rollout.rollout(model, data, state0[None], np.zeros((1, ctrl_steps, 2)))
+    return sensordata[0]
+
+
+def test_static_equilibrium_no_drift(base):
+    v = with_unsprung(base)
+    model = build_model(v)
+    sd = _rollout(model, [0.0, 0.0], 20_000)  # 10 s on a flat road
+    adr = {n: model.sensor(n).adr[0] for n in ELEMENT_NAMES["sensor"]}
+    # Equilibrium is exact but for rounding of m g b / (a + b): drift stays at round-off.
+    assert np.max(np.abs(sd[:, adr["bounce_m"]])) < 1e-12
+    assert np.max(np.abs(sd[:, adr["pitch_rad"]])) < 1e-12
+    loads = static_axle_loads(v)
+    np.testing.assert_allclose(sd[:, adr["front_tyre_force_n"]], loads.front_n, rtol=1e-12)
+    np.testing.assert_allclose(sd[:, adr["rear_tyre_force_n"]], loads.rear_n, rtol=1e-12)
+
+
+@pytest.mark.parametrize("name", ["base", "v1"])
+def test_free_vibration_frequencies(name):
+    v = load_vehicle(name)
+    undamped = dataclasses.replace(
+        v,
+        front=dataclasses.replace(v.front, tyre_damping_n_s_m=0.0),
+        rear=dataclasses.replace(v.rear, tyre_damping_n_s_m=0.0),
+    )
+    md = modes(undamped)
+    dt = DEFAULT_TIMESTEP_S
+    model = build_model(undamped, dt, Integrator.EULER)
+    n = round(20.0 / dt)
+    for i in range(2):
+        # Released from 1 mm along mode i (well inside the static deflection: no lift-off).
+        zs, phi = md.shapes[:, i]
+        shape = md.shapes[:, i] / max(abs(zs + v.a * phi), abs(zs - v.b * phi))
+        sd = _rollout(model, 1e-3 * shape, n)
+        coordinate = "pitch_rad" if abs(phi) * v.wheelbase_m > abs(zs) else "bounce_m"
+        z = sd[:, model.sensor(coordinate).adr[0]]
+        up = np.flatnonzero((z[:-1] < 0.0) & (z[1:] >= 0.0))
+        crossing = (up + z[up] / (z[up] - z[up + 1])) * dt  # linear interpolation
+        f_meas = (up.size - 1) / (crossing[-1] - crossing[0])
+        omega = 2.0 * math.pi * md.freq_hz[i]
+        # Semi-implicit Euler maps omega to (2/dt) asin(omega dt / 2): a relative shift of
+        # (omega dt)^2 / 24 (~2e-6 here); crossings over ~40 periods add < 1e-7.
+        f_discrete = 2.0 / dt * math.asin(omega * dt / 2.0) / (2.0 * math.pi)
+        assert f_meas == pytest.approx(f_discrete, rel=1e-6)
+        assert f_meas == pytest.approx(md.freq_hz[i], rel=(omega * dt) ** 2 / 24 + 1e-6)

@@ -1,0 +1,164 @@
+"""Rides: the numbers that must hold (linear regime, lift-off, divergence) and the plumbing."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+import sim.ride as ride_module
+from models import bundled_vehicle_names, load_vehicle
+from models.linear import axle_transfer_functions, transmittance
+from models.nonlinear import simulate_nonlinear
+from postproc.steady_state import fit_steady_sine, settling_time_s
+from roads import HarmonicRoad, RandomRoad
+from sim.ride import RideConfig, RideDivergedError, run_ride, run_rides
+from sim.ride_io import read_ride, write_ride
+
+AMPLITUDE_M = 1e-3
+SPEEDS_M_S = (2.0, 7.0, 15.0)
+FREQS_HZ = (0.3, 1.0, 3.0, 6.0)  # plus each vehicle's pitch peak at each speed
+
+
+def pitch_peak_hz(vehicle, speed_m_s):
+    f = np.linspace(0.3, 6.0, 5701)
+    return float(f[np.argmax(np.abs(transmittance(vehicle, f, speed_m_s)))])
+
+
+@pytest.fixture(scope="module")
+def base():
+    return load_vehicle("base")
+
+
+@pytest.mark.parametrize("name", bundled_vehicle_names())
+def test_linear_regime_matches_transmittance(name):
+    v = load_vehicle(name)
+    cases = [(f, V) for V in SPEEDS_M_S for f in (*FREQS_HZ, pitch_peak_hz(v, V))]
+    duration = math.ceil(settling_time_s(v, min(FREQS_HZ)) + 4 / min(FREQS_HZ) + 1.0)
+    configs = [
+        RideConfig(v, HarmonicRoad.from_frequency(f, V, AMPLITUDE_M), V, duration, 100.0)
+        for f, V in cases
+    ]
+    for (f, V), r in zip(cases, run_rides(configs), strict=True):
+        fit = fit_steady_sine(r.t_s, r.pitch_rad, f, settling_time_s(v, f))
+        expected = transmittance(v, f, V) * AMPLITUDE_M
+        tf = axle_transfer_functions(v, f)
+        # The ride's error is a fraction of each axle's own response; where the front and rear
+        # contributions nearly cancel (|T| well below |T_x1| + |T_x2|) it is relative to those,
+        # not to |T|. Semi-implicit Euler at 0.5 ms errs by < 0.2 % of them (measured).
+        scale = max(abs(expected), 0.1 * (abs(tf["pitch_x1"]) + abs(tf["pitch_x2"])) * AMPLITUDE_M)
+        assert abs(fit.amplitude - abs(expected)) <= 5e-3 * scale, (name, f, V)
+        phase_err = np.angle(np.exp(1j * (fit.phase_rad - np.angle(expected))))
+        assert abs(phase_err) * abs(expected) <= math.radians(1.0) * scale, (name, f, V)
+
+
+def test_unsprung_mass_does_not_move_linear_response(base):
+    heavy = dataclasses.replace(
+        base,
+        front=dataclasses.replace(base.front, unsprung_mass_kg=1200.0),
+        rear=dataclasses.replace(base.rear, unsprung_mass_kg=900.0, wheel_radius_m=0.6),
+    )
+    road = HarmonicRoad.from_frequency(1.79, 7.0, AMPLITUDE_M)
+    light_ride, heavy_ride = run_rides([RideConfig(v, road, 7.0, 20.0) for v in (base, heavy)])
+    # Totals are identical, so the only differences are rounding: far inside 0.1 %.
+    peak = np.max(np.abs(light_ride.pitch_rad))
+    np.testing.assert_allclose(heavy_ride.pitch_rad, light_ride.pitch_rad, rtol=0, atol=1e-3 * peak)
+
+
+def test_pitch_acceleration_equals_tyre_moment(base):
+    r = run_ride(RideConfig(base, HarmonicRoad.from_frequency(1.79, 12.0, 0.015), 12.0, 5.0))
+    moment = base.a * r.tyre_force_n[:, 0] - base.b * r.tyre_force_n[:, 1]
+    np.testing.assert_allclose(r.pitch_acc_rad_s2, moment / base.J, rtol=1e-9, atol=1e-9)
+    assert np.array_equal(r.in_contact, r.tyre_force_n > 0.0)
+
+
+def test_nonlinear_regime_lift_off_against_scipy_reference(base):
+    speed, f = 12.0, pitch_peak_hz(base, 12.0)
+    road = HarmonicRoad.from_frequency(f, speed, 0.015)
+    r = run_ride(RideConfig(base, road, speed, 25.0, stats_start_s=10.0))
+    ref = simulate_nonlinear(base, road, speed, 25.0, stats_start_s=10.0)
+    # With lift-off the response is only nearly periodic (slow amplitude modulation), so
+    # both are fitted over the same window without the convergence refusal.
+    fit = fit_steady_sine(r.t_s, r.pitch_rad, f, 10.0, convergence_rtol=math.inf)
+    fit_ref = fit_steady_sine(ref.t_s, ref.pitch_rad, f, 10.0, convergence_rtol=math.inf)
+    linear = abs(transmittance(base, f, speed)) * 0.015
+    share = r.liftoff.share_off_ground
+    assert share[0] > 0.2 and r.liftoff.longest_flight_s[0] > 0.1
+    assert 0.25 < fit.amplitude / linear < 0.45  # "about a third" of the linear prediction
+    assert fit.amplitude == pytest.approx(fit_ref.amplitude, rel=0.05)
+    assert share[0] == pytest.approx(ref.share_off_ground[0], rel=0.05)
+    assert r.liftoff.min_tyre_force_n[0] == 0.0
+
+
+def test_diverging_ride_raises_clear_error(base):
+    stiff = dataclasses.replace(base, front=dataclasses.replace(base.front, tyre_stiffness_n_m=5e9))
+    road = HarmonicRoad.from_frequency(1.0, 5.0, AMPLITUDE_M)
+    with pytest.raises(RideDivergedError, match=r"timestep_s = 0\.005.*use timestep_s <="):
+        run_ride(RideConfig(stiff, road, 5.0, 5.0, timestep_s=5e-3))
+
+
+def test_chunked_and_batched_rides_equal_single_call(base, monkeypatch):
+    configs = [
+        RideConfig(base, HarmonicRoad.from_frequency(f, 9.0, 0.015), 9.0, 6.0, stats_start_s=1.0)
+        for f in (1.2, 1.79)
+    ]
+    batch = run_rides(configs, nthread=2)
+    monkeypatch.setattr(ride_module, "CHUNK_STEPS", 777)  # not a multiple of anything
+    for config, together in zip(configs, batch, strict=True):
+        alone = run_ride(config)
+        for key, value in together.datasets().items():
+            assert np.array_equal(value, alone.datasets()[key]), key
+        assert together.liftoff.to_attrs() == alone.liftoff.to_attrs()
+
+
+def test_decimation_picks_exact_step_samples(base):
+    road = HarmonicRoad.from_frequency(1.79, 12.0, 0.015)
+    fine = run_ride(RideConfig(base, road, 12.0, 3.0, output_rate_hz=2000.0))
+    coarse = run_ride(RideConfig(base, road, 12.0, 3.0, output_rate_hz=200.0))
+    assert np.array_equal(coarse.pitch_rad, fine.pitch_rad[::10])
+    np.testing.assert_allclose(coarse.t_s, np.arange(600) / 200.0, rtol=0, atol=1e-12)
+
+
+def test_liftoff_statistics_seen_at_step_rate(base):
+    road = HarmonicRoad.from_frequency(1.79, 12.0, 0.015)
+    r = run_ride(RideConfig(base, road, 12.0, 10.0, output_rate_hz=2000.0))
+    off = ~r.in_contact  # every step: the step-rate statistics must agree exactly
+    np.testing.assert_allclose(r.liftoff.share_off_ground, off.mean(axis=0), rtol=0, atol=1e-15)
+    liftoffs = np.count_nonzero(off[1:] & ~off[:-1], axis=0)
+    assert np.array_equal(r.liftoff.n_liftoffs, liftoffs)
+
+
+def test_config_validation_names_the_field(base):
+    road = HarmonicRoad(10.0)
+    with pytest.raises(ValueError, match="output_rate_hz"):
+        RideConfig(base, road, 5.0, 10.0, output_rate_hz=300.0)
+    with pytest.raises(ValueError, match="duration_s"):
+        RideConfig(base, road, 5.0, 1.00001)
+    with pytest.raises(ValueError, match="speed_m_s"):
+        RideConfig(base, road, -1.0, 10.0)
+    with pytest.raises(TypeError, match="integrator"):
+        RideConfig(base, road, 5.0, 10.0, integrator="RK4")
+
+
+def test_random_road_ride_starts_at_rest_on_the_road(base):
+    road = RandomRoad.paper(3, length_m=100.0)
+    config = RideConfig(base, road, 12.0, 5.0, start_distance_m=base.wheelbase_m)
+    r = run_ride(config)
+    h, rate = config.wheel_inputs(np.array([0.0]))
+    assert r.pitch_rad[0] == pytest.approx((h[0, 0] - h[0, 1]) / base.wheelbase_m, abs=1e-15)
+    # Spring at its static load; the damper sees the road rate under a body at rest.
+    static = base.m * 9.81 * base.b / base.wheelbase_m
+    assert r.tyre_force_n[0, 0] == pytest.approx(static + base.c1 * rate[0, 0], rel=1e-12)
+    assert np.all(np.isfinite(r.pitch_rad))
+
+
+def test_hdf5_round_trip(base, tmp_path):
+    r = run_ride(RideConfig(base, HarmonicRoad.from_frequency(1.79, 12.0, 0.015), 12.0, 4.0))
+    path = write_ride(tmp_path / "ride.h5", r)
+    back = read_ride(path)
+    for key, value in r.datasets().items():
+        assert np.array_equal(back.datasets[key], value) and back.datasets[key].dtype == value.dtype
+    assert back.datasets["in_contact"].dtype == bool
+    assert back.units["tyre_force_n"] == "N" and back.units["pitch_acc_rad_s2"] == "rad/s^2"
+    assert back.config == r.config.to_attrs()
+    assert back.liftoff == r.liftoff.to_attrs()
