@@ -20,8 +20,9 @@ A campaign file (``campaigns/paper.toml`` is the embedded default)::
     waviness = 2.0
     duration_s = 150.0
     seeds = [1]
-    min_wavelength_m = 0.0              # optional band limits; 0 = the road model's default
-    max_wavelength_m = 0.0
+    min_wavelength_m = 0.0              # optional band limits; 0 = automatic per speed:
+    max_wavelength_m = 0.0              #   V / (0.4 output_rate_hz) .. V / 0.3 Hz
+    amplitudes = "gaussian"             # or "random_phase" (see roads.random_road)
 
     [postproc]                          # optional
     band_lo_hz = 0.5
@@ -145,6 +146,7 @@ class RandomSpec:
     seeds: tuple[int, ...] = (1,)
     min_wavelength_m: float = 0.0
     max_wavelength_m: float = 0.0
+    amplitudes: str = "gaussian"
 
 
 @dataclass(frozen=True)
@@ -201,6 +203,7 @@ class Case:
     seed: int = 0
     min_wavelength_m: float = 0.0
     max_wavelength_m: float = 0.0
+    amplitudes: str = "gaussian"
 
     @property
     def input_frequency_hz(self) -> float:
@@ -231,6 +234,7 @@ class Case:
                 "seed": self.seed,
                 "min_wavelength_m": self.min_wavelength_m,
                 "max_wavelength_m": self.max_wavelength_m,
+                "amplitudes": self.amplitudes,
             }
         return out
 
@@ -249,23 +253,39 @@ class Case:
         return f"{v} random seed={self.seed}"
 
     def road(self):
-        """The road this case drives on."""
+        """The road this case drives on.
+
+        A random road starts (a + b) behind the front wheel's start, so the rear wheel is on
+        it from t = 0 (:attr:`start_distance_m`). Unless the campaign sets band limits, it
+        holds wavelengths from V / (0.4 output rate) (no content the stored series could
+        alias: 40 Hz at 100 Hz) to V / 0.3 Hz (below the 0.5 Hz band's lower edge, 0.45 Hz).
+        """
         if self.kind is CaseKind.HARMONIC:
             return HarmonicRoad(wavelength_m=self.wavelength_m, amplitude_m=self.amplitude_m)
         from roads import RandomRoad
 
-        # The front wheel covers V * duration; the rear wheel starts (a + b) behind.
-        kwargs = {}
-        if self.min_wavelength_m > 0.0:
-            kwargs["min_wavelength_m"] = self.min_wavelength_m
-        if self.max_wavelength_m > 0.0:
-            kwargs["max_wavelength_m"] = self.max_wavelength_m
+        lam_min = self.min_wavelength_m or self.speed_m_s / (0.4 * self.output_rate_hz)
+        # At least 5 samples per shortest wavelength (the road model's interpolation).
+        spacing = 0.01
+        while spacing > lam_min / 5.0:
+            spacing /= 2.0
+        length = self.start_distance_m + self.speed_m_s * self.duration_s + 1.0
+        length = math.ceil(length / spacing) * spacing
+        lam_max = self.max_wavelength_m or min(self.speed_m_s / 0.3, length)
         return RandomRoad(
             spectrum=self.spectrum,
-            length_m=self.speed_m_s * self.duration_s + 1.0,
             seed=self.seed,
-            **kwargs,
+            length_m=length,
+            spacing_m=spacing,
+            min_wavelength_m=lam_min,
+            max_wavelength_m=lam_max,
+            amplitudes=self.amplitudes,
         )
+
+    @property
+    def start_distance_m(self) -> float:
+        """Front wheel's distance along the road at t = 0 [m]: a + b on random roads."""
+        return self.vehicle.wheelbase_m if self.kind is CaseKind.RANDOM else 0.0
 
 
 def _settle_s(vehicle: Vehicle) -> float:
@@ -291,7 +311,8 @@ def _settle_s(vehicle: Vehicle) -> float:
             f"vehicle {vehicle.name}: a mode has no damping, so no steady state is reached; "
             "give harmonic.settle_s > 0 explicitly"
         )
-    return 7.0 / sigma
+    # Rounded up to 0.1 s so that durations are whole numbers of steps and output samples.
+    return math.ceil(70.0 / sigma) / 10.0
 
 
 @dataclass(frozen=True)
@@ -473,6 +494,10 @@ def _parse_random(src: str, t: dict) -> RandomSpec:
                 lo=0.0,
                 allowed=">= 0 m (0 = the road model's default)",
             )
+    if "amplitudes" in t:
+        if t["amplitudes"] not in ("gaussian", "random_phase"):
+            raise _err(src, "random.amplitudes", t["amplitudes"], "'gaussian' or 'random_phase'")
+        kw["amplitudes"] = t["amplitudes"]
     if 0.0 < kw.get("max_wavelength_m", 0.0) <= kw.get("min_wavelength_m", 0.0):
         raise CampaignConfigError(
             f"{src}: random.max_wavelength_m = {kw['max_wavelength_m']!r} must exceed "
@@ -549,6 +574,18 @@ def parse_campaign(data: dict, src: str = "<in memory>") -> CampaignConfig:
             raise _err(src, key, data[key], "a string")
     harmonic = _parse_harmonic(src, data["harmonic"]) if "harmonic" in data else None
     random = _parse_random(src, data["random"]) if "random" in data else None
+    if harmonic is not None:
+        # The steady-state fit needs at least 4 whole periods of the slowest input.
+        f_min = (
+            min(harmonic.frequencies_hz)
+            if harmonic.frequencies_hz
+            else min(speeds) / max(harmonic.wavelengths_m)
+        )
+        if harmonic.steady_s < 4.0 / f_min:
+            raise CampaignConfigError(
+                f"{src}: harmonic.steady_s = {harmonic.steady_s!r} holds fewer than 4 periods "
+                f"of the lowest input frequency {f_min:.4g} Hz; allowed: >= {4.0 / f_min:.4g} s"
+            )
     post = _parse_postproc(src, data.get("postproc", {}))
     if out_rate < 2.0 * post.band_hi_hz * 1.25:
         raise CampaignConfigError(

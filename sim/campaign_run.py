@@ -29,7 +29,7 @@ def simulate_case(case: Case) -> dict:
     dict with keys ``attrs`` (dict of scalars and JSON-able values), ``series`` (dict of
     arrays), ``units`` (dict of str), ``wall_s`` (float, wall time of the ride).
     """
-    from .ride import RideConfig, run_ride
+    from .ride import DATASET_UNITS, RideConfig, run_ride
 
     t0 = time.perf_counter()
     config = RideConfig(
@@ -39,6 +39,8 @@ def simulate_case(case: Case) -> dict:
         duration_s=case.duration_s,
         output_rate_hz=case.output_rate_hz,
         timestep_s=case.timestep_s,
+        stats_start_s=case.settle_s,
+        start_distance_m=case.start_distance_m,
     )
     result = run_ride(config)
     wall = time.perf_counter() - t0
@@ -55,9 +57,9 @@ def simulate_case(case: Case) -> dict:
         "settle_s": case.settle_s,
         "seed": case.seed,
         "vehicle": case.vehicle.name,
+        "liftoff": result.liftoff.to_attrs(),
     }
-    attrs |= {f"liftoff_{k}": v for k, v in result.liftoff_summary().items()}
-    return {"attrs": attrs, "series": result.datasets(), "units": result.units(), "wall_s": wall}
+    return {"attrs": attrs, "series": result.datasets(), "units": DATASET_UNITS, "wall_s": wall}
 
 
 @dataclass

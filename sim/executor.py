@@ -35,6 +35,41 @@ def default_workers() -> int:
         return os.cpu_count() or 1
 
 
+def _hand_over(fut, index: int, on_done, failures: list) -> None:
+    try:
+        result = fut.result()
+    except Exception as exc:  # noqa: BLE001 - reported per case, the run goes on
+        failures.append(CaseFailure(index, f"{type(exc).__name__}: {exc}"))
+        return
+    on_done(index, result)
+
+
+def _run_on_client(fn, cases, on_done, client, max_in_flight) -> list[CaseFailure]:
+    from distributed import as_completed
+
+    failures: list[CaseFailure] = []
+    limit = max_in_flight or 4 * max(1, sum(client.nthreads().values()))
+    todo = iter(enumerate(cases))
+    index = {}
+
+    def submit(item):
+        fut = client.submit(fn, item[1], pure=False)
+        index[fut.key] = item[0]
+        return fut
+
+    first = [submit(item) for _, item in zip(range(limit), todo, strict=False)]
+    if not first:
+        return failures
+    # as_completed takes the futures' own client (there may be no default client).
+    pending = as_completed(first, loop=client.loop)
+    for fut in pending:
+        _hand_over(fut, index.pop(fut.key), on_done, failures)
+        nxt = next(todo, None)
+        if nxt is not None:
+            pending.add(submit(nxt))
+    return failures
+
+
 def connect_scheduler(address: str, timeout_s: float = 10.0):
     """Connect to an existing Dask distributed scheduler, or fail at once with the reason."""
     if not address.startswith(("tcp://", "tls://", "inproc://", "ws://", "wss://")):
@@ -102,42 +137,24 @@ def run_cases(
         return failures
 
     if client is not None:
-        n_slots = max(1, sum(client.nthreads().values()))
-        submit = lambda case: client.submit(fn, case, pure=False)  # noqa: E731
-        pool = None
-    else:
-        n_slots = workers
-        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
-        submit = lambda case: pool.submit(fn, case)  # noqa: E731
-    limit = max_in_flight or 4 * n_slots
+        return _run_on_client(fn, cases, on_done, client, max_in_flight)
+    limit = max_in_flight or 4 * workers
     todo: Iterable[tuple[int, object]] = iter(enumerate(cases))
     in_flight: dict = {}
-    try:
-        while True:
-            while len(in_flight) < limit:
-                nxt = next(todo, None)
-                if nxt is None:
+    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+        try:
+            while True:
+                while len(in_flight) < limit:
+                    nxt = next(todo, None)
+                    if nxt is None:
+                        break
+                    in_flight[pool.submit(fn, nxt[1])] = nxt[0]
+                if not in_flight:
                     break
-                in_flight[submit(nxt[1])] = nxt[0]
-            if not in_flight:
-                break
-            if client is not None:
-                from distributed import wait as dwait
-
-                done = dwait(list(in_flight), return_when="FIRST_COMPLETED").done
-            else:
                 done, _ = wait(list(in_flight), return_when=FIRST_COMPLETED)
-            for fut in done:
-                i = in_flight.pop(fut)
-                try:
-                    result = fut.result()
-                except Exception as exc:  # noqa: BLE001
-                    failures.append(CaseFailure(i, f"{type(exc).__name__}: {exc}"))
-                    continue
-                on_done(i, result)
-    finally:
-        if pool is not None:
+                for fut in done:
+                    _hand_over(fut, in_flight.pop(fut), on_done, failures)
+        finally:
             for fut in in_flight:
                 fut.cancel()
-            pool.shutdown(wait=True, cancel_futures=True)
     return failures

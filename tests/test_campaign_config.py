@@ -84,3 +84,9 @@ def test_bad_configs_fail_with_the_reason(change, words):
 def test_missing_file():
     with pytest.raises(CampaignConfigError, match="not found"):
         load_campaign("no/such/campaign.toml")
+
+
+def test_steady_window_must_hold_four_periods():
+    data = GOOD | {"harmonic": {"frequencies_hz": [0.3, 1.0], "steady_s": 10.0}}
+    with pytest.raises(CampaignConfigError, match="4 periods"):
+        parse_campaign(data)

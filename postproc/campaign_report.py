@@ -1,0 +1,160 @@
+"""After the rides: derived results into the store, ``summary.csv``, figures and the report.
+
+``DIR/results.h5`` gains, per case, a ``derived`` group (steady-state fit or band RMS with
+confidence intervals, against the linear model) and a campaign-level ``/summary`` group with
+one dataset per column of ``summary.csv``; see ``docs/results_hdf5.md``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from postproc.campaign_analysis import CampaignAnalysis, analyse_store
+from postproc.campaign_figures import write_all
+from postproc.metrics import case_metrics, overall_metrics
+from postproc.report import write_report
+
+__all__ = ["CampaignOutputs", "format_summary", "report_campaign", "write_derived"]
+
+
+@dataclass(frozen=True)
+class CampaignOutputs:
+    """Paths written and the analysis they came from."""
+
+    analysis: CampaignAnalysis
+    report: Path
+    summary_csv: Path
+    figures: dict
+
+
+def write_derived(f: h5py.File, an: CampaignAnalysis) -> None:
+    """Add derived results per case and the ``/summary`` table to an open results file."""
+    h = an.harmonic
+    if h is not None:
+        for i, key in enumerate(h.key):
+            g = f["cases"][key]
+            if "derived" in g:
+                del g["derived"]
+            d = g.create_group("derived")
+            d.attrs["sim_amplitude_rad"] = h.sim_amplitude_rad[i]
+            d.attrs["sim_phase_rad"] = h.sim_phase_rad[i]
+            d.attrs["sim_half_range_rad"] = h.sim_half_range_rad[i]
+            d.attrs["steady"] = bool(h.steady[i])
+            d.attrs["lin_amplitude_rad"] = h.lin_amplitude_rad[i]
+            d.attrs["lin_phase_rad"] = h.lin_phase_rad[i]
+            d.attrs["amplitude_ratio"] = h.amplitude_ratio[i]
+            d.attrs["phase_error_deg"] = h.phase_error_deg[i]
+            d.attrs["share_off_ground"] = h.share_off_ground[i]
+            d.attrs["longest_flight_s"] = h.longest_flight_s[i]
+            d.attrs["min_force_ratio"] = h.min_force_ratio[i]
+            d.attrs["lin_force_ratio"] = h.lin_force_ratio[i]
+            d.attrs["lifted"] = bool(h.lifted[i])
+    for c in an.random:
+        g = f["cases"][c.key]
+        if "derived" in g:
+            del g["derived"]
+        d = g.create_group("derived")
+        d.attrs["record_s"] = c.record_s
+        d.attrs["bands_hz"] = json.dumps(list(c.bands.labels))
+        for name in (
+            "sim_pitch_rms_rad",
+            "lin_pitch_rms_rad",
+            "sim_acc_rms_rad_s2",
+            "lin_acc_rms_rad_s2",
+            "pitch_ci_lo",
+            "pitch_ci_hi",
+            "acc_ci_lo",
+            "acc_ci_hi",
+            "dof",
+            "required_record_s",
+            "psd_freq_hz",
+            "sim_pitch_psd",
+            "lin_pitch_psd",
+        ):
+            d.create_dataset(name, data=getattr(c, name))
+        d.create_dataset("band_centre_hz", data=c.bands.centre_hz)
+        d.attrs["lifted"] = c.lifted
+    rows = case_metrics(an)
+    s = f.require_group("summary")
+    if rows:
+        for name in rows[0].as_row():
+            values = [getattr(r, name) for r in rows]
+            data = (
+                np.array(values, dtype=h5py.string_dtype())
+                if isinstance(values[0], str)
+                else np.array(values)
+            )
+            s.create_dataset(name, data=data)
+    m = overall_metrics(an)
+    s.attrs["overall"] = json.dumps(m.__dict__, default=float)
+    s.attrs["confidence"] = an.confidence
+
+
+def _write_summary_csv(path: Path, an: CampaignAnalysis) -> Path:
+    rows = case_metrics(an)
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        if rows:
+            header = list(rows[0].as_row())
+            w.writerow(header)
+            for r in rows:
+                w.writerow([f"{x:.9g}" if isinstance(x, float) else x for x in r.as_row().values()])
+    return path
+
+
+def format_summary(an: CampaignAnalysis) -> str:
+    """The printed summary table: one line per speed and kind."""
+    lines = [
+        f"{'kind':9s} {'vehicle':8s} {'V [m/s]':>7s} {'cases':>5s} {'lifted':>6s} "
+        f"{'max|sim/lin-1| unlifted':>23s} {'min sim/lin':>11s} {'bands in CI':>11s}"
+    ]
+    h = an.harmonic
+    if h is not None:
+        for name in dict.fromkeys(h.vehicle):
+            for v in np.unique(h.speed_m_s):
+                sel = (np.array(h.vehicle) == name) & (h.speed_m_s == v)
+                un = sel & ~h.lifted
+                err = np.abs(h.amplitude_ratio[un] - 1.0)
+                lines.append(
+                    f"{'harmonic':9s} {name:8s} {v:7.3g} {int(sel.sum()):5d} "
+                    f"{int((sel & h.lifted).sum()):6d} "
+                    f"{(f'{100 * err.max():.3f} %' if err.size else '-'):>23s} "
+                    f"{h.amplitude_ratio[sel].min():11.3f} {'':>11s}"
+                )
+    for c in sorted(an.random, key=lambda c: (c.vehicle, c.speed_m_s, c.seed)):
+        lines.append(
+            f"{'random':9s} {c.vehicle:8s} {c.speed_m_s:7.3g} {1:5d} {int(c.lifted):6d} "
+            f"{'':>23s} {'':>11s} "
+            f"{f'{int(c.pitch_within_ci.sum())}/{len(c.bands)}':>11s}"
+        )
+    return "\n".join(lines)
+
+
+def report_campaign(store, config, *, timings: dict | None = None) -> CampaignOutputs:
+    """Analyse the stored campaign, write derived results, summary.csv, figures, report.html.
+
+    Parameters
+    ----------
+    store : sim.store.ResultsStore
+    config : sim.campaign.CampaignConfig
+    timings : dict, optional
+        Run figures shown in the report.
+    """
+    from sim.store import code_version
+
+    keys = [c.key for c in config.cases()]
+    attrs = config.to_attrs()
+    an = analyse_store(store.path, keys, attrs)
+    figures = write_all(an, store.out_dir / "figures")
+    store.consolidate(attrs, keep_keys=set(keys), extra=lambda f: write_derived(f, an))
+    summary = _write_summary_csv(store.out_dir / "summary.csv", an)
+    report = write_report(
+        an, figures, store.out_dir / "report.html", code_version=code_version(), timings=timings
+    )
+    return CampaignOutputs(analysis=an, report=report, summary_csv=summary, figures=figures)

@@ -1,0 +1,151 @@
+"""Campaign runs: parallel = serial = Dask bit for bit, resume, re-run on change, kill -9."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+from sim.campaign import parse_campaign
+from sim.campaign_run import run_campaign
+from sim.executor import SchedulerError, connect_scheduler
+from sim.store import ResultsStore
+
+ROOT = Path(__file__).resolve().parent.parent
+
+TINY = {
+    "name": "tiny",
+    "vehicles": ["base"],
+    "speeds_m_s": [6.0],
+    "output_rate_hz": 100.0,
+    "timestep_s": 0.001,
+    "harmonic": {
+        "amplitude_m": 0.015,
+        "frequencies_hz": [1.0, 1.8],
+        "settle_s": 2.0,
+        "steady_s": 4.0,
+    },
+    "random": {"duration_s": 4.0, "seeds": [3]},
+}
+
+
+def _series(path):
+    out = {}
+    with h5py.File(path, "r") as f:
+        for key, g in f["cases"].items():
+            out[key] = {name: g[name][()] for name in g if isinstance(g[name], h5py.Dataset)}
+    return out
+
+
+def _assert_identical(a, b):
+    assert a.keys() == b.keys()
+    for key in a:
+        assert a[key].keys() == b[key].keys()
+        for name in a[key]:
+            assert np.array_equal(a[key][name], b[key][name]), (key, name)
+
+
+def test_parallel_equals_serial_and_resume(tmp_path):
+    cfg = parse_campaign(TINY)
+    serial = run_campaign(cfg, ResultsStore(tmp_path / "serial"), workers=1, progress=False)
+    assert serial.n_run == 3 and not serial.failures
+    par = run_campaign(cfg, ResultsStore(tmp_path / "par"), workers=2, progress=False)
+    assert par.n_run == 3 and not par.failures
+    _assert_identical(
+        _series(tmp_path / "serial" / "results.h5"), _series(tmp_path / "par" / "results.h5")
+    )
+    # Rerunning skips everything; a changed harmonic amplitude reruns the harmonic cases only.
+    again = run_campaign(cfg, ResultsStore(tmp_path / "serial"), workers=1, progress=False)
+    assert (again.n_run, again.n_skipped) == (0, 3)
+    changed = parse_campaign(TINY | {"harmonic": TINY["harmonic"] | {"amplitude_m": 0.01}})
+    third = run_campaign(changed, ResultsStore(tmp_path / "serial"), workers=1, progress=False)
+    assert (third.n_run, third.n_skipped) == (2, 1)
+    with h5py.File(tmp_path / "serial" / "results.h5", "r") as f:
+        assert set(f["cases"]) == {c.key for c in changed.cases()}
+
+
+# Dask's own start-up and shut-down may leave sockets to the garbage collector, and warns if
+# the default dashboard port is taken by another process: not the project's warnings.
+@pytest.mark.filterwarnings(
+    "ignore::ResourceWarning",
+    "ignore::pytest.PytestUnraisableExceptionWarning",
+    "ignore:Port .* is already in use:UserWarning",
+)
+def test_dask_cluster_gives_identical_results(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    cfg = parse_campaign(TINY)
+    run_campaign(cfg, ResultsStore(tmp_path / "local"), workers=1, progress=False)
+    with distributed.LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        scheduler_port=0,
+        dashboard_address=":0",
+    ) as cluster:
+        client = connect_scheduler(cluster.scheduler_address)
+        try:
+            run = run_campaign(cfg, ResultsStore(tmp_path / "dask"), client=client, progress=False)
+        finally:
+            client.close()
+    assert run.n_run == 3 and not run.failures
+    _assert_identical(
+        _series(tmp_path / "local" / "results.h5"), _series(tmp_path / "dask" / "results.h5")
+    )
+
+
+def test_unreachable_scheduler_fails_at_once():
+    t0 = time.perf_counter()
+    with pytest.raises(SchedulerError, match="cannot reach"):
+        connect_scheduler("tcp://127.0.0.1:9", timeout_s=2.0)
+    assert time.perf_counter() - t0 < 10.0
+    with pytest.raises(SchedulerError, match="tcp://HOST:PORT"):
+        connect_scheduler("localhost:8786")
+
+
+def test_kill_minus_nine_loses_only_cases_in_flight(tmp_path):
+    # A campaign of 12 short cases in a subprocess, killed with SIGKILL once some cases are
+    # stored: the results file (if any) stays readable, and a rerun runs only the rest.
+    toml = tmp_path / "kill.toml"
+    toml.write_text(
+        'name = "kill"\nvehicles = ["base"]\nspeeds_m_s = [3.0, 6.0, 9.0, 12.0]\n'
+        "output_rate_hz = 100.0\ntimestep_s = 0.001\n[harmonic]\namplitude_m = 0.015\n"
+        "frequencies_hz = [1.0, 1.5, 2.0]\nsettle_s = 3.0\nsteady_s = 4.0\n"
+    )
+    out = tmp_path / "out"
+    cmd = [
+        sys.executable,
+        str(ROOT / "scripts" / "run_campaign.py"),
+        "--config",
+        str(toml),
+        "--out",
+        str(out),
+        "--workers",
+        "1",
+        "--no-progress",
+    ]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    case_dir = out / "results.h5.cases"
+    deadline = time.time() + 60
+    while time.time() < deadline:
+        if case_dir.exists() and len(list(case_dir.glob("*.h5"))) >= 3:
+            break
+        time.sleep(0.02)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    store = ResultsStore(out)
+    stored = store.finished_keys()
+    assert 3 <= len(stored) < 12
+    for p in case_dir.glob("*.h5"):
+        with h5py.File(p, "r") as f:  # every stored case is whole
+            assert f["case"]["pitch_rad"].shape[0] == 700
+    rerun = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert rerun.returncode == 0, rerun.stderr
+    with h5py.File(out / "results.h5", "r") as f:
+        assert len(f["cases"]) == 12
+    assert f"{12 - len(stored)} run, {len(stored)} skipped" in rerun.stdout
