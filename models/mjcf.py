@@ -23,13 +23,15 @@ to the radius, axis along y). The chassis body's own mass, centre of mass and in
 reduced so that the totals are exactly the file's: mass m, centre of gravity at the joint
 origin, pitch inertia J about it.
 
-Default timestep and integrator (measured on this machine, base vehicle, 1 mm harmonic
-input, V = 5 m/s, steady-state sine fit against |T(jw)| A of eq. (5), time base of
-:mod:`sim.ride`): semi-implicit ``Euler`` at ``timestep_s = 1e-3`` gives amplitude errors
-below 0.11 % and phase errors below 0.05 degrees over 0.3-6 Hz at about 600 k steps/s on
-one core; halving dt halves the error (first order). ``RK4`` at 1 ms is below 0.01 % but
-3-4 times slower, and ``implicitfast`` is no better than Euler here (the model has no stiff
-passive element). See docs/mjcf_model.md for the tables.
+Default timestep and integrator, by measurement (2-core machine, 1 mm harmonic input,
+steady-state sine fit against |T(jw)| A of eq. (5), time base of :mod:`sim.ride`; all six
+bundled vehicles, 0.3-6 Hz, 2-15 m/s): semi-implicit ``Euler`` errs to first order in dt,
+worst amplitude error 0.40 % at ``timestep_s = 1e-3`` (v1/v2 near 3 Hz; 0.28 % for base)
+and 0.16 % at 5e-4, phase below 0.35 and 0.17 degrees (largest at the pitch resonance,
+where the phase is steepest). ``RK4`` at 1 ms is below 0.01 % but costs 3.5 times as much
+per simulated second (145 k against 470-600 k steps/s on one core); ``implicitfast`` errs
+as much as Euler with the opposite sign. Default: Euler at 0.5 ms (a 150 s ride in about
+0.55 s). See docs/mjcf_model.md.
 """
 
 from __future__ import annotations
