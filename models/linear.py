@@ -31,6 +31,8 @@ __all__ = [
     "bounce_transmittance",
     "coupling_coefficient",
     "modes",
+    "slowest_time_constant_s",
+    "stiffness_matrix",
     "static_axle_loads",
     "static_limit",
     "transmittance",
@@ -246,6 +248,21 @@ def modes(vehicle: Vehicle) -> Modes:
         ]
         names = ["pitch", "bounce"] if ratio[0] > ratio[1] else ["bounce", "pitch"]
     return Modes(freq_hz=freq, shapes=shapes, node_x_m=node, names=tuple(names))
+
+
+def slowest_time_constant_s(vehicle: Vehicle) -> float:
+    """Longest modal decay time 1/|Re(lambda)| [s] of the damped 2-DOF model (tyres in contact)."""
+    v = vehicle
+    damping = np.array(
+        [
+            [v.c1 + v.c2, v.c1 * v.a - v.c2 * v.b],
+            [v.c1 * v.a - v.c2 * v.b, v.c1 * v.a**2 + v.c2 * v.b**2],
+        ]
+    )
+    minv = np.diag([1.0 / v.m, 1.0 / v.J])
+    a = np.block([[np.zeros((2, 2)), np.eye(2)], [-minv @ stiffness_matrix(v), -minv @ damping]])
+    decay = -np.real(np.linalg.eigvals(a))
+    return float(1.0 / decay.min())
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,7 @@ import numpy as np
 
 from models import Vehicle
 from models.linear import transmittance
-from postproc.confidence import band_rms_confidence, record_length_for_rms_error_s
+from postproc.confidence import band_dof, band_rms_confidence, record_length_for_rms_error_s
 from postproc.liftoff import linear_force_ratio
 from postproc.linear_prediction import pitch_acceleration_psd, pitch_psd
 from postproc.steady_state import SteadyStateError, fit_steady_sine
@@ -290,12 +290,14 @@ def _random_case(
         n = np.asarray(freq) / speed
         return ((n >= n_lo) & (n <= n_hi)).astype(float)
 
-    # Welch (Hann) rather than the raw periodogram: pitch falls ~f^-6 above resonance, and a
-    # rectangular window leaks the large low-frequency content into the high bands (measured:
-    # 10-35x too much in the 8-20 Hz bands of a 30 s record; Hann: within a few %).
-    nper = int(min(pitch.size, round(post["welch_segment_s"] * fs)))
-    sim_p = band_rms_from_signal(bands, pitch, fs, nperseg=nper)
-    sim_a = band_rms_from_signal(bands, acc, fs, nperseg=nper)
+    # Band RMS from one Hann-windowed periodogram of the whole record. Not the raw
+    # periodogram: pitch falls ~f^-6 above resonance and a rectangular window leaks the large
+    # low-frequency content into the high bands (measured: 10-35x too much at 8-20 Hz on a
+    # 30 s record). Not short Welch segments either: their resolution smears the wheelbase
+    # notches across band edges (20 s segments: -13 % / +14 % bias in the 0.8 / 1 Hz bands
+    # at 1 m/s over 20 seeds; whole record: within the seed scatter).
+    sim_p = band_rms_from_signal(bands, pitch, fs, nperseg=pitch.size)
+    sim_a = band_rms_from_signal(bands, acc, fs, nperseg=acc.size)
     lin_p = band_rms_from_function(
         bands, lambda f: pitch_psd(vehicle, spectrum, f, speed) * in_road_band(f)
     )
@@ -304,8 +306,20 @@ def _random_case(
     )
     width = bands.upper_hz - bands.lower_hz
     conf = post["confidence"]
-    ci_p = band_rms_confidence(sim_p, width, record_s, conf)
-    ci_a = band_rms_confidence(sim_a, width, record_s, conf)
+    # Degrees of freedom from the shape of the PSD within each band (not 2 B T: the
+    # wheelbase notches and the resonance put the power on few lines), taken from the linear
+    # model on a fine grid, and divided by the Hann window's variance inflation
+    # xi = N sum(w^4) / sum(w^2)^2 (35/18 for Hann). Measured coverage of the resulting 90 %
+    # intervals over 20 seeds at 1 m/s (no lift-off): 94 % of the bands.
+    win = np.hanning(pitch.size)
+    xi = pitch.size * np.sum(win**4) / np.sum(win**2) ** 2
+    fine = np.linspace(bands.lower_hz[0], bands.upper_hz[-1], 20000)
+    shape_p = pitch_psd(vehicle, spectrum, fine, speed) * in_road_band(fine)
+    dof_p = band_dof(fine, shape_p, bands.lower_hz, bands.upper_hz, record_s) / xi
+    dof_a = band_dof(fine, shape_p * fine**4, bands.lower_hz, bands.upper_hz, record_s) / xi
+    ci_p = band_rms_confidence(sim_p, width, record_s, conf, dof=dof_p)
+    ci_a = band_rms_confidence(sim_a, width, record_s, conf, dof=dof_a)
+    nper = int(min(pitch.size, round(post["welch_segment_s"] * fs)))
     freq, psd = welch(pitch - pitch.mean(), fs=fs, nperseg=nper)
     sel = (freq >= bands.lower_hz[0]) & (freq <= bands.upper_hz[-1])
     freq, psd = freq[sel], psd[sel]
@@ -326,7 +340,9 @@ def _random_case(
         acc_ci_lo=ci_a.lower,
         acc_ci_hi=ci_a.upper,
         dof=ci_p.dof,
-        required_record_s=record_length_for_rms_error_s(width, 0.10, conf),
+        required_record_s=record_length_for_rms_error_s(
+            width, 0.10, conf, dof_per_s=dof_p / record_s
+        ),
         psd_freq_hz=freq,
         sim_pitch_psd=psd,
         lin_pitch_psd=pitch_psd(vehicle, spectrum, freq, speed) * in_road_band(freq),

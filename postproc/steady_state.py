@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from models import Vehicle
-from models.linear import stiffness_matrix
+from models.linear import slowest_time_constant_s
 
 __all__ = [
     "SineFit",
@@ -74,21 +74,6 @@ class SineFit:
     end_s: float
     n_periods: int
     convergence: float
-
-
-def slowest_time_constant_s(vehicle: Vehicle) -> float:
-    """Longest modal decay time 1/|Re(lambda)| [s] of the damped 2-DOF model (tyres in contact)."""
-    v = vehicle
-    damping = np.array(
-        [
-            [v.c1 + v.c2, v.c1 * v.a - v.c2 * v.b],
-            [v.c1 * v.a - v.c2 * v.b, v.c1 * v.a**2 + v.c2 * v.b**2],
-        ]
-    )
-    minv = np.diag([1.0 / v.m, 1.0 / v.J])
-    a = np.block([[np.zeros((2, 2)), np.eye(2)], [-minv @ stiffness_matrix(v), -minv @ damping]])
-    decay = -np.real(np.linalg.eigvals(a))
-    return float(1.0 / decay.min())
 
 
 def settling_time_s(vehicle: Vehicle, freq_hz: float, n_tau: float = 9.2, n_periods: float = 3.0):

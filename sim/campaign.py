@@ -45,7 +45,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from models import Vehicle, VehicleFileError, load_vehicle
-from models.linear import modes
+from models.linear import slowest_time_constant_s
 from roads import HarmonicRoad, IsoClass, RoadSpectrum
 
 __all__ = [
@@ -120,8 +120,8 @@ def _check_keys(src: str, section: str, table: dict, allowed: set[str]) -> None:
 class HarmonicSpec:
     """Harmonic-road cases: one per (vehicle, speed, frequency or wavelength).
 
-    ``settle_s`` = 0 picks the transient length from the vehicle: 7 time constants of its
-    slowest-decaying mode (amplitude e^-7 < 0.1 % of the initial transient).
+    ``settle_s`` = 0 picks the transient length from the vehicle and speed: the rear wheel's
+    delay (a + b)/V plus 7 time constants of the slowest-decaying mode (e^-7 < 0.1 %).
     """
 
     amplitude_m: float = 0.015
@@ -288,31 +288,14 @@ class Case:
         return self.vehicle.wheelbase_m if self.kind is CaseKind.RANDOM else 0.0
 
 
-def _settle_s(vehicle: Vehicle) -> float:
-    """7 time constants of the slowest modal decay (modal damping from the undamped modes)."""
-    import numpy as np
+def _settle_s(vehicle: Vehicle, speed_m_s: float) -> float:
+    """Transient to drop: the rear input starts (a + b)/V late, then 7 slowest time constants.
 
-    md = modes(vehicle)
-    a, b = vehicle.a, vehicle.b
-    c = np.array(
-        [
-            [vehicle.c1 + vehicle.c2, vehicle.c1 * a - vehicle.c2 * b],
-            [vehicle.c1 * a - vehicle.c2 * b, vehicle.c1 * a * a + vehicle.c2 * b * b],
-        ]
-    )
-    mass = np.diag([vehicle.m, vehicle.J])
-    sigmas = []
-    for i in range(2):
-        phi = md.shapes[:, i]
-        sigmas.append(0.5 * (phi @ c @ phi) / (phi @ mass @ phi))
-    sigma = min(sigmas)
-    if sigma <= 0.0:
-        raise CampaignConfigError(
-            f"vehicle {vehicle.name}: a mode has no damping, so no steady state is reached; "
-            "give harmonic.settle_s > 0 explicitly"
-        )
-    # Rounded up to 0.1 s so that durations are whole numbers of steps and output samples.
-    return math.ceil(70.0 / sigma) / 10.0
+    e^-7 leaves < 0.1 % of the initial transient; rounded up to 0.1 s so that durations are
+    whole numbers of steps and output samples.
+    """
+    t = vehicle.wheelbase_m / speed_m_s + 7.0 * slowest_time_constant_s(vehicle)
+    return math.ceil(10.0 * t) / 10.0
 
 
 @dataclass(frozen=True)
@@ -337,8 +320,8 @@ class CampaignConfig:
         for vehicle in self.vehicles:
             h = self.harmonic
             if h is not None:
-                settle = h.settle_s if h.settle_s > 0.0 else _settle_s(vehicle)
                 for v in self.speeds_m_s:
+                    settle = h.settle_s if h.settle_s > 0.0 else _settle_s(vehicle, v)
                     lambdas = h.wavelengths_m or tuple(v / f for f in h.frequencies_hz)
                     for lam in lambdas:
                         out.append(

@@ -49,9 +49,11 @@ def test_expansion_and_keys():
 def test_automatic_settle_time_covers_slowest_mode():
     c = parse_campaign(GOOD)
     case = c.cases()[0]
-    # 7 time constants of the slowest mode: the base vehicle's pitch mode decays at about
-    # sigma = (c1 a^2 + c2 b^2) / (2 J) = 0.66 1/s, so about 10.6 s.
-    assert case.settle_s == pytest.approx(10.6, abs=0.3)
+    # The rear input starts (a + b)/V = 2.98 m / 4 m/s = 0.745 s late; then 7 time constants
+    # of the slowest mode: the base vehicle's pitch mode decays at about
+    # sigma = (c1 a^2 + c2 b^2) / (2 J) = 0.66 1/s (light-damping estimate), so 10.6 s.
+    assert case.speed_m_s == 4.0
+    assert case.settle_s == pytest.approx(0.745 + 10.6, abs=0.3)
     assert case.duration_s == pytest.approx(case.settle_s + 5.0)
 
 

@@ -7,12 +7,8 @@ import numpy as np
 import pytest
 
 from models import load_vehicle
-from postproc.steady_state import (
-    SteadyStateError,
-    fit_steady_sine,
-    settling_time_s,
-    slowest_time_constant_s,
-)
+from models.linear import slowest_time_constant_s
+from postproc.steady_state import SteadyStateError, fit_steady_sine, settling_time_s
 
 F_HZ = 1.3
 TAU_S = 1.5
