@@ -1,0 +1,153 @@
+"""Sensitivity study: closed-form identities, step convergence, Tab. 2 family, ranking, MuJoCo.
+
+Speeds are a handful of values across 1-15 m/s so the linear tests take well under a second
+each; the simulation test rides 2 x 60 s (about half a second).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from models import load_vehicle
+from models.linear import coupling_coefficient
+from postproc.sensitivity import (
+    Elasticities,
+    Parameter,
+    coupling_family,
+    coupling_scale,
+    elasticities,
+    perturbed,
+    speed_elasticity,
+)
+from postproc.sensitivity_sim import simulated_elasticity
+from postproc.third_octave import ThirdOctaveBands
+from roads.iso8608 import RoadSpectrum
+
+P = Parameter
+SPEEDS = np.array([1.5, 3.0, 6.0, 9.0, 12.0, 15.0])
+BANDS = ThirdOctaveBands.standard(0.8, 5.0)  # the bands around the 1.7 Hz pitch resonance
+MASS_LIKE = (P.M, P.J, P.K1, P.K2, P.C1, P.C2)
+
+
+@pytest.fixture(scope="module")
+def base():
+    return load_vehicle("base")
+
+
+@pytest.fixture(scope="module")
+def elast(base) -> Elasticities:
+    return elasticities(base, RoadSpectrum.paper(), SPEEDS, BANDS)
+
+
+def test_tab2_family_reproduces_versions_1_and_2(base):
+    # Tab. 2 gives s to 0.01, i.e. +-0.005: k1 = (P + b s J)/(a (a + b)) then moves by up to
+    # 0.005 J b / (a (a + b)) = 66 N/m (k2 by 0.005 J a / (b (a + b)) = 63 N/m); c_i = k_i c/k
+    # by 0.7 N s/m, plus the table's rounding to 1 N s/m.
+    assert coupling_coefficient(base) == pytest.approx(-0.859, abs=1e-3)
+    for name, s in (("v1", 38.72), ("v2", -42.06)):
+        paper = load_vehicle(name)
+        fam = coupling_family(base, s)
+        for attr, tol in (("k1", 70.0), ("k2", 70.0), ("c1", 1.5), ("c2", 1.5)):
+            assert getattr(fam, attr) == pytest.approx(getattr(paper, attr), abs=tol), attr
+        pitch = fam.k1 * fam.a**2 + fam.k2 * fam.b**2
+        assert pitch == pytest.approx(base.k1 * base.a**2 + base.k2 * base.b**2, rel=1e-12)
+        assert coupling_coefficient(fam) == pytest.approx(s, rel=1e-12)
+    # s_ref: each axle's term of eq. (7); versions 1 and 2 are about +-1 s_ref away.
+    assert coupling_scale(base) == pytest.approx(42.669, abs=1e-3)
+
+
+def test_coupling_family_refuses_negative_stiffness(base):
+    p = base.k1 * base.a**2 + base.k2 * base.b**2
+    with pytest.raises(ValueError, match="coupling_s"):
+        coupling_family(base, 1.01 * p / (base.a * base.J))
+
+
+def test_perturbed_changes_only_its_parameter(base):
+    v = perturbed(base, (P.C1, P.C2), np.log(1.3))
+    assert (v.c1, v.c2) == pytest.approx((14820.0, 14820.0))  # version 5 of Tab. 3
+    assert (v.k1, v.k2, v.m, v.J, v.a, v.b) == (base.k1, base.k2, base.m, base.J, base.a, base.b)
+    s = perturbed(base, P.S, 0.5)
+    assert coupling_coefficient(s) == pytest.approx(
+        coupling_coefficient(base) + 0.5 * coupling_scale(base), rel=1e-12
+    )
+
+
+def test_mass_scaling_law_elasticities_sum_to_zero(elast):
+    # m, J, k, c all times lambda leave T(jw) unchanged (D and the right-hand side both scale),
+    # so the six elasticities sum to zero exactly; what remains is the central difference's
+    # truncation (h^2/6 E''' < 1e-5 at h = 2.5e-4, measured below 4e-6).
+    rows = [elast.row(p) for p in MASS_LIKE]
+    for name in ("peak_psd", "broadband_rms", "band_rms"):
+        total = getattr(elast, name)[rows].sum(axis=0)
+        assert np.max(np.abs(total)) < 1e-5, name
+
+
+def test_dimensional_analysis_lengths_inertia_speed(base, elast):
+    # a, b x lambda, J x lambda^2, V x lambda: T -> T / lambda, road PSD x lambda^(w - 1), so
+    # E_a + E_b + 2 E_J + E_V = w - 3 for the PSD and (w - 3) / 2 for the RMS (w = 2).
+    road = RoadSpectrum.paper()
+    ev = speed_elasticity(base, road, SPEEDS, BANDS)
+    a, b, j = (elast.row(p) for p in (P.A, P.B, P.J))
+    for k, name, expected in ((0, "peak_psd", -1.0), (1, "broadband_rms", -0.5)):
+        e = getattr(elast, name)
+        assert np.max(np.abs(e[a] + e[b] + 2 * e[j] + ev[k] - expected)) < 1e-5, name
+    # Per band the truncation is larger (up to 5e-4 at h = 2.5e-4, test_step_size_convergence).
+    band = elast.band_rms
+    assert np.max(np.abs(band[a] + band[b] + 2 * band[j] + ev[2] + 0.5)) < 1e-3
+
+
+def test_step_size_convergence(base, elast):
+    # Central differences err by c h^2: the default h = 2.5e-4 and 2h differ by 3 c h^2.
+    # Measured c h^2 < 2e-5 for peak and broadband, < 1e-3 in the worst band (a band at 1 m/s
+    # whose integrand has many wheelbase zeros); round-off is ~1e-13 / h = 4e-10.
+    e2 = elasticities(base, RoadSpectrum.paper(), SPEEDS, BANDS, log_step=2 * elast.log_step)
+    assert np.max(np.abs(e2.peak_psd - elast.peak_psd)) < 1e-4
+    assert np.max(np.abs(e2.broadband_rms - elast.broadband_rms)) < 1e-4
+    assert np.max(np.abs(e2.band_rms - elast.band_rms)) < 3e-3
+
+
+def test_road_level_does_not_change_elasticities(base, elast):
+    # Every quantity is proportional to G_d(n0): elasticities depend on the waviness only.
+    smooth = elasticities(base, RoadSpectrum.iso("A"), SPEEDS, BANDS)
+    np.testing.assert_allclose(smooth.peak_psd, elast.peak_psd, atol=1e-9)
+    np.testing.assert_allclose(smooth.broadband_rms, elast.broadband_rms, atol=1e-9)
+
+
+def test_ranking_numbers(elast):
+    # The numbers this study reports (docs/sensitivity.md): J and the tyre damping of both
+    # axles (the paper's c, E_c1 + E_c2) well above m and s; the axle positions a, b above J.
+    r = elast.ranking()
+    mean = dict(zip(r.parameters, r.mean_abs_peak_psd, strict=True))
+    c = np.mean(np.abs(elast.peak_psd[elast.row(P.C1)] + elast.peak_psd[elast.row(P.C2)]))
+    assert min(mean[P.J], c) > 4.0 * max(mean[P.M], mean[P.S])
+    assert mean[P.M] < 0.05
+    assert r.rank_of(P.A) < r.rank_of(P.J) and r.rank_of(P.B) < r.rank_of(P.J)
+    assert r.parameters[-1] is P.M
+    # Near resonance and away from the wheelbase cancellation (V = 12, 15 m/s) the peak PSD
+    # goes as 1/c^2 (E_c1 + E_c2 ~ -2), and is proportional to J (~ +1.5).
+    far = SPEEDS >= 12.0
+    assert np.all(
+        np.abs(
+            c_far := (elast.peak_psd[elast.row(P.C1)] + elast.peak_psd[elast.row(P.C2)])[far] + 2.0
+        )
+        < 0.1
+    ), c_far
+    assert np.all(elast.peak_psd[elast.row(P.J)][far] > 1.2)
+
+
+def test_simulation_agrees_with_linear_elasticity(base):
+    # MuJoCo on a class-B road (tyres stay on: checked), J +-10 %, the same road for both.
+    # Against the linear response to the same road the only error is the simulation's
+    # (Euler 1 ms: 0.1 % amplitude, max_rms_error; mostly common to both rides): an RMS error
+    # e per ride moves the secant by up to 2 e / (2 ln 1.1) = 0.014 at e = 1.3e-3; measured
+    # 6.5e-3 in the 2 Hz band, 4e-4 broadband. Against the ensemble secant the finite 43 s
+    # record adds scatter (0.04 at 180 s over seeds, growing as 1/sqrt(T)): |dE| < 0.15.
+    r = simulated_elasticity(base, P.J, 8.0, seeds=(1,), duration_s=60.0, bands=BANDS)
+    assert r.share_off_ground == 0.0
+    assert r.max_rms_error < 5e-3
+    assert np.max(np.abs(r.simulated - r.same_road)) < 0.014
+    b = r.broadband()
+    assert abs(b["simulated"] - b["same_road"]) < 3e-3
+    assert abs(b["simulated"] - b["ensemble"]) < 0.15
+    assert abs(b["ensemble"] - b["derivative"]) < 0.02  # curvature over +-10 %
