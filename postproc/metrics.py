@@ -202,18 +202,22 @@ def verdict(an: CampaignAnalysis) -> list[str]:
         )
         if m.n_harmonic_lifted:
             lifted = h.lifted
-            worst = int(np.argmin(np.where(lifted, h.amplitude_ratio, np.inf)))
+            # The case the linear model gets most wrong in absolute terms: its resonance.
+            worst = int(
+                np.argmax(np.where(lifted, h.lin_amplitude_rad - h.sim_amplitude_rad, -np.inf))
+            )
             speeds = np.unique(h.speed_m_s[lifted])
             freqs = h.freq_hz[lifted]
             out.append(
                 f"It fails where a tyre leaves the road: {m.n_harmonic_lifted} cases, at "
                 f"{speeds.min():g}-{speeds.max():g} m/s and {freqs.min():.2f}-"
-                f"{freqs.max():.2f} Hz around the pitch resonance. There the simulated "
-                f"amplitude is {m.lifted_ratio_min:.2f}-{m.lifted_ratio_max:.2f} times the "
-                f"linear one; worst at {h.speed_m_s[worst]:g} m/s, {h.freq_hz[worst]:.2f} Hz: "
-                f"{1e3 * h.sim_amplitude_rad[worst]:.1f} mrad against "
-                f"{1e3 * h.lin_amplitude_rad[worst]:.1f} mrad linear, with the front tyre "
-                f"off the ground {100 * h.share_off_ground[worst, 0]:.0f} % and the rear "
+                f"{freqs.max():.2f} Hz around the pitch and bounce resonances. There the "
+                f"simulated amplitude is {m.lifted_ratio_min:.2f}-{m.lifted_ratio_max:.2f} "
+                f"times the linear one. Largest difference at {h.speed_m_s[worst]:g} m/s, "
+                f"{h.freq_hz[worst]:.2f} Hz: {1e3 * h.sim_amplitude_rad[worst]:.1f} mrad "
+                f"against {1e3 * h.lin_amplitude_rad[worst]:.1f} mrad linear "
+                f"(ratio {h.amplitude_ratio[worst]:.2f}), with the front tyre off the ground "
+                f"{100 * h.share_off_ground[worst, 0]:.0f} % and the rear "
                 f"{100 * h.share_off_ground[worst, 1]:.0f} % of the time."
             )
         onset = np.max(h.lin_force_ratio, axis=1) >= 1.0
@@ -228,6 +232,25 @@ def verdict(an: CampaignAnalysis) -> list[str]:
             f"value's {100 * an.confidence:g} % interval in {m.pitch_bands_within_ci} of "
             f"{m.bands_total} bands, of pitch acceleration in {m.acc_bands_within_ci}."
         )
+        for label, group in (
+            (
+                "tyres off the ground < 5 % of the time",
+                [c for c in an.random if np.max(c.share_off_ground) < 0.05],
+            ),
+            (
+                "tyres off the ground >= 5 % of the time",
+                [c for c in an.random if np.max(c.share_off_ground) >= 0.05],
+            ),
+        ):
+            if group:
+                inside = sum(int(np.sum(c.pitch_within_ci)) for c in group)
+                total = sum(len(c.bands) for c in group)
+                speeds = sorted({c.speed_m_s for c in group})
+                out.append(
+                    f"At {', '.join(f'{v:g}' for v in speeds)} m/s ({label}): "
+                    f"{inside} of {total} bands ({100 * inside / total:.0f} %) within the "
+                    f"interval (expected {100 * an.confidence:g} % if the linear model holds)."
+                )
         if m.bands_too_short:
             out.append(
                 f"A record of {m.record_s:.0f} s gives the band RMS to +-10 % (at "

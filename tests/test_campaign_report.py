@@ -1,0 +1,149 @@
+"""The main command end to end (--quick): results store layout, summary, figures, report."""
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+SCRIPT = ROOT / "scripts" / "run_campaign.py"
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("quick")
+    proc = subprocess.run(
+        [
+            sys.executable,
+            str(SCRIPT),
+            "--quick",
+            "--out",
+            str(out),
+            "--workers",
+            "2",
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    return out, proc.stdout
+
+
+def _rows(path):
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_outputs_exist_and_summary_matches_store(quick_run):
+    out, stdout = quick_run
+    for name in ("results.h5", "summary.csv", "report.html"):
+        assert (out / name).is_file()
+    assert "report:" in stdout and "harmonic" in stdout
+    rows = _rows(out / "summary.csv")
+    with h5py.File(out / "results.h5", "r") as f:
+        assert len(rows) == len(f["cases"]) == 8
+        assert set(f["summary"]["key"].asstr()[()]) == set(f["cases"])
+        overall = json.loads(f["summary"].attrs["overall"])
+        assert overall["n_harmonic"] == 6 and overall["n_random"] == 2
+
+
+def test_store_is_plain_h5py(quick_run):
+    # Readable with h5py alone: every dataset is numeric, bool or string; every attribute a
+    # number, bool, string or array of them (no object dtype, so no pickles anywhere).
+    out, _ = quick_run
+    seen = []
+
+    def check(name, obj):
+        if isinstance(obj, h5py.Dataset):
+            assert obj.dtype.kind in "fiub" or h5py.check_string_dtype(obj.dtype), name
+            seen.append(name)
+        for key, value in obj.attrs.items():
+            arr = np.asarray(value)
+            assert arr.dtype.kind in "fiubUSO" and (
+                arr.dtype.kind != "O" or isinstance(value, str)
+            ), (name, key)
+
+    with h5py.File(out / "results.h5", "r") as f:
+        json.loads(f.attrs["campaign"])
+        f.visititems(check)
+        case = next(iter(f["cases"].values()))
+        assert case["pitch_rad"].attrs["units"] == "rad"
+        assert json.loads(case.attrs["config"])["vehicle"]["name"] == "base"
+    assert any(n.endswith("derived/sim_pitch_rms_rad") for n in seen)
+
+
+def test_cross_validation_numbers(quick_run):
+    out, _ = quick_run
+    rows = _rows(out / "summary.csv")
+    harm = [r for r in rows if r["kind"] == "harmonic"]
+    unlifted = [r for r in harm if r["lifted"] == "False"]
+    lifted = [r for r in harm if r["lifted"] == "True"]
+    assert unlifted and lifted
+    # Without lift-off the simulation equals the linear model to the MuJoCo issue's 0.5 %.
+    for r in unlifted:
+        assert abs(float(r["ratio"]) - 1.0) < 0.005, r
+    # At 12 m/s near the pitch resonance the front tyre leaves the road and the amplitude
+    # falls to about a third of the linear one (docs/rides.md: 0.37).
+    res = [
+        r
+        for r in lifted
+        if float(r["speed_m_s"]) == 12.0 and abs(float(r["freq_hz"]) - 1.78) < 0.01
+    ]
+    assert len(res) == 1
+    assert 0.3 < float(res[0]["ratio"]) < 0.45
+    assert 0.3 < float(res[0]["share_off_front"]) < 0.5
+
+
+def test_figures_and_report(quick_run):
+    out, _ = quick_run
+    figs = sorted((out / "figures").glob("*.png"))
+    assert len(figs) == 6
+    for png in figs:
+        assert png.with_suffix(".csv").is_file()
+    page = (out / "report.html").read_text()
+    assert page.count("data:image/png;base64,") == 6
+    assert "Verdict" in page and "linear model holds" in page
+    assert "long enough" in page
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (["--config", "no/such.toml"], "not found"),
+        (["--workers", "0"], "--workers"),
+        (["--quick", "--scheduler", "tcp://127.0.0.1:9"], "cannot reach"),
+    ],
+)
+def test_bad_invocations_fail_before_any_case(tmp_path, args, words):
+    proc = subprocess.run(
+        [sys.executable, str(SCRIPT), *args, "--out", str(tmp_path / "o")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert proc.returncode == 2
+    assert words in proc.stderr
+    assert not (tmp_path / "o" / "results.h5").exists()
+
+
+def test_bad_config_file_fails_at_once(tmp_path):
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text(
+        'vehicles = ["base"]\nspeeds_m_s = [5.0]\n[harmonic]\n'
+        "frequencies_hz = [1.0]\namplitude_mm = 15\n"
+    )
+    proc = subprocess.run(
+        [sys.executable, str(SCRIPT), "--config", str(cfg), "--out", str(tmp_path / "o")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert proc.returncode == 2
+    assert "harmonic.amplitude_mm" in proc.stderr
