@@ -23,6 +23,7 @@ from sim.executor import SchedulerError, connect_scheduler, default_workers
 from sim.store import ResultsStore
 
 QUICK_CONFIG = default_campaign_path().parent / "quick.toml"
+SMALL_CAMPAIGN_SIM_S = 2000.0
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -32,8 +33,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument(
         "--workers",
         type=int,
-        default=default_workers(),
-        help="local worker processes (default: the machine's cores)",
+        default=None,
+        help="local worker processes (default: the machine's cores, or 1 for a campaign "
+        "too small to repay starting worker processes)",
     )
     p.add_argument("--scheduler", help="Dask scheduler address tcp://HOST:PORT")
     p.add_argument(
@@ -50,7 +52,7 @@ def main(argv=None) -> int:
     if args.quick and args.config:
         print("error: give --quick or --config, not both", file=sys.stderr)
         return 2
-    if args.workers < 1:
+    if args.workers is not None and args.workers < 1:
         print(f"error: --workers {args.workers} is out of range; allowed: >= 1", file=sys.stderr)
         return 2
     try:
@@ -68,14 +70,20 @@ def main(argv=None) -> int:
         except SchedulerError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
+    workers = args.workers
+    if workers is None:
+        # Starting a worker process costs about 1-2 s (imports); below ~2000 simulated
+        # seconds (about 4 s of stepping on one core) one process is faster.
+        small = sum(c.duration_s for c in cases) < SMALL_CAMPAIGN_SIM_S
+        workers = 1 if small else default_workers()
     out = args.out or Path("out") / config.name
     store = ResultsStore(out)
-    where = f"Dask scheduler {args.scheduler}" if client else f"{args.workers} worker(s)"
+    where = f"Dask scheduler {args.scheduler}" if client else f"{workers} worker(s)"
     print(f"campaign {config.name}: {len(cases)} cases on {where} -> {out}")
     t0 = time.perf_counter()
     try:
         run = run_campaign(
-            config, store, workers=args.workers, client=client, progress=not args.no_progress
+            config, store, workers=workers, client=client, progress=not args.no_progress
         )
     finally:
         if client is not None:
