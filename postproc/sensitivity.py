@@ -26,11 +26,13 @@ A change of s by s_ref is what a 100 % change of one axle's moment k_i a_i would
 also the step the paper takes: its versions 1 and 2 lie at (s - s_base) / s_ref = +0.93 and
 -0.96. So E_s is on the same footing as E_k1, E_k2.
 
-Numerics: central differences in ln p (in s / s_ref for s) with step h (default 1e-3). The
-truncation error is h^2/6 times the third derivative, ~1e-7 for h = 1e-3; the quantities are
-computed to ~1e-12 relative (Brent's method to 1e-9 Hz for the peak, whose value error is
-quadratic in that; fixed Gauss-Legendre nodes for the bands), so round-off contributes
-~1e-12 / h = 1e-9. A second step size must give the same numbers (tests). The peak over
+Numerics: central differences in ln p (in s / s_ref for s) with step h = 2.5e-4 (default).
+Their error is c h^2 (truncation); measured by comparison with h = 5e-4 and 1e-3 on the base
+vehicle over 1-15 m/s (the error falls 4x per halving), c h^2 is below 1e-5 for the peak PSD
+and the broadband RMS and below 5e-4 in the worst band (a band at 1 m/s that holds many
+wheelbase zeros). The quantities are computed to ~1e-13 relative (Brent's method to 1e-9 Hz
+for the peak, whose value error is quadratic in that; fixed Gauss-Legendre nodes for the
+bands), so round-off adds ~1e-13 / h = 4e-10. The peak over
 frequency is a maximum of local maxima: where two local maxima have nearly the same height
 the maximum has a kink and its elasticity jumps; :attr:`Elasticities.peak_switch` flags the
 speeds where the two evaluations found their maxima at different local maxima.

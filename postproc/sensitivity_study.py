@@ -73,9 +73,9 @@ def paper_verdict(e: Elasticities) -> str:
     above = [p.value for p in ranking.parameters[: ranking.rank_of(P.J) - 1]]
     if above:
         lines.append(
-            "Not in the paper: ranked above J by the peak PSD: "
+            "Ranked above J by the peak PSD: "
             + ", ".join(above)
-            + " (the paper did not vary the axle positions or each tyre's stiffness alone)."
+            + " (the paper varied neither axle position)."
         )
     lines.append("Ranking by peak PSD: " + " > ".join(p.value for p in ranking.parameters))
     return "\n".join(lines)
