@@ -45,37 +45,58 @@ def _save(fig, path: Path) -> Path:
 
 
 def amplitude_curves(an: CampaignAnalysis, out_dir: Path, vehicle: str) -> Path:
-    """Fig. 6: steady pitch amplitude vs input frequency per speed, with |T| A overlaid."""
+    """Fig. 6: steady pitch amplitude vs input frequency, one panel per speed, |T| A overlaid."""
     h = an.harmonic
     v = an.vehicles[vehicle]
     sel_v = np.array(h.vehicle) == vehicle
     speeds = np.unique(h.speed_m_s[sel_v])
-    fig, ax = plt.subplots(figsize=(9, 5.5))
-    colours = plt.cm.viridis(np.linspace(0, 0.95, len(speeds)))
+    ncol = min(4, speeds.size)
+    nrow = -(-speeds.size // ncol)
+    fig, axes = plt.subplots(
+        nrow, ncol, figsize=(3.4 * ncol, 2.6 * nrow), squeeze=False, sharex=True, sharey=True
+    )
     rows = []
-    for colour, speed in zip(colours, speeds, strict=True):
+    amp = float(h.amplitude_m[sel_v][0])
+    for ax, speed in zip(axes.flat, speeds, strict=False):
         sel = sel_v & (h.speed_m_s == speed)
         order = np.argsort(h.freq_hz[sel])
         f = h.freq_hz[sel][order]
         sim = h.sim_amplitude_rad[sel][order]
         lifted = h.lifted[sel][order]
-        amp = float(h.amplitude_m[sel][0])
-        fine = np.linspace(f.min(), f.max(), 400)
-        ax.plot(fine, 1e3 * np.abs(transmittance(v, fine, speed)) * amp, color=colour, lw=1)
-        ax.plot(f[~lifted], 1e3 * sim[~lifted], "o", ms=3.5, color=colour, label=f"{speed:g} m/s")
-        ax.plot(f[lifted], 1e3 * sim[lifted], "x", ms=5, color=colour)
+        fine = np.linspace(f.min(), f.max(), 600)
+        ax.plot(
+            fine,
+            1e3 * np.abs(transmittance(v, fine, speed)) * amp,
+            "k-",
+            lw=1,
+            label="linear |T| A",
+        )
+        ax.plot(
+            f[~lifted], 1e3 * sim[~lifted], "o", ms=3, color="tab:blue", label="MuJoCo, on the road"
+        )
+        ax.plot(
+            f[lifted],
+            1e3 * sim[lifted],
+            "x",
+            ms=4,
+            color="tab:red",
+            label="MuJoCo, tyre lifted off",
+        )
+        ax.set_title(f"{speed:g} m/s", fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.tick_params(labelsize=7)
         rows += [
             (float(speed), float(fi), float(si), float(li), bool(lf))
             for fi, si, li, lf in zip(f, sim, h.lin_amplitude_rad[sel][order], lifted, strict=True)
         ]
-    ax.set_xlabel("input frequency [Hz]")
-    ax.set_ylabel("pitch amplitude [mrad]")
-    ax.set_title(
-        f"{vehicle}: steady pitch amplitude, road amplitude {1e3 * amp:g} mm\n"
-        "markers: MuJoCo (o: tyres on the road, x: a tyre lifted off); lines: |T| A"
+    for ax in axes.flat[speeds.size :]:
+        ax.set_visible(False)
+    axes[0, 0].legend(fontsize=6)
+    fig.supxlabel("input frequency [Hz]")
+    fig.supylabel("pitch amplitude [mrad]")
+    fig.suptitle(
+        f"{vehicle}: steady pitch amplitude on harmonic roads of {1e3 * amp:g} mm", fontsize=10
     )
-    ax.legend(ncol=3, fontsize=7, title="speed")
-    ax.grid(alpha=0.3)
     _write_csv(
         out_dir / f"fig6_amplitude_{vehicle}.csv",
         ["speed_m_s", "freq_hz", "sim_amplitude_rad", "lin_amplitude_rad", "lifted"],

@@ -136,6 +136,61 @@ def format_summary(an: CampaignAnalysis) -> str:
     return "\n".join(lines)
 
 
+def _sensitivity(an: CampaignAnalysis, config, fig_dir: Path, figures: dict) -> list:
+    """The linear model's parameter elasticities at the campaign's speeds and road (issue 5)."""
+    from postproc.sensitivity import elasticities
+    from postproc.sensitivity_figures import plot_elasticities, plot_ranking
+    from postproc.sensitivity_study import paper_verdict
+    from roads import RoadSpectrum
+
+    spectrum = config.random.spectrum if config.random is not None else RoadSpectrum.paper()
+    sections = []
+    for name, vehicle in an.vehicles.items():
+        e = elasticities(vehicle, spectrum, np.asarray(config.speeds_m_s, dtype=float))
+        ranking = e.ranking()
+        figures[f"Sensitivity: elasticities against speed ({name})"] = plot_elasticities(
+            e, fig_dir / f"sensitivity_{name}"
+        )[0]
+        figures[f"Sensitivity: ranking ({name})"] = plot_ranking(
+            ranking, fig_dir / f"sensitivity_ranking_{name}"
+        )[0]
+        sections.append(
+            (
+                f"Sensitivity of the pitch ride ({name}, linear model)",
+                ranking.format() + "\n\n" + paper_verdict(e),
+            )
+        )
+    return sections
+
+
+def _linear_study(an: CampaignAnalysis, config, out_dir: Path, figures: dict) -> None:
+    """The paper's section-3 figures (Figs. 2-5) from the linear model, beside the rides."""
+    from models import bundled_vehicle_names, load_vehicle
+    from postproc.linear_study import run_linear_study
+    from roads import RoadSpectrum
+
+    spectrum = config.random.spectrum if config.random is not None else RoadSpectrum.paper()
+    vehicles = list(an.vehicles.values())
+    names = {v.name for v in vehicles}
+    # Figs. 4-5 compare the bundled versions 1-5 with the base vehicle.
+    vehicles += [load_vehicle(n) for n in bundled_vehicle_names() if n not in names]
+    result = run_linear_study(vehicles, out_dir, road=spectrum)
+    pngs = {p.name: p for p in result.files if p.suffix == ".png"}
+    for name in an.vehicles:
+        figures[f"Linear model: |T| against speed and frequency, Fig. 2 ({name})"] = pngs[
+            f"amplitude_map_{name}.png"
+        ]
+        figures[f"Linear model: pitch PSD on the random road, Fig. 3 ({name})"] = pngs[
+            f"pitch_psd_map_{name}.png"
+        ]
+    figures["Linear model: versions 1-2 against base (coupling s), Fig. 4"] = pngs[
+        "comparison_fig4.png"
+    ]
+    figures["Linear model: versions 3-5 against base (m, J, damping), Fig. 5"] = pngs[
+        "comparison_fig5.png"
+    ]
+
+
 def report_campaign(store, config, *, timings: dict | None = None) -> CampaignOutputs:
     """Analyse the stored campaign, write derived results, summary.csv, figures, report.html.
 
@@ -151,7 +206,10 @@ def report_campaign(store, config, *, timings: dict | None = None) -> CampaignOu
     keys = [c.key for c in config.cases()]
     attrs = config.to_attrs()
     an = analyse_store(store.path, keys, attrs)
-    figures = write_all(an, store.out_dir / "figures")
+    figures: dict = {}
+    _linear_study(an, config, store.out_dir / "linear_study", figures)
+    figures |= write_all(an, store.out_dir / "figures")
+    sections = _sensitivity(an, config, store.out_dir / "figures", figures)
     store.consolidate(attrs, keep_keys=set(keys), extra=lambda f: write_derived(f, an))
     summary = _write_summary_csv(store.out_dir / "summary.csv", an)
     report = write_report(

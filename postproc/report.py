@@ -103,6 +103,7 @@ def write_report(
     *,
     code_version: str = "",
     timings: dict | None = None,
+    sections: list | None = None,
 ) -> Path:
     """Write the report to ``path`` and return it.
 
@@ -115,6 +116,8 @@ def write_report(
     code_version : str
     timings : dict, optional
         Run figures (wall time, cases run/skipped, speed-up) to show.
+    sections : list of (title, preformatted text), optional
+        Further sections (e.g. the sensitivity ranking), shown before the figures.
     """
     m = overall_metrics(an)
     parts = [
@@ -211,6 +214,8 @@ def write_report(
                 ],
             )
         )
+    for title, text in sections or []:
+        parts.append(f"<h2>{html.escape(title)}</h2><pre>{html.escape(text)}</pre>")
     parts.append("<h2>Figures</h2>")
     for caption, p in figures.items():
         parts.append(
