@@ -24,6 +24,7 @@ outside the small-angle model) raises :class:`RideDivergedError` naming what to 
 
 from __future__ import annotations
 
+import enum
 import math
 import os
 from dataclasses import dataclass, field
@@ -41,13 +42,16 @@ from models.mjcf import (
     build_model,
     tyre_control,
 )
+from models.mjcf_drive import DriveOptions
 from roads import Road
 
 __all__ = [
     "CHUNK_STEPS",
     "DATASET_UNITS",
     "DEFAULT_OUTPUT_RATE_HZ",
+    "DRIVE_DATASET_UNITS",
     "LiftOffStats",
+    "Mode",
     "RideConfig",
     "RideDivergedError",
     "RideResult",
@@ -72,6 +76,26 @@ DATASET_UNITS = {
     "tyre_force_n": "N",
     "in_contact": "1",
 }
+
+
+#: Extra datasets of a drive-mode ride (sim.drive) and their units.
+DRIVE_DATASET_UNITS = {
+    "position_m": "m",
+    "speed_m_s": "m/s",
+    "drive_force_n": "N",
+    "drive_height_m": "m",
+    "surface_m": "m",
+    "contact_force_n": "N",
+}
+
+
+class Mode(enum.Enum):
+    """How the road reaches the tyres."""
+
+    #: Each tyre driven from below by the road at its axle (models.mjcf); the default.
+    RIG = "rig"
+    #: The vehicle travels over the road as height fields (models.mjcf_drive, sim.drive).
+    DRIVE = "drive"
 
 
 class RideDivergedError(RuntimeError):
@@ -107,6 +131,10 @@ class RideConfig:
     start_distance_m : float
         Distance of the front wheel along the road at t = 0 [m] (default 0); the rear wheel is
         (a + b) behind it. Roads defined only on [0, L] (random, measured) need >= a + b.
+    mode : Mode
+        ``Mode.RIG`` (default) or ``Mode.DRIVE`` (sim.drive).
+    drive : DriveOptions
+        Switches of the drive mode (recorded for rig rides too, where they do nothing).
     """
 
     vehicle: Vehicle
@@ -118,8 +146,16 @@ class RideConfig:
     integrator: Integrator = DEFAULT_INTEGRATOR
     stats_start_s: float = 0.0
     start_distance_m: float = 0.0
+    mode: Mode = Mode.RIG
+    drive: DriveOptions = field(default_factory=DriveOptions)
 
     def __post_init__(self) -> None:
+        if not isinstance(self.mode, Mode):
+            raise TypeError(
+                f"mode = {self.mode!r} is not a Mode; allowed: {', '.join(m.name for m in Mode)}"
+            )
+        if not isinstance(self.drive, DriveOptions):
+            raise TypeError(f"drive = {self.drive!r} is not a models.mjcf_drive.DriveOptions")
         if not isinstance(self.vehicle, Vehicle):
             raise TypeError(f"vehicle = {self.vehicle!r} is not a models.Vehicle")
         if not isinstance(self.road, Road):
@@ -191,6 +227,8 @@ class RideConfig:
             "integrator": self.integrator.name,
             "stats_start_s": float(self.stats_start_s),
             "start_distance_m": float(self.start_distance_m),
+            "mode": self.mode.name,
+            "drive_options": self.drive.to_attrs(),
         }
 
 
@@ -248,6 +286,12 @@ class RideResult:
     in_contact : (n, 2) ndarray of bool
         Tyre force > 0.
     liftoff : LiftOffStats
+    extra : dict of str to ndarray
+        Drive mode only (:data:`DRIVE_DATASET_UNITS`): position_m, speed_m_s (n,) of the
+        carriage; drive_force_n (n,) the servo force that holds the speed; drive_height_m (n,)
+        height of its line of action above the mean road under the wheels; surface_m (n, 2)
+        the surface each shoe followed (road or disc envelope); contact_force_n (n, 2)
+        vertical shoe-road contact force.
     """
 
     config: RideConfig
@@ -260,10 +304,15 @@ class RideResult:
     tyre_force_n: np.ndarray
     in_contact: np.ndarray
     liftoff: LiftOffStats = field(repr=False)
+    extra: dict = field(default_factory=dict, repr=False)
 
     def datasets(self) -> dict[str, np.ndarray]:
-        """The recorded arrays by dataset name (keys of :data:`DATASET_UNITS`)."""
-        return {name: getattr(self, name) for name in DATASET_UNITS}
+        """The recorded arrays by dataset name (keys of :meth:`units`)."""
+        return {name: getattr(self, name) for name in DATASET_UNITS} | dict(self.extra)
+
+    def units(self) -> dict[str, str]:
+        """Units of :meth:`datasets`."""
+        return dict(DATASET_UNITS) | {k: DRIVE_DATASET_UNITS[k] for k in self.extra}
 
 
 class _LiftOffCounter:
@@ -330,7 +379,7 @@ def _diverged(config: RideConfig, t_s: float, reason: str) -> RideDivergedError:
 
 
 def _check_batch(configs: list[RideConfig]) -> None:
-    keys = ("duration_s", "output_rate_hz", "timestep_s", "integrator", "stats_start_s")
+    keys = ("duration_s", "output_rate_hz", "timestep_s", "integrator", "stats_start_s", "mode")
     if not all(isinstance(c, RideConfig) for c in configs):
         raise TypeError("run_rides: every config must be a RideConfig")
     for c in configs[1:]:
@@ -373,6 +422,10 @@ def run_rides(configs, nthread: int | None = None) -> list[RideResult]:
         return []
     _check_batch(configs)
     c0 = configs[0]
+    if c0.mode is Mode.DRIVE:
+        from .drive import run_drive_rides  # sim.drive builds on this module
+
+        return run_drive_rides(configs, nthread)
     nb = len(configs)
     nthread = min(nb, os.cpu_count() or 1) if nthread is None else max(1, min(nthread, nb))
     dt, dec, n_steps = c0.timestep_s, c0.decimation, c0.n_steps
