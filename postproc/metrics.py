@@ -173,7 +173,8 @@ def overall_metrics(an: CampaignAnalysis) -> OverallMetrics:
         rnd["bands_total"] = sum(len(c.bands) for c in an.random)
         rnd["pitch_bands_within_ci"] = int(sum(np.sum(c.pitch_within_ci) for c in an.random))
         rnd["acc_bands_within_ci"] = int(sum(np.sum(c.acc_within_ci) for c in an.random))
-        enough = c0.required_record_s <= c0.record_s
+        # Long enough in a band when it is so at every speed (the need varies with speed).
+        enough = np.all([c.required_record_s <= c.record_s for c in an.random], axis=0)
         rnd["bands_long_enough"] = [
             lab for lab, e in zip(c0.bands.labels, enough, strict=True) if e
         ]

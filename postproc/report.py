@@ -7,6 +7,8 @@ import datetime as _dt
 import html
 from pathlib import Path
 
+import numpy as np
+
 from models.linear import coupling_coefficient, modes
 from postproc.campaign_analysis import CampaignAnalysis
 from postproc.metrics import case_metrics, overall_metrics, verdict
@@ -19,7 +21,7 @@ color:#222;line-height:1.45}
 h1{font-size:1.6em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:1.8em}
 table{border-collapse:collapse;font-size:.85em;margin:.6em 0}
 td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}th{background:#f3f3f3}
-td.l,th.l{text-align:left}tr.lift td{background:#fff1e6}
+td.l,th.l{text-align:left}tr.lift td{background:#fff1e6}td.out{background:#f6c9c9}
 .verdict{background:#eef6ee;border-left:4px solid #4a4;padding:.6em 1em}
 img{max-width:100%;border:1px solid #ddd;margin:.4em 0}
 figure{margin:1em 0}figcaption{font-size:.9em;color:#555}
@@ -94,6 +96,48 @@ def _campaign_section(an: CampaignAnalysis) -> str:
         if k not in ("postproc",)
     ]
     return "<ul>" + "".join(items) + "</ul>"
+
+
+def _random_tables(an: CampaignAnalysis) -> str:
+    """Per band and speed: sim/linear band RMS ratio (outside the interval shaded) and the
+    record length needed for +-10 % at the campaign's confidence."""
+    cases = sorted(an.random, key=lambda c: (c.vehicle, c.speed_m_s, c.seed))
+    labels = cases[0].bands.labels
+    head = "".join(f"<th>{html.escape(lab)}</th>" for lab in labels)
+
+    def row(c, values, bad):
+        cells = "".join(
+            f"<td{' class=out' if b else ''}>{x:.3g}</td>" for x, b in zip(values, bad, strict=True)
+        )
+        lift = f" ({100 * float(np.max(c.share_off_ground)):.1f} % off)" if c.lifted else ""
+        return (
+            f'<tr><td class="l">{html.escape(c.vehicle)} {c.speed_m_s:g} m/s '
+            f"seed {c.seed}{lift}</td>{cells}</tr>"
+        )
+
+    out = [
+        "<h3>Band RMS of pitch angle, simulated / linear</h3>",
+        f"<p>Shaded: the linear value lies outside the simulated value's "
+        f"{100 * an.confidence:g} % interval.</p>",
+        f"<table><tr><th>case \\ band [Hz]</th>{head}</tr>",
+    ]
+    out += [row(c, c.sim_pitch_rms_rad / c.lin_pitch_rms_rad, ~c.pitch_within_ci) for c in cases]
+    out.append("</table><h3>Band RMS of pitch acceleration, simulated / linear</h3>")
+    out.append(f"<table><tr><th>case \\ band [Hz]</th>{head}</tr>")
+    out += [row(c, c.sim_acc_rms_rad_s2 / c.lin_acc_rms_rad_s2, ~c.acc_within_ci) for c in cases]
+    out.append(
+        "</table><h3>Is the record long enough? Record needed for a ±10 % band RMS "
+        f"at {100 * an.confidence:g} % confidence [s]</h3>"
+    )
+    out.append(
+        f"<p>Shaded: longer than the record used ({cases[0].record_s:.0f} s after the "
+        "transient). Degrees of freedom from the linear PSD's shape in each band and the "
+        "Hann window (postproc.confidence).</p>"
+    )
+    out.append(f"<table><tr><th>case \\ band [Hz]</th>{head}</tr>")
+    out += [row(c, c.required_record_s, c.required_record_s > c.record_s) for c in cases]
+    out.append("</table>")
+    return "\n".join(out)
 
 
 def write_report(
@@ -182,38 +226,7 @@ def write_report(
             )
         )
     if an.random:
-        c0 = an.random[0]
-        parts.append("<h3>Is the record long enough? (band by band)</h3>")
-        parts.append(
-            _table(
-                [
-                    "band [Hz]",
-                    "bandwidth [Hz]",
-                    "dof 2BT",
-                    "record [s]",
-                    "needed for ±10 % [s]",
-                    "long enough",
-                ],
-                [
-                    [
-                        lab,
-                        float(hi - lo),
-                        float(d),
-                        c0.record_s,
-                        float(req),
-                        "yes" if req <= c0.record_s else "no",
-                    ]
-                    for lab, lo, hi, d, req in zip(
-                        c0.bands.labels,
-                        c0.bands.lower_hz,
-                        c0.bands.upper_hz,
-                        c0.dof,
-                        c0.required_record_s,
-                        strict=True,
-                    )
-                ],
-            )
-        )
+        parts.append(_random_tables(an))
     for title, text in sections or []:
         parts.append(f"<h2>{html.escape(title)}</h2><pre>{html.escape(text)}</pre>")
     parts.append("<h2>Figures</h2>")
