@@ -30,8 +30,11 @@ worst amplitude error 0.40 % at ``timestep_s = 1e-3`` (v1/v2 near 3 Hz; 0.28 % f
 and 0.16 % at 5e-4, phase below 0.35 and 0.17 degrees (largest at the pitch resonance,
 where the phase is steepest). ``RK4`` at 1 ms is below 0.01 % but costs 3.5 times as much
 per simulated second (145 k against 470-600 k steps/s on one core); ``implicitfast`` errs
-as much as Euler with the opposite sign. Default: Euler at 0.5 ms (a 150 s ride in about
-0.55 s). See docs/mjcf_model.md.
+as much as Euler with the opposite sign. Euler's error is relative to each axle's own
+response, so where the front and rear contributions nearly cancel it is large relative to
+|T| (v1 at 10 m/s and 2.0 Hz: +2.2 % at 0.5 ms). Default: ``RK4`` at 1 ms, < 0.01 % and
+0.002 degrees everywhere including those points, a 150 s ride in about 0.84 s (179 k
+steps/s, 0.97 of a bare ``mj_step`` loop; benchmarks/bench_ride.py). See docs/mjcf_model.md.
 """
 
 from __future__ import annotations
@@ -65,8 +68,8 @@ class Integrator(Enum):
     RK4 = "RK4"
 
 
-DEFAULT_TIMESTEP_S = 5e-4
-DEFAULT_INTEGRATOR = Integrator.EULER
+DEFAULT_TIMESTEP_S = 1e-3
+DEFAULT_INTEGRATOR = Integrator.RK4
 
 # Upper actuator force limit [N]: far above any tyre load, only there because MuJoCo's
 # forcerange needs two finite numbers. Divergence is caught by sim.ride, not by this cap.

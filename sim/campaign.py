@@ -8,6 +8,7 @@ A campaign file (``campaigns/paper.toml`` is the embedded default)::
     speeds_m_s = [1.0, 2.0, 3.0]
     output_rate_hz = 100.0              # rate of the stored time series
     timestep_s = 0.001                  # MuJoCo step
+    integrator = "RK4"                  # or "Euler", "implicitfast" (models.mjcf.Integrator)
 
     [harmonic]                          # optional: harmonic roads
     amplitude_m = 0.015
@@ -46,6 +47,7 @@ from pathlib import Path
 
 from models import Vehicle, VehicleFileError, load_vehicle
 from models.linear import slowest_time_constant_s
+from models.mjcf import Integrator
 from roads import HarmonicRoad, IsoClass, RoadSpectrum
 
 __all__ = [
@@ -196,6 +198,7 @@ class Case:
     duration_s: float
     output_rate_hz: float
     timestep_s: float
+    integrator: str = "RK4"
     amplitude_m: float = 0.0
     wavelength_m: float = 0.0
     settle_s: float = 0.0
@@ -219,6 +222,7 @@ class Case:
             "duration_s": self.duration_s,
             "output_rate_hz": self.output_rate_hz,
             "timestep_s": self.timestep_s,
+            "integrator": self.integrator,
             "model_version": CASE_MODEL_VERSION,
         }
         if self.kind is CaseKind.HARMONIC:
@@ -308,6 +312,7 @@ class CampaignConfig:
     speeds_m_s: tuple[float, ...]
     output_rate_hz: float = 100.0
     timestep_s: float = 0.001
+    integrator: str = "RK4"
     harmonic: HarmonicSpec | None = None
     random: RandomSpec | None = None
     postproc: PostprocSpec = field(default_factory=PostprocSpec)
@@ -316,7 +321,11 @@ class CampaignConfig:
     def cases(self) -> list[Case]:
         """All cases, harmonic first, in a stable order."""
         out: list[Case] = []
-        common = {"output_rate_hz": self.output_rate_hz, "timestep_s": self.timestep_s}
+        common = {
+            "output_rate_hz": self.output_rate_hz,
+            "timestep_s": self.timestep_s,
+            "integrator": self.integrator,
+        }
         for vehicle in self.vehicles:
             h = self.harmonic
             if h is not None:
@@ -364,6 +373,7 @@ class CampaignConfig:
             "speeds_m_s": list(self.speeds_m_s),
             "output_rate_hz": self.output_rate_hz,
             "timestep_s": self.timestep_s,
+            "integrator": self.integrator,
             "postproc": {
                 "band_lo_hz": self.postproc.band_lo_hz,
                 "band_hi_hz": self.postproc.band_hi_hz,
@@ -374,6 +384,7 @@ class CampaignConfig:
 
 
 _TOP = {
+    "integrator",
     "name",
     "description",
     "vehicles",
@@ -538,6 +549,11 @@ def parse_campaign(data: dict, src: str = "<in memory>") -> CampaignConfig:
     dt = _num(
         src, "timestep_s", data.get("timestep_s", 0.001), lo=0.0, lo_open=True, allowed="> 0 s"
     )
+    integrator = data.get("integrator", "RK4")
+    allowed_integrators = [i.name for i in Integrator]
+    if not isinstance(integrator, str) or integrator.upper() not in allowed_integrators:
+        raise _err(src, "integrator", integrator, ", ".join(allowed_integrators))
+    integrator = integrator.upper()
     steps_per_sample = 1.0 / (out_rate * dt)
     if (
         abs(steps_per_sample - round(steps_per_sample)) > 1e-9 * steps_per_sample
@@ -583,6 +599,7 @@ def parse_campaign(data: dict, src: str = "<in memory>") -> CampaignConfig:
         speeds_m_s=speeds,
         output_rate_hz=out_rate,
         timestep_s=dt,
+        integrator=integrator,
         harmonic=harmonic,
         random=random,
         postproc=post,

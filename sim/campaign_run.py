@@ -29,6 +29,8 @@ def simulate_case(case: Case) -> dict:
     dict with keys ``attrs`` (dict of scalars and JSON-able values), ``series`` (dict of
     arrays), ``units`` (dict of str), ``wall_s`` (float, wall time of the ride).
     """
+    from models.mjcf import Integrator
+
     from .ride import DATASET_UNITS, RideConfig, run_ride
 
     t0 = time.perf_counter()
@@ -39,6 +41,7 @@ def simulate_case(case: Case) -> dict:
         duration_s=case.duration_s,
         output_rate_hz=case.output_rate_hz,
         timestep_s=case.timestep_s,
+        integrator=Integrator[case.integrator],
         stats_start_s=case.settle_s,
         start_distance_m=case.start_distance_m,
     )

@@ -92,3 +92,12 @@ def test_steady_window_must_hold_four_periods():
     data = GOOD | {"harmonic": {"frequencies_hz": [0.3, 1.0], "steady_s": 10.0}}
     with pytest.raises(CampaignConfigError, match="4 periods"):
         parse_campaign(data)
+
+
+def test_integrator_enters_the_case_key():
+    rk4 = parse_campaign(GOOD).cases()
+    euler = parse_campaign(GOOD | {"integrator": "Euler"}).cases()
+    assert rk4[0].integrator == "RK4" and euler[0].integrator == "EULER"
+    assert not {c.key for c in rk4} & {c.key for c in euler}
+    with pytest.raises(CampaignConfigError, match="integrator"):
+        parse_campaign(GOOD | {"integrator": "leapfrog"})

@@ -9,11 +9,14 @@ import pytest
 import sim.ride as ride_module
 from models import bundled_vehicle_names, load_vehicle
 from models.linear import axle_transfer_functions, transmittance
+from models.mjcf import DEFAULT_TIMESTEP_S, Integrator
 from models.nonlinear import simulate_nonlinear
 from postproc.steady_state import fit_steady_sine, settling_time_s
 from roads import HarmonicRoad, RandomRoad
 from sim.ride import RideConfig, RideDivergedError, run_ride, run_rides
 from sim.ride_io import read_ride, write_ride
+
+STEP_RATE_HZ = 1.0 / DEFAULT_TIMESTEP_S
 
 AMPLITUDE_M = 1e-3
 SPEEDS_M_S = (2.0, 7.0, 15.0)
@@ -42,14 +45,38 @@ def test_linear_regime_matches_transmittance(name):
     for (f, V), r in zip(cases, run_rides(configs), strict=True):
         fit = fit_steady_sine(r.t_s, r.pitch_rad, f, settling_time_s(v, f))
         expected = transmittance(v, f, V) * AMPLITUDE_M
-        tf = axle_transfer_functions(v, f)
-        # The ride's error is a fraction of each axle's own response; where the front and rear
-        # contributions nearly cancel (|T| well below |T_x1| + |T_x2|) it is relative to those,
-        # not to |T|. Semi-implicit Euler at 0.5 ms errs by < 0.2 % of them (measured).
-        scale = max(abs(expected), 0.1 * (abs(tf["pitch_x1"]) + abs(tf["pitch_x2"])) * AMPLITUDE_M)
-        assert abs(fit.amplitude - abs(expected)) <= 5e-3 * scale, (name, f, V)
+        # The accuracy, 0.5 % and 1 degree, relative to |T| itself. The default
+        # (RK4, 1 ms) errs by < 0.01 % (docs/mjcf_model.md), so the margin is wide.
+        assert abs(fit.amplitude / abs(expected) - 1.0) <= 5e-3, (name, f, V)
         phase_err = np.angle(np.exp(1j * (fit.phase_rad - np.angle(expected))))
-        assert abs(phase_err) * abs(expected) <= math.radians(1.0) * scale, (name, f, V)
+        assert abs(phase_err) <= math.radians(1.0), (name, f, V)
+
+
+@pytest.mark.parametrize(
+    ("name", "speed", "f"), [("v1", 10.0, 2.0), ("v2", 15.0, 2.0), ("v1", 10.0, 1.95)]
+)
+def test_linear_regime_where_front_and_rear_nearly_cancel(name, speed, f):
+    # There |T| is 2.5-13 % of |T_x1| + |T_x2|, so the ride's error relative to |T| is 8-40
+    # times its error relative to each axle's response: Euler at 0.5 ms missed 0.5 % here
+    # (+2.2 %, -0.51 %, +0.59 %); the RK4 default must not.
+    v = load_vehicle(name)
+    tf = axle_transfer_functions(v, f)
+    expected = transmittance(v, f, speed) * AMPLITUDE_M
+    assert abs(expected) < 0.15 * (abs(tf["pitch_x1"]) + abs(tf["pitch_x2"])) * AMPLITUDE_M
+    settle = settling_time_s(v, f) + v.wheelbase_m / speed
+    r = run_ride(
+        RideConfig(
+            v,
+            HarmonicRoad.from_frequency(f, speed, AMPLITUDE_M),
+            speed,
+            math.ceil(settle + 8.0),
+            100.0,
+        )
+    )
+    fit = fit_steady_sine(r.t_s, r.pitch_rad, f, settle)
+    assert abs(fit.amplitude / abs(expected) - 1.0) <= 5e-3
+    phase_err = np.angle(np.exp(1j * (fit.phase_rad - np.angle(expected))))
+    assert abs(phase_err) <= math.radians(1.0)
 
 
 def test_unsprung_mass_does_not_move_linear_response(base):
@@ -113,15 +140,15 @@ def test_chunked_and_batched_rides_equal_single_call(base, monkeypatch):
 
 def test_decimation_picks_exact_step_samples(base):
     road = HarmonicRoad.from_frequency(1.79, 12.0, 0.015)
-    fine = run_ride(RideConfig(base, road, 12.0, 3.0, output_rate_hz=2000.0))
+    fine = run_ride(RideConfig(base, road, 12.0, 3.0, output_rate_hz=STEP_RATE_HZ))
     coarse = run_ride(RideConfig(base, road, 12.0, 3.0, output_rate_hz=200.0))
-    assert np.array_equal(coarse.pitch_rad, fine.pitch_rad[::10])
+    assert np.array_equal(coarse.pitch_rad, fine.pitch_rad[:: round(STEP_RATE_HZ / 200.0)])
     np.testing.assert_allclose(coarse.t_s, np.arange(600) / 200.0, rtol=0, atol=1e-12)
 
 
 def test_liftoff_statistics_seen_at_step_rate(base):
     road = HarmonicRoad.from_frequency(1.79, 12.0, 0.015)
-    r = run_ride(RideConfig(base, road, 12.0, 10.0, output_rate_hz=2000.0))
+    r = run_ride(RideConfig(base, road, 12.0, 10.0, output_rate_hz=STEP_RATE_HZ))
     off = ~r.in_contact  # every step: the step-rate statistics must agree exactly
     np.testing.assert_allclose(r.liftoff.share_off_ground, off.mean(axis=0), rtol=0, atol=1e-15)
     liftoffs = np.count_nonzero(off[1:] & ~off[:-1], axis=0)
@@ -146,9 +173,13 @@ def test_random_road_ride_starts_at_rest_on_the_road(base):
     r = run_ride(config)
     h, rate = config.wheel_inputs(np.array([0.0]))
     assert r.pitch_rad[0] == pytest.approx((h[0, 0] - h[0, 1]) / base.wheelbase_m, abs=1e-15)
-    # Spring at its static load; the damper sees the road rate under a body at rest.
+    # Spring at its static load; the damper sees the road rate under a body at rest. The
+    # control of step 0 is the road at t = 0 (Euler) or at the half step (RK4, sim.ride).
+    t_ctrl = 0.5 * config.timestep_s if config.integrator is Integrator.RK4 else 0.0
+    hc, rc = config.wheel_inputs(np.array([t_ctrl]))
     static = base.m * 9.81 * base.b / base.wheelbase_m
-    assert r.tyre_force_n[0, 0] == pytest.approx(static + base.c1 * rate[0, 0], rel=1e-12)
+    expected = static + base.k1 * (hc[0, 0] - h[0, 0]) + base.c1 * rc[0, 0]
+    assert r.tyre_force_n[0, 0] == pytest.approx(expected, rel=1e-12)
     assert np.all(np.isfinite(r.pitch_rad))
 
 
