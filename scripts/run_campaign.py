@@ -39,6 +39,12 @@ def parse_args(argv=None) -> argparse.Namespace:
     )
     p.add_argument("--scheduler", help="Dask scheduler address tcp://HOST:PORT")
     p.add_argument(
+        "--scheduler-timeout",
+        type=float,
+        default=10.0,
+        help="seconds to wait for the scheduler before giving up (default 10)",
+    )
+    p.add_argument(
         "--quick",
         action="store_true",
         help="cut-down campaign for smoke tests (campaigns/quick.toml)",
@@ -66,7 +72,7 @@ def main(argv=None) -> int:
     client = None
     if args.scheduler:
         try:
-            client = connect_scheduler(args.scheduler)
+            client = connect_scheduler(args.scheduler, timeout_s=args.scheduler_timeout)
         except SchedulerError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2

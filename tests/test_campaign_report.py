@@ -122,7 +122,10 @@ def test_figures_and_report(quick_run):
     [
         (["--config", "no/such.toml"], "not found"),
         (["--workers", "0"], "--workers"),
-        (["--quick", "--scheduler", "tcp://127.0.0.1:9"], "cannot reach"),
+        (
+            ["--quick", "--scheduler", "tcp://127.0.0.1:9", "--scheduler-timeout", "2"],
+            "cannot reach",
+        ),
     ],
 )
 def test_bad_invocations_fail_before_any_case(tmp_path, args, words):
