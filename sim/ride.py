@@ -85,7 +85,8 @@ DRIVE_DATASET_UNITS = {
     "drive_force_n": "N",
     "drive_height_m": "m",
     "surface_m": "m",
-    "contact_force_n": "N",
+    "contact_x_m": "m",
+    "tyre_fx_n": "N",
 }
 
 
@@ -94,7 +95,8 @@ class Mode(enum.Enum):
 
     #: Each tyre driven from below by the road at its axle (models.mjcf); the default.
     RIG = "rig"
-    #: The vehicle travels over the road as height fields (models.mjcf_drive, sim.drive).
+    #: The vehicle travels; tyres push from contact points on the road (models.mjcf_drive,
+    #: sim.drive).
     DRIVE = "drive"
 
 
@@ -290,8 +292,9 @@ class RideResult:
         Drive mode only (:data:`DRIVE_DATASET_UNITS`): position_m, speed_m_s (n,) of the
         carriage; drive_force_n (n,) the servo force that holds the speed; drive_height_m (n,)
         height of its line of action above the mean road under the wheels; surface_m (n, 2)
-        the surface each shoe followed (road or disc envelope); contact_force_n (n, 2)
-        vertical shoe-road contact force.
+        the effective road of each tyre (road, or disc envelope minus R); contact_x_m (n, 2)
+        where each tyre touches the road; tyre_fx_n (n, 2) the longitudinal component of each
+        tyre force on the vehicle (0 unless ``horizontal_forces``).
     """
 
     config: RideConfig

@@ -1,4 +1,4 @@
-"""Drive mode: against the rig mode, the rigid-disc reference, and its own plumbing."""
+"""Drive mode: against the rig mode, closed forms of exact kinematics, a brute-force disc."""
 
 import math
 
@@ -7,18 +7,16 @@ import numpy as np
 import pytest
 
 from models import bundled_vehicle_names, load_vehicle
-from models.mjcf_drive import DRIVE_ELEMENT_NAMES, SHOE_RADIUS_M, DriveOptions
+from models.linear import static_axle_loads, transmittance
+from models.mjcf_drive import DRIVE_ELEMENT_NAMES, DriveOptions, build_drive_model
 from postproc.steady_state import fit_steady_sine
 from roads import HarmonicRoad, RandomRoad
-from roads.envelope import disc_envelope
-from sim.drive import drive_profiles, run_drive_rides
+from roads.envelope import disc_envelope, wheel_path
 from sim.ride import Mode, RideConfig, run_rides
 
 AMPLITUDE_M = 1e-3
 DURATION_S = 16.0
 SETTLE_S = 8.0
-# Speeds across 2-15 m/s and the frequencies of the pitch and bounce resonances region; at
-# 0.5 ms Euler the rig itself is within 0.2 % of |T| there (tests/test_ride.py).
 CASES = [(1.8, 15.0), (3.0, 7.0), (1.0, 2.0)]
 
 
@@ -26,108 +24,130 @@ def _amp(r, f):
     return fit_steady_sine(r.t_s, r.pitch_rad, f, SETTLE_S, convergence_rtol=0.05).amplitude
 
 
-@pytest.mark.parametrize("name", bundled_vehicle_names())
-def test_point_contact_drive_matches_rig(name):
-    v = load_vehicle(name)
-    rig, drv = [], []
-    for f, speed in CASES:
-        road = HarmonicRoad.from_frequency(f, speed, AMPLITUDE_M)
-        rig.append(RideConfig(v, road, speed, DURATION_S, 100.0))
-        drv.append(RideConfig(v, road, speed, DURATION_S, 100.0, mode=Mode.DRIVE))
-    for (f, speed), r, d in zip(CASES, run_rides(rig), run_rides(drv), strict=True):
-        # Error sources: linear interpolation of the 5 mm height field (< 0.03 % at these
-        # wavelengths, >= 0.13 m), the contact's penetration change with load (~1e-6 m) and the
-        # 1 cm shoe sphere; the issue's bound is 0.5 %.
-        assert _amp(d, f) == pytest.approx(_amp(r, f), rel=5e-3), (name, f, speed)
-
-
-def test_wheel_radius_filters_like_a_rigid_disc():
-    v = load_vehicle("base")
-    r_wheel = v.front.wheel_radius_m
-    amp, speed = 0.01, 2.0
-    wavelengths = (0.25, 0.3, 0.4, 0.6)
+def _rides(v, opts, mode=Mode.DRIVE):
     configs = [
         RideConfig(
             v,
-            HarmonicRoad(lam, amp),
+            HarmonicRoad.from_frequency(f, speed, AMPLITUDE_M),
             speed,
-            3.0,
-            200.0,
-            mode=Mode.DRIVE,
-            drive=DriveOptions(wheel_radius=True),
+            DURATION_S,
+            100.0,
+            mode=mode,
+            drive=opts,
         )
-        for lam in wavelengths
+        for f, speed in CASES
     ]
-    for lam, r in zip(wavelengths, run_drive_rides(configs), strict=True):
-        # Reference: brute-force envelope of the exact sine on a 0.1 mm grid over one period.
-        du = 1e-4
-        s = np.arange(0.0, lam, du)
+    return [_amp(r, f) for r, (f, _) in zip(run_rides(configs), CASES, strict=True)]
+
+
+@pytest.mark.parametrize("name", bundled_vehicle_names())
+def test_point_contact_drive_matches_rig(name):
+    v = load_vehicle(name)
+    rig = _rides(v, DriveOptions(), Mode.RIG)
+    drv = _rides(v, DriveOptions())
+    # Same equations (the rig's tendons and controls; the x DOF is decoupled and held exactly):
+    # measured equal to 1e-12; the issue's bound is 0.5 %.
+    assert drv == pytest.approx(rig, rel=1e-6)
+
+
+def _exact_pitch_amplitude(v, f, speed, slope_moment):
+    """|phi| / A of the 2-DOF model with exact lever arms: the tyre forces act at the wheel
+    centres, which move forward by (h - R) phi, so the pitch stiffness loses
+    F1 (h - R1) + F2 (h - R2) (= m g (h - R)); with a disc on a slope the force tilts by the
+    slope h' at the contact, a longitudinal -F h' at (h - R) below the centre of gravity: the
+    pitch moment -(h - R) F h'."""
+    loads = static_axle_loads(v)
+    h = v.cg_height_m
+    arm = np.array(
+        [loads.front_n * (h - v.front.wheel_radius_m), loads.rear_n * (h - v.rear.wheel_radius_m)]
+    )
+    w = 2 * math.pi * f
+    k1, k2 = v.k1 + 1j * w * v.c1, v.k2 + 1j * w * v.c2
+    a, b = v.a, v.b
+    d = np.array(
+        [
+            [-w * w * v.m + k1 + k2, a * k1 - b * k2],
+            [a * k1 - b * k2, -w * w * v.J + a * a * k1 + b * b * k2 - arm.sum()],
+        ]
+    )
+    e = np.exp(-1j * w * (a + b) / speed)
+    rhs = np.array([k1 + k2 * e, a * k1 - b * k2 * e], dtype=complex)
+    if slope_moment:
+        rhs[1] -= 1j * w / speed * (arm[0] + arm[1] * e)
+    return abs(np.linalg.solve(d, rhs)[1])
+
+
+@pytest.mark.parametrize("wheel_radius", [False, True])
+def test_horizontal_forces_match_exact_kinematics(wheel_radius):
+    v = load_vehicle("base")
+    opts = DriveOptions(wheel_radius=wheel_radius, horizontal_forces=True)
+    got = _rides(v, opts)
+    for (f, speed), a in zip(CASES, got, strict=True):
+        exact = _exact_pitch_amplitude(v, f, speed, wheel_radius)
+        # Measured <= 0.05 % (second-order terms of the 1 mm input); the effect against the
+        # rig's |T| is 0.5-3.4 % at these points, so the check tells the two apart.
+        assert a == pytest.approx(AMPLITUDE_M * exact, rel=2e-3), (f, speed)
+        assert abs(exact / abs(transmittance(v, f, speed)) - 1) > 4e-3
+
+
+def test_wheel_path_matches_brute_force_disc():
+    r_wheel, amp = 0.8, 0.01
+    for lam in (0.25, 0.6, 3.0):
+        road = HarmonicRoad(lam, amp)
+        s = np.linspace(0.0, 2 * lam, 41)
+        path = wheel_path(road, s, r_wheel)
+        du = 1e-5
         u = np.arange(-r_wheel, r_wheel + du / 2, du)
-        lift = np.sqrt(np.maximum(r_wheel**2 - u**2, 0.0)) - r_wheel
-        centre = np.array(
-            [np.max(amp * np.sin(2 * np.pi * (si + u) / lam) + lift) for si in s[::20]]
-        )
-        ref = np.abs(np.fft.rfft(centre)[1]) * 2 / centre.size
-        x = r.extra["position_m"] + v.a
-        keep = r.t_s > 0.5
-        basis = np.column_stack(
-            [np.sin(2 * np.pi * x / lam), np.cos(2 * np.pi * x / lam), np.ones_like(x)]
-        )[keep]
-        coef, *_ = np.linalg.lstsq(basis, r.extra["surface_m"][keep, 0], rcond=None)
-        got = math.hypot(coef[0], coef[1])
-        # The disc bridges the troughs below lambda = 2 pi sqrt(A R) = 0.44 m.
-        assert ref < amp * (0.97 if lam < 0.44 else 1.0001)
-        # Height field (5 mm, linear) and grid maximum: < 0.5 % of A at lambda >= 0.25 m.
-        assert got == pytest.approx(ref, abs=5e-3 * amp), lam
+        lift = np.sqrt(np.maximum(r_wheel**2 - u**2, 0.0))
+        ref = np.array([np.max(road.height_m(si + u) + lift) for si in s])
+        # Sub-grid parabola on the exact road: measured 1.4e-7 m; the brute force's own grid
+        # error is (1e-5)^2 / (8 R) ~ 1e-11 m.
+        assert np.max(np.abs(path.centre_m - ref)) < 1e-6, lam
+        # The force line: from the contact point (on the road) through the centre, length R.
+        px, pz = path.contact_m
+        assert np.allclose(pz, road.height_m(px), atol=1e-6)
+        assert np.allclose(np.hypot(s - px, path.centre_m - pz), r_wheel, atol=1e-9)
+        # The disc bridges the troughs below lambda = 2 pi sqrt(A R) = 0.56 m.
+        fund = np.abs(np.fft.rfft(path.surface_m[:-1])[2]) * 2 / 40
+        assert fund < amp * (0.97 if lam < 0.56 else 1.0001)
 
 
 def test_disc_envelope_closed_forms():
     dx = 1e-3
-    # A flat road and a straight ramp are their own envelopes (slope below 1).
     assert np.array_equal(disc_envelope(np.zeros(100), dx, 0.5), np.zeros(100))
     ramp = 0.1 * dx * np.arange(2000)
     env = disc_envelope(ramp, dx, 0.5)
-    # On the ramp the disc centre is R (1/cos - 1) above the ramp's offset line, exactly
-    # (contact point ahead by R sin): interior samples within the grid's sub-sample error.
+    # On a ramp the disc centre is R (1/cos - 1) above the ramp's offset line.
     inner = slice(600, 1400)
     expected = ramp[inner] + 0.5 * (math.sqrt(1 + 0.1**2) - 1)
     assert np.max(np.abs(env[inner] - expected)) < 1e-5
-    # A 1 cm step up is met R - sqrt(R^2 - u^2) early.
-    step = np.where(np.arange(2001) >= 1000, 0.01, 0.0)
-    env = disc_envelope(step, dx, 0.5)
-    assert env[1000 - 99] > 0 and env[1000 - 99] == pytest.approx(
-        0.01 + math.sqrt(0.25 - 0.099**2) - 0.5, abs=1e-12
-    )
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="measured: on an ISO A road at 12 m/s the drive-mode tyre force jumps by up to "
-    "83 kN between 5 ms samples against 7.8 kN in the rig (shoe-prism contact chatter); "
-    "the contact shoe is not yet smooth on random roads (docs/drive_mode.md)",
+@pytest.mark.parametrize(
+    "opts",
+    [DriveOptions(), DriveOptions(wheel_radius=True, horizontal_forces=True)],
+    ids=["point", "disc_exact"],
 )
-def test_tyre_force_smooth_and_speed_held_on_random_road():
+def test_tyre_force_smooth_and_speed_held_on_random_road(opts):
     v = load_vehicle("base")
     speed = 12.0
-    # ISO class A: rough enough to excite the tyres, no lift-off (landings are not smooth,
-    # docs/drive_mode.md).
     road = RandomRoad.from_iso("A", 3, length_m=200.0)
-    rig = RideConfig(v, road, speed, 10.0, 200.0, start_distance_m=v.wheelbase_m + 1.0)
-    drv = RideConfig(
-        v, road, speed, 10.0, 200.0, start_distance_m=v.wheelbase_m + 1.0, mode=Mode.DRIVE
-    )
+    kw = dict(start_distance_m=v.wheelbase_m + 1.0)
+    rig = RideConfig(v, road, speed, 10.0, 200.0, **kw)
+    drv = RideConfig(v, road, speed, 10.0, 200.0, mode=Mode.DRIVE, drive=opts, **kw)
     r, d = run_rides([rig])[0], run_rides([drv])[0]
     keep = d.t_s > 0.5
     fr, fd = r.tyre_force_n[keep], d.tyre_force_n[keep]
-    # No spikes: the largest sample-to-sample change stays within 1.5x the rig's (whose force
-    # is the exact road input), and the peak force within 5 % of the rig's.
-    assert np.all(
-        np.max(np.abs(np.diff(fd, axis=0)), axis=0)
-        <= 1.5 * np.max(np.abs(np.diff(fr, axis=0)), axis=0)
-    )
+    # No spikes: sample-to-sample changes within 1.5x the rig's (measured 1.00x point, 1.06x
+    # disc: the disc's contact jumps between road crests), peak force within 5 % (0.5 %).
+    jump = np.max(np.abs(np.diff(fd, axis=0)), axis=0)
+    assert np.all(jump <= 1.5 * np.max(np.abs(np.diff(fr, axis=0)), axis=0))
     assert np.all(fd.max(axis=0) <= 1.05 * fr.max(axis=0))
-    # Speed: the servo (10 ms on the vehicle mass) holds V within 1 mm/s.
+    # Speed: the PD servo (2 ms) holds V within 1 mm/s (measured 3e-4 disc, 0 point) and the
+    # nominal path within 0.1 mm (measured 1.4e-6 m): the contact geometry is the path's.
     assert np.max(np.abs(d.extra["speed_m_s"][keep] - speed)) < 1e-3
+    x_nom = d.config.start_distance_m - v.a + speed * d.t_s
+    assert np.max(np.abs(d.extra["position_m"] - x_nom)) < 1e-4
 
 
 def test_liftoff_in_drive_mode():
@@ -136,11 +156,18 @@ def test_liftoff_in_drive_mode():
     kw = dict(stats_start_s=10.0)
     rig = run_rides([RideConfig(v, road, 12.0, 20.0, **kw)])[0]
     drv = run_rides([RideConfig(v, road, 12.0, 20.0, mode=Mode.DRIVE, **kw)])[0]
-    # Rig: front tyre off ~40 % (docs/rides.md); drive: measured 34 % (docs/drive_mode.md).
+    exact = DriveOptions(wheel_radius=True, horizontal_forces=True)
+    ex = run_rides([RideConfig(v, road, 12.0, 20.0, mode=Mode.DRIVE, drive=exact, **kw)])[0]
+    # Point contact, everything off: the rig's lift-off, step for step.
+    assert np.array_equal(drv.liftoff.share_off_ground, rig.liftoff.share_off_ground)
     assert 0.3 < rig.liftoff.share_off_ground[0] < 0.5
-    assert 0.25 < drv.liftoff.share_off_ground[0] < 0.5
-    assert drv.liftoff.n_liftoffs[0] >= 10
-    assert abs(drv.liftoff.share_off_ground[0] - rig.liftoff.share_off_ground[0]) < 0.1
+    # Exact geometry: measured 39.1 % against 39.5 %; landings without chatter (no contacts):
+    # the largest force change between samples is the rig's within 5 %.
+    assert abs(ex.liftoff.share_off_ground[0] - rig.liftoff.share_off_ground[0]) < 0.02
+    k = ex.t_s > 10.0
+    jump = np.max(np.abs(np.diff(ex.tyre_force_n[k], axis=0)))
+    assert jump <= 1.05 * np.max(np.abs(np.diff(rig.tyre_force_n[k], axis=0)))
+    assert np.max(np.abs(ex.extra["drive_force_n"][k])) < 5e3
 
 
 def test_switches_recorded_and_rig_default():
@@ -150,41 +177,47 @@ def test_switches_recorded_and_rig_default():
     attrs = c.to_attrs()
     assert attrs["mode"] == "RIG"
     assert attrs["drive_options"] == DriveOptions().to_attrs()
-    d = RideConfig(v, road, 5.0, 1.0, mode=Mode.DRIVE, drive=DriveOptions(wheel_radius=True))
-    assert d.to_attrs()["mode"] == "DRIVE"
-    assert d.to_attrs()["drive_options"]["wheel_radius"] is True
-    with pytest.raises(ValueError, match="horizontal_forces"):
-        DriveOptions(horizontal_forces=True)
+    opts = DriveOptions(wheel_radius=True, horizontal_forces=True, drive_at_ground=True)
+    d = RideConfig(v, road, 5.0, 1.0, mode=Mode.DRIVE, drive=opts)
+    assert d.to_attrs()["drive_options"] == {
+        "wheel_radius": True,
+        "horizontal_forces": True,
+        "drive_at_ground": True,
+        "spacing_m": 0.005,
+    }
+    with pytest.raises(TypeError, match="wheel_radius"):
+        DriveOptions(wheel_radius=1)
     with pytest.raises(TypeError, match="mode"):
         RideConfig(v, road, 5.0, 1.0, mode="drive")
     with pytest.raises(ValueError, match="mode"):
         run_rides([c, d])
+    other = RideConfig(v, road, 5.0, 1.0, mode=Mode.DRIVE)
+    with pytest.raises(ValueError, match="drive"):
+        run_rides([d, other])
 
 
+@pytest.mark.parametrize("horizontal", [False, True])
 @pytest.mark.parametrize("at_ground", [False, True])
-def test_element_names(at_ground):
-    from models.mjcf_drive import build_drive_model
-
+def test_element_names(horizontal, at_ground):
     v = load_vehicle("base")
-    opts = DriveOptions(drive_at_ground=at_ground)
-    c = RideConfig(v, HarmonicRoad(5.0, 1e-3), 5.0, 1.0, mode=Mode.DRIVE, drive=opts)
-    m = build_drive_model(v, opts, *drive_profiles(c), 5.0)
+    m = build_drive_model(v, DriveOptions(horizontal_forces=horizontal, drive_at_ground=at_ground))
     kinds = {
         "body": (mujoco.mjtObj.mjOBJ_BODY, m.nbody),
         "joint": (mujoco.mjtObj.mjOBJ_JOINT, m.njnt),
         "geom": (mujoco.mjtObj.mjOBJ_GEOM, m.ngeom),
         "site": (mujoco.mjtObj.mjOBJ_SITE, m.nsite),
-        "tendon": (mujoco.mjtObj.mjOBJ_TENDON, m.ntendon),
         "actuator": (mujoco.mjtObj.mjOBJ_ACTUATOR, m.nu),
-        "pair": (mujoco.mjtObj.mjOBJ_PAIR, m.npair),
-        "hfield": (mujoco.mjtObj.mjOBJ_HFIELD, m.nhfield),
         "sensor": (mujoco.mjtObj.mjOBJ_SENSOR, m.nsensor),
     }
     for kind, (obj, n) in kinds.items():
         names = tuple(mujoco.mj_id2name(m, obj, i) for i in range(n))
-        expected = DRIVE_ELEMENT_NAMES[kind]
-        if kind == "tendon" and at_ground:
-            expected = (*expected, "drive_point")
-        assert names == expected, kind
-    # Chassis and axles carry exactly the file's mass; the shoes come on top.
-    assert SHOE_RADIUS_M < v.front.wheel_radius_m
+        assert names == DRIVE_ELEMENT_NAMES[kind], kind
+    tendons = tuple(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_TENDON, i) for i in range(m.ntendon))
+    expected = () if horizontal else ("front_tyre", "rear_tyre")
+    assert tendons == expected + (("drive_point",) if at_ground else ())
+    # At rest on a flat road: static equilibrium (no acceleration), tyre loads the file's.
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    assert np.max(np.abs(d.qacc)) < 1e-9
+    loads = static_axle_loads(v)
+    assert d.actuator_force[:2] == pytest.approx([loads.front_n, loads.rear_n], rel=1e-12)
