@@ -9,6 +9,12 @@ A campaign file (``campaigns/paper.toml`` is the embedded default)::
     output_rate_hz = 100.0              # rate of the stored time series
     timestep_s = 0.001                  # MuJoCo step
     integrator = "RK4"                  # or "Euler", "implicitfast" (models.mjcf.Integrator)
+    mode = "rig"                        # optional: or "drive" (sim.drive; docs/drive_mode.md)
+
+    [drive]                             # optional, only with mode = "drive"; all default false
+    wheel_radius = false                # rigid-disc contact (geometric filtering)
+    horizontal_forces = false           # exact geometry: force along the road normal
+    drive_at_ground = false             # speed servo at the road, not at the CG
 
     [harmonic]                          # optional: harmonic roads
     amplitude_m = 0.015
@@ -48,6 +54,7 @@ from pathlib import Path
 from models import Vehicle, VehicleFileError, load_vehicle
 from models.linear import slowest_time_constant_s
 from models.mjcf import Integrator
+from models.mjcf_drive import DriveOptions
 from roads import HarmonicRoad, IsoClass, RoadSpectrum
 
 __all__ = [
@@ -190,6 +197,10 @@ class Case:
         Transient to discard before the sine fit [s] (harmonic cases).
     spectrum : RoadSpectrum or None, seed : int
         Random road; ``min_wavelength_m``/``max_wavelength_m`` its band limits (0 = default).
+    mode : str
+        "rig" or "drive" (value of :class:`sim.ride.Mode`).
+    drive : DriveOptions
+        Drive-mode switches (enter the key only for drive cases, so rig keys are unchanged).
     """
 
     kind: CaseKind
@@ -207,6 +218,8 @@ class Case:
     min_wavelength_m: float = 0.0
     max_wavelength_m: float = 0.0
     amplitudes: str = "gaussian"
+    mode: str = "rig"
+    drive: DriveOptions = field(default_factory=DriveOptions)
 
     @property
     def input_frequency_hz(self) -> float:
@@ -240,6 +253,8 @@ class Case:
                 "max_wavelength_m": self.max_wavelength_m,
                 "amplitudes": self.amplitudes,
             }
+        if self.mode != "rig":
+            out |= {"mode": self.mode, "drive": self.drive.to_attrs()}
         return out
 
     @property
@@ -252,6 +267,8 @@ class Case:
     def label(self) -> str:
         """Short human-readable name of the case."""
         v = f"{self.vehicle.name} V={self.speed_m_s:g} m/s"
+        if self.mode != "rig":
+            v = f"{v} {self.mode}"
         if self.kind is CaseKind.HARMONIC:
             return f"{v} harmonic f={self.input_frequency_hz:.4g} Hz A={self.amplitude_m:g} m"
         return f"{v} random seed={self.seed}"
@@ -313,6 +330,8 @@ class CampaignConfig:
     output_rate_hz: float = 100.0
     timestep_s: float = 0.001
     integrator: str = "RK4"
+    mode: str = "rig"
+    drive: DriveOptions = field(default_factory=DriveOptions)
     harmonic: HarmonicSpec | None = None
     random: RandomSpec | None = None
     postproc: PostprocSpec = field(default_factory=PostprocSpec)
@@ -325,6 +344,8 @@ class CampaignConfig:
             "output_rate_hz": self.output_rate_hz,
             "timestep_s": self.timestep_s,
             "integrator": self.integrator,
+            "mode": self.mode,
+            "drive": self.drive,
         }
         for vehicle in self.vehicles:
             h = self.harmonic
@@ -374,6 +395,8 @@ class CampaignConfig:
             "output_rate_hz": self.output_rate_hz,
             "timestep_s": self.timestep_s,
             "integrator": self.integrator,
+            "mode": self.mode,
+            "drive": self.drive.to_attrs(),
             "postproc": {
                 "band_lo_hz": self.postproc.band_lo_hz,
                 "band_hi_hz": self.postproc.band_hi_hz,
@@ -385,6 +408,8 @@ class CampaignConfig:
 
 _TOP = {
     "integrator",
+    "mode",
+    "drive",
     "name",
     "description",
     "vehicles",
@@ -407,6 +432,29 @@ _RAND = {
     "max_wavelength_m",
 }
 _POST = {"band_lo_hz", "band_hi_hz", "confidence", "welch_segment_s"}
+_DRIVE = ("wheel_radius", "horizontal_forces", "drive_at_ground")
+_MODES = ("rig", "drive")
+
+
+def _parse_drive(src: str, data: dict) -> tuple[str, DriveOptions]:
+    mode = data.get("mode", "rig")
+    if mode not in _MODES:
+        raise _err(src, "mode", mode, "'rig' or 'drive'")
+    if "drive" not in data:
+        return mode, DriveOptions()
+    t = data["drive"]
+    if not isinstance(t, dict):
+        raise _err(src, "drive", t, "a table")
+    if mode != "drive":
+        raise CampaignConfigError(
+            f"{src}: [drive] is given but mode = {mode!r}; allowed: [drive] only with "
+            "mode = 'drive'"
+        )
+    _check_keys(src, "drive", t, set(_DRIVE))
+    for key, value in t.items():
+        if not isinstance(value, bool):
+            raise _err(src, f"drive.{key}", value, "true or false")
+    return mode, DriveOptions(**t)
 
 
 def _parse_harmonic(src: str, t: dict) -> HarmonicSpec:
@@ -586,6 +634,7 @@ def parse_campaign(data: dict, src: str = "<in memory>") -> CampaignConfig:
                 f"of the lowest input frequency {f_min:.4g} Hz; allowed: >= {4.0 / f_min:.4g} s"
             )
     post = _parse_postproc(src, data.get("postproc", {}))
+    mode, drive = _parse_drive(src, data)
     if out_rate < 2.0 * post.band_hi_hz * 1.25:
         raise CampaignConfigError(
             f"{src}: output_rate_hz = {out_rate!r} cannot resolve the top third-octave band "
@@ -600,6 +649,8 @@ def parse_campaign(data: dict, src: str = "<in memory>") -> CampaignConfig:
         output_rate_hz=out_rate,
         timestep_s=dt,
         integrator=integrator,
+        mode=mode,
+        drive=drive,
         harmonic=harmonic,
         random=random,
         postproc=post,

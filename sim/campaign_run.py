@@ -31,7 +31,7 @@ def simulate_case(case: Case) -> dict:
     """
     from models.mjcf import Integrator
 
-    from .ride import DATASET_UNITS, RideConfig, run_ride
+    from .ride import Mode, RideConfig, run_ride
 
     t0 = time.perf_counter()
     config = RideConfig(
@@ -44,6 +44,8 @@ def simulate_case(case: Case) -> dict:
         integrator=Integrator[case.integrator],
         stats_start_s=case.settle_s,
         start_distance_m=case.start_distance_m,
+        mode=Mode(case.mode),
+        drive=case.drive,
     )
     result = run_ride(config)
     wall = time.perf_counter() - t0
@@ -62,7 +64,7 @@ def simulate_case(case: Case) -> dict:
         "vehicle": case.vehicle.name,
         "liftoff": result.liftoff.to_attrs(),
     }
-    return {"attrs": attrs, "series": result.datasets(), "units": DATASET_UNITS, "wall_s": wall}
+    return {"attrs": attrs, "series": result.datasets(), "units": result.units(), "wall_s": wall}
 
 
 @dataclass

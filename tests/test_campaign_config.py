@@ -101,3 +101,33 @@ def test_integrator_enters_the_case_key():
     assert not {c.key for c in rk4} & {c.key for c in euler}
     with pytest.raises(CampaignConfigError, match="integrator"):
         parse_campaign(GOOD | {"integrator": "leapfrog"})
+
+
+def test_drive_mode_keys_enter_the_case_key():
+    rig = parse_campaign(GOOD).cases()
+    drive = parse_campaign(GOOD | {"mode": "drive"}).cases()
+    disc = parse_campaign(GOOD | {"mode": "drive", "drive": {"wheel_radius": True}}).cases()
+    assert rig[0].mode == "rig" and drive[0].mode == "drive" and disc[0].drive.wheel_radius
+    assert "mode" not in rig[0].to_attrs()  # rig keys as before: stored results stay valid
+    assert disc[0].to_attrs()["drive"]["wheel_radius"] is True
+    keys = [{c.key for c in cases} for cases in (rig, drive, disc)]
+    assert not keys[0] & keys[1] and not keys[1] & keys[2] and not keys[0] & keys[2]
+    cfg = parse_campaign(GOOD | {"mode": "drive", "drive": {"horizontal_forces": True}})
+    assert cfg.to_attrs()["drive"]["horizontal_forces"] is True
+
+
+@pytest.mark.parametrize(
+    ("change", "words"),
+    [
+        ({"mode": "road"}, ["mode", "'road'", "'rig' or 'drive'"]),
+        ({"mode": "drive", "drive": {"radius": True}}, ["unknown key drive.radius"]),
+        ({"mode": "drive", "drive": {"wheel_radius": 1}}, ["drive.wheel_radius", "true or false"]),
+        ({"mode": "drive", "drive": 3}, ["drive", "a table"]),
+        ({"drive": {"wheel_radius": True}}, ["[drive]", "mode = 'rig'"]),
+    ],
+)
+def test_bad_drive_keys_fail_with_the_reason(change, words):
+    with pytest.raises(CampaignConfigError) as err:
+        parse_campaign(GOOD | change, "bad.toml")
+    for w in words:
+        assert w in str(err.value)

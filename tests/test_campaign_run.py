@@ -149,3 +149,22 @@ def test_kill_minus_nine_loses_only_cases_in_flight(tmp_path):
     with h5py.File(out / "results.h5", "r") as f:
         assert len(f["cases"]) == 12
     assert f"{12 - len(stored)} run, {len(stored)} skipped" in rerun.stdout
+
+
+def test_drive_case_stores_its_extra_series(tmp_path):
+    from sim.campaign_run import simulate_case
+
+    cfg = parse_campaign(TINY | {"mode": "drive", "drive": {"horizontal_forces": True}})
+    case = cfg.cases()[-1]  # the random ride
+    out = simulate_case(case)
+    assert out["attrs"]["config"]["drive"]["horizontal_forces"] is True
+    assert out["attrs"]["ride"]["mode"] == "DRIVE"
+    for name in ("drive_force_n", "speed_m_s", "surface_m", "tyre_fx_n"):
+        assert name in out["series"] and name in out["units"]
+    assert out["units"]["drive_force_n"] == "N"
+    store = ResultsStore(tmp_path / "drive")
+    store.write_case(case.key, out["attrs"], out["series"], out["units"])
+    store.consolidate(cfg.to_attrs(), keep_keys={case.key})
+    with h5py.File(tmp_path / "drive" / "results.h5", "r") as f:
+        g = f["cases"][case.key]
+        assert g["drive_force_n"].shape == out["series"]["drive_force_n"].shape
