@@ -7,6 +7,7 @@ Examples::
     python scripts/ride.py --vehicle base --speed 12 --road random --seed 3 --duration 150
     python scripts/ride.py --vehicle v4 --speed 8 --road measured.csv --duration 60
     python scripts/ride.py --vehicle base --write-mjcf base.xml --quick
+    python scripts/ride.py --mode drive --wheel-radius --horizontal-forces --road random
 
 Prints a one-line summary (pitch RMS, steady amplitude for harmonic input, share of time
 each tyre was off the ground). ``--quick`` runs 2 s (the CI smoke test).
@@ -21,9 +22,10 @@ from pathlib import Path
 
 from models import load_vehicle
 from models.mjcf import DEFAULT_TIMESTEP_S, Integrator, build_mjcf
+from models.mjcf_drive import DriveOptions, build_drive_mjcf
 from postproc.ride_summary import summarize_ride
 from roads import DEFAULT_AMPLITUDE_M, HarmonicRoad, MeasuredRoad, RandomRoad
-from sim.ride import DEFAULT_OUTPUT_RATE_HZ, RideConfig, run_ride
+from sim.ride import DEFAULT_OUTPUT_RATE_HZ, Mode, RideConfig, run_ride
 from sim.ride_io import write_ride
 
 
@@ -51,6 +53,12 @@ def _parser() -> argparse.ArgumentParser:
         default=DEFAULT_OUTPUT_RATE_HZ,
         help="output sample rate [Hz]; must divide 1/timestep",
     )
+    p.add_argument("--mode", choices=[m.value for m in Mode], default="rig", help="rig or drive")
+    p.add_argument("--wheel-radius", action="store_true", help="drive: rigid-disc contact")
+    p.add_argument(
+        "--horizontal-forces", action="store_true", help="drive: exact geometry (road normal)"
+    )
+    p.add_argument("--drive-at-ground", action="store_true", help="drive: speed servo at the road")
     p.add_argument("--out", type=Path, help="HDF5 file to write")
     p.add_argument("--write-mjcf", type=Path, help="also write the MJCF model to this file")
     p.add_argument("--quick", action="store_true", help="2 s ride (smoke test)")
@@ -77,8 +85,20 @@ def main(argv=None) -> int:
         args.duration = 2.0
     vehicle = load_vehicle(args.vehicle)
     integrator = Integrator[args.integrator]
+    mode = Mode(args.mode)
+    drive = DriveOptions(
+        wheel_radius=args.wheel_radius,
+        horizontal_forces=args.horizontal_forces,
+        drive_at_ground=args.drive_at_ground,
+    )
+    if mode is Mode.RIG and drive != DriveOptions():
+        raise SystemExit("--wheel-radius, --horizontal-forces, --drive-at-ground need --mode drive")
     if args.write_mjcf:
-        args.write_mjcf.write_text(build_mjcf(vehicle, args.timestep, integrator))
+        if mode is Mode.DRIVE:
+            xml = build_drive_mjcf(vehicle, drive, args.timestep, integrator)
+        else:
+            xml = build_mjcf(vehicle, args.timestep, integrator)
+        args.write_mjcf.write_text(xml)
     road, start = _road(args, vehicle.wheelbase_m)
     config = RideConfig(
         vehicle=vehicle,
@@ -89,6 +109,8 @@ def main(argv=None) -> int:
         timestep_s=args.timestep,
         integrator=integrator,
         start_distance_m=start,
+        mode=mode,
+        drive=drive,
     )
     result = run_ride(config)
     if args.out:
