@@ -191,6 +191,79 @@ def _linear_study(an: CampaignAnalysis, config, out_dir: Path, figures: dict) ->
     ]
 
 
+def _ablation(store, steps: dict, attrs: dict, fig_dir: Path, figures: dict):
+    """The assumption ladder: each step analysed against the linear model, then stacked."""
+    from postproc.ablation import build_ladder, ladder_sentences, write_ladder_csv
+    from postproc.ablation_figures import (
+        ablation_amplitude_figure,
+        ablation_band_figure,
+        ablation_share_figure,
+    )
+
+    analyses = [
+        (step, analyse_store(store.path, [c.key for c in cases], attrs))
+        for step, cases in steps.items()
+    ]
+    ladder = build_ladder(analyses)
+    write_ladder_csv(ladder, fig_dir)
+    vehicles = analyses[0][1].vehicles
+    for name in vehicles:
+        if ladder.harmonic is not None:
+            figures[f"Ablation: pitch amplitude per step ({name})"] = ablation_amplitude_figure(
+                ladder, fig_dir, name
+            )
+            figures[f"Ablation: contribution of each step ({name})"] = ablation_share_figure(
+                ladder, fig_dir, name
+            )
+        if any(r.vehicle == name for r in ladder.random):
+            figures[f"Ablation: third-octave RMS per step ({name})"] = ablation_band_figure(
+                ladder, fig_dir, name
+            )
+    text = ["Steps: " + " -> ".join(ladder.steps), ""]
+    h = ladder.harmonic
+    if h is not None:
+        largest = np.max(np.abs(h.contribution_rad), axis=0)
+        text.append(
+            "Largest change of a harmonic pitch amplitude made by each step: "
+            + ", ".join(
+                f"{name} {1e3 * x:.3g} mrad"
+                for name, x in zip(ladder.steps[1:], largest, strict=True)
+            )
+            + "."
+        )
+        if "unsprung_mass" in ladder.steps:
+            text.append(
+                "unsprung_mass: the axles of an unsprung vehicle are rigid with the body; with "
+                "the file's m, J and centre of gravity kept as totals (models.mjcf) they change "
+                "nothing in bounce and pitch, which the step confirms."
+            )
+        text.append("")
+    text += ladder_sentences(ladder, top=5)
+    for r in ladder.random:
+        q = r.broadband_pitch_rms_rad()
+        text.append(
+            f"{r.vehicle} at {r.speed_m_s:g} m/s, random road: broadband pitch RMS per "
+            "step "
+            + " -> ".join(f"{name} {1e3 * x:.2f}" for name, x in zip(ladder.steps, q, strict=True))
+            + " mrad; tyres off the ground "
+            + " -> ".join(f"{100 * np.max(o):.1f} %" for o in r.share_off_ground[1:])
+            + "."
+        )
+    h = ladder.harmonic
+    if h is not None:
+        text += [
+            "",
+            "Harmonic cases, pitch amplitude [mrad] per step:",
+            "V [m/s]  f [Hz]  " + "  ".join(f"{s:>17s}" for s in ladder.steps),
+        ]
+        for i in np.argsort(-np.abs(h.amplitude_rad[:, -1] - h.amplitude_rad[:, 0]))[:15]:
+            text.append(
+                f"{h.speed_m_s[i]:7g}  {h.freq_hz[i]:6.2f}  "
+                + "  ".join(f"{1e3 * x:17.2f}" for x in h.amplitude_rad[i])
+            )
+    return ("Assumption ablation: which neglected effect causes which difference", "\n".join(text))
+
+
 def report_campaign(store, config, *, timings: dict | None = None) -> CampaignOutputs:
     """Analyse the stored campaign, write derived results, summary.csv, figures, report.html.
 
@@ -205,14 +278,23 @@ def report_campaign(store, config, *, timings: dict | None = None) -> CampaignOu
 
     keys = [c.key for c in config.cases()]
     attrs = config.to_attrs()
-    an = analyse_store(store.path, keys, attrs)
+    steps = config.step_cases()
+    # With an ablation the main figures show its first step (the rig with lift-off).
+    an = analyse_store(store.path, [c.key for c in next(iter(steps.values()))], attrs)
     figures: dict = {}
     _linear_study(an, config, store.out_dir / "linear_study", figures)
     figures |= write_all(an, store.out_dir / "figures")
     sections = _sensitivity(an, config, store.out_dir / "figures", figures)
+    if config.ablation:
+        sections.insert(0, _ablation(store, steps, attrs, store.out_dir / "figures", figures))
     store.consolidate(attrs, keep_keys=set(keys), extra=lambda f: write_derived(f, an))
     summary = _write_summary_csv(store.out_dir / "summary.csv", an)
     report = write_report(
-        an, figures, store.out_dir / "report.html", code_version=code_version(), timings=timings
+        an,
+        figures,
+        store.out_dir / "report.html",
+        code_version=code_version(),
+        timings=timings,
+        sections=sections,
     )
     return CampaignOutputs(analysis=an, report=report, summary_csv=summary, figures=figures)

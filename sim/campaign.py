@@ -220,6 +220,7 @@ class Case:
     amplitudes: str = "gaussian"
     mode: str = "rig"
     drive: DriveOptions = field(default_factory=DriveOptions)
+    step: str = ""
 
     @property
     def input_frequency_hz(self) -> float:
@@ -255,6 +256,8 @@ class Case:
             }
         if self.mode != "rig":
             out |= {"mode": self.mode, "drive": self.drive.to_attrs()}
+        if self.step:
+            out["ablation_step"] = self.step
         return out
 
     @property
@@ -269,6 +272,8 @@ class Case:
         v = f"{self.vehicle.name} V={self.speed_m_s:g} m/s"
         if self.mode != "rig":
             v = f"{v} {self.mode}"
+        if self.step:
+            v = f"{v} [{self.step}]"
         if self.kind is CaseKind.HARMONIC:
             return f"{v} harmonic f={self.input_frequency_hz:.4g} Hz A={self.amplitude_m:g} m"
         return f"{v} random seed={self.seed}"
@@ -309,6 +314,28 @@ class Case:
         return self.vehicle.wheelbase_m if self.kind is CaseKind.RANDOM else 0.0
 
 
+#: The assumption ladder of the ablation (issue 5), each step relaxing one more of the
+#: paper's simplifications. Values: (mode, DriveOptions, keep the file's unsprung masses).
+#: ``drive_at_ground`` is not a step: a stiff servo at the road pins the ground point and in
+#: effect adds m h^2 to the pitch inertia (docs/drive_mode.md), which no real drive does.
+ABLATION_STEPS = {
+    "rig": ("rig", DriveOptions(), False),
+    "unsprung_mass": ("rig", DriveOptions(), True),
+    "wheel_radius": ("drive", DriveOptions(wheel_radius=True), True),
+    "horizontal_forces": ("drive", DriveOptions(wheel_radius=True, horizontal_forces=True), True),
+}
+
+
+def _without_unsprung(vehicle: Vehicle) -> Vehicle:
+    from dataclasses import replace
+
+    return replace(
+        vehicle,
+        front=replace(vehicle.front, unsprung_mass_kg=0.0),
+        rear=replace(vehicle.rear, unsprung_mass_kg=0.0),
+    )
+
+
 def _settle_s(vehicle: Vehicle, speed_m_s: float) -> float:
     """Transient to drop: the rear input starts (a + b)/V late, then 7 slowest time constants.
 
@@ -335,19 +362,42 @@ class CampaignConfig:
     harmonic: HarmonicSpec | None = None
     random: RandomSpec | None = None
     postproc: PostprocSpec = field(default_factory=PostprocSpec)
+    ablation: tuple[str, ...] = ()
     source: str = "<in memory>"
 
     def cases(self) -> list[Case]:
-        """All cases, harmonic first, in a stable order."""
+        """All cases, harmonic first, in a stable order (per ablation step, if any)."""
+        if not self.ablation:
+            return self._cases(self.mode, self.drive, "", keep_unsprung=True)
+        out: list[Case] = []
+        for step in self.ablation:
+            mode, drive, keep = ABLATION_STEPS[step]
+            out += self._cases(mode, drive, step, keep_unsprung=keep)
+        return out
+
+    def step_cases(self) -> dict[str, list[Case]]:
+        """The cases of each ablation step, in ladder order ({"": all} without ablation)."""
+        if not self.ablation:
+            return {"": self.cases()}
+        return {
+            step: self._cases(
+                *ABLATION_STEPS[step][:2], step, keep_unsprung=ABLATION_STEPS[step][2]
+            )
+            for step in self.ablation
+        }
+
+    def _cases(self, mode: str, drive: DriveOptions, step: str, keep_unsprung: bool):
         out: list[Case] = []
         common = {
             "output_rate_hz": self.output_rate_hz,
             "timestep_s": self.timestep_s,
             "integrator": self.integrator,
-            "mode": self.mode,
-            "drive": self.drive,
+            "mode": mode,
+            "drive": drive,
+            "step": step,
         }
         for vehicle in self.vehicles:
+            vehicle = vehicle if keep_unsprung else _without_unsprung(vehicle)
             h = self.harmonic
             if h is not None:
                 for v in self.speeds_m_s:
@@ -380,6 +430,7 @@ class CampaignConfig:
                                 seed=seed,
                                 min_wavelength_m=r.min_wavelength_m,
                                 max_wavelength_m=r.max_wavelength_m,
+                                amplitudes=r.amplitudes,
                                 **common,
                             )
                         )
@@ -397,6 +448,7 @@ class CampaignConfig:
             "integrator": self.integrator,
             "mode": self.mode,
             "drive": self.drive.to_attrs(),
+            "ablation": list(self.ablation),
             "postproc": {
                 "band_lo_hz": self.postproc.band_lo_hz,
                 "band_hi_hz": self.postproc.band_hi_hz,
@@ -407,6 +459,7 @@ class CampaignConfig:
 
 
 _TOP = {
+    "ablation",
     "integrator",
     "mode",
     "drive",
@@ -430,6 +483,7 @@ _RAND = {
     "seeds",
     "min_wavelength_m",
     "max_wavelength_m",
+    "amplitudes",
 }
 _POST = {"band_lo_hz", "band_hi_hz", "confidence", "welch_segment_s"}
 _DRIVE = ("wheel_radius", "horizontal_forces", "drive_at_ground")
@@ -635,6 +689,7 @@ def parse_campaign(data: dict, src: str = "<in memory>") -> CampaignConfig:
             )
     post = _parse_postproc(src, data.get("postproc", {}))
     mode, drive = _parse_drive(src, data)
+    ablation = _parse_ablation(src, data)
     if out_rate < 2.0 * post.band_hi_hz * 1.25:
         raise CampaignConfigError(
             f"{src}: output_rate_hz = {out_rate!r} cannot resolve the top third-octave band "
@@ -654,8 +709,38 @@ def parse_campaign(data: dict, src: str = "<in memory>") -> CampaignConfig:
         harmonic=harmonic,
         random=random,
         postproc=post,
+        ablation=ablation,
         source=src,
     )
+
+
+def _parse_ablation(src: str, data: dict) -> tuple[str, ...]:
+    if "ablation" not in data:
+        return ()
+    t = data["ablation"]
+    if not isinstance(t, dict):
+        raise _err(src, "ablation", t, "a table with steps = [...]")
+    _check_keys(src, "ablation", t, {"steps"})
+    steps = t.get("steps")
+    order = list(ABLATION_STEPS)
+    if (
+        not isinstance(steps, list)
+        or not steps
+        or not all(s in order for s in steps)
+        or [order.index(s) for s in steps] != sorted({order.index(s) for s in steps})
+    ):
+        raise _err(
+            src,
+            "ablation.steps",
+            steps,
+            f"a non-empty list of distinct steps in ladder order, from {order}",
+        )
+    if "mode" in data or "drive" in data:
+        raise CampaignConfigError(
+            f"{src}: mode / [drive] and [ablation] both given; allowed: one of them "
+            "(each ablation step sets its own mode and switches)"
+        )
+    return tuple(steps)
 
 
 def load_campaign(path: str | Path | None = None) -> CampaignConfig:

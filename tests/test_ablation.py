@@ -1,10 +1,19 @@
-"""The ablation ladder's arithmetic: contributions add up to the total difference."""
+"""The ablation ladder: contributions add up to the total difference; the campaign end to end."""
 
+import json
+import re
+from pathlib import Path
+
+import h5py
 import numpy as np
 import pytest
 
 from postproc.ablation import build_ladder, ladder_sentences
 from postproc.campaign_analysis import CampaignAnalysis, HarmonicTable
+from postproc.campaign_report import report_campaign
+from sim.campaign import parse_campaign
+from sim.campaign_run import run_campaign
+from sim.store import ResultsStore
 
 
 def _table(sim_amp, lifted_share):
@@ -60,3 +69,54 @@ def test_missing_case_in_a_step_is_refused():
     ]
     with pytest.raises(ValueError, match="wheel_radius"):
         build_ladder(steps)
+
+
+def test_ablation_campaign_end_to_end(tmp_path):
+    root = Path(__file__).resolve().parent.parent
+    cfg = parse_campaign(
+        {
+            "name": "abl",
+            "vehicles": [str(root / "campaigns" / "vehicles" / "base_axles.toml")],
+            "speeds_m_s": [12.0],
+            "harmonic": {
+                "amplitude_m": 0.015,
+                "frequencies_hz": [1.0, 1.79],
+                "settle_s": 6.0,
+                "steady_s": 6.0,
+            },
+            "ablation": {"steps": ["rig", "unsprung_mass", "wheel_radius", "horizontal_forces"]},
+        }
+    )
+    store = ResultsStore(tmp_path)
+    run = run_campaign(cfg, store, workers=1, progress=False)
+    assert run.n_run == 8 and not run.failures
+    out = report_campaign(store, cfg)
+    page = out.report.read_text()
+    assert "Assumption ablation" in page
+    # At the pitch resonance nearly all of the difference from the linear model is lift-off
+    # (the rig step); the unsprung mass changes nothing (it is part of m and J).
+    share_rig = re.search(r"1\.79 Hz: .*? of that difference (-?\d+) % from rig", page)
+    assert share_rig and 95 <= int(share_rig.group(1)) <= 105
+    assert re.search(r"unsprung_mass [0-9.e+-]+ mrad", page)
+    unsprung = float(re.search(r"unsprung_mass ([0-9.e+-]+) mrad", page).group(1))
+    assert unsprung < 1e-6
+    # Every switch is recorded with each result.
+    with h5py.File(store.path, "r") as f:
+        steps = set()
+        for g in f["cases"].values():
+            ride = json.loads(g.attrs["ride"])
+            assert {"mode", "drive_options"} <= set(ride)
+            steps.add(
+                (
+                    json.loads(g.attrs["config"])["ablation_step"],
+                    ride["mode"].lower(),
+                    ride["drive_options"]["wheel_radius"],
+                    ride["drive_options"]["horizontal_forces"],
+                )
+            )
+    assert steps == {
+        ("rig", "rig", False, False),
+        ("unsprung_mass", "rig", False, False),
+        ("wheel_radius", "drive", True, False),
+        ("horizontal_forces", "drive", True, True),
+    }

@@ -131,3 +131,27 @@ def test_bad_drive_keys_fail_with_the_reason(change, words):
         parse_campaign(GOOD | change, "bad.toml")
     for w in words:
         assert w in str(err.value)
+
+
+def test_ablation_steps_expand_per_step_and_validate():
+    data = GOOD | {"ablation": {"steps": ["rig", "wheel_radius"]}}
+    cfg = parse_campaign(data)
+    per_step = cfg.step_cases()
+    assert list(per_step) == ["rig", "wheel_radius"]
+    assert len(cfg.cases()) == 2 * len(parse_campaign(GOOD).cases())
+    assert {c.mode for c in per_step["rig"]} == {"rig"}
+    assert {c.mode for c in per_step["wheel_radius"]} == {"drive"}
+    assert all(c.drive.wheel_radius for c in per_step["wheel_radius"])
+    keys = [c.key for c in cfg.cases()]
+    assert len(set(keys)) == len(keys)
+    for bad in (["wheel_radius", "rig"], ["rig", "rig"], ["rig", "bogus"], []):
+        with pytest.raises(CampaignConfigError, match="ablation.steps"):
+            parse_campaign(GOOD | {"ablation": {"steps": bad}})
+    with pytest.raises(CampaignConfigError, match="both given"):
+        parse_campaign(data | {"mode": "drive"})
+
+
+def test_random_amplitudes_key_reaches_the_road():
+    cfg = parse_campaign(GOOD | {"random": GOOD["random"] | {"amplitudes": "random_phase"}})
+    case = [c for c in cfg.cases() if c.kind is CaseKind.RANDOM][0]
+    assert case.road().amplitudes.value == "random_phase"

@@ -114,7 +114,9 @@ def test_figures_and_report(quick_run):
     page = (out / "report.html").read_text()
     assert page.count("data:image/png;base64,") == 12
     assert "Verdict" in page and "linear model holds" in page
-    assert "long enough" in page and "Sensitivity" in page
+    assert "long enough" in page
+    assert "Sensitivity of the pitch ride (base, linear model)" in page
+    assert "Ranking by peak PSD" in page
 
 
 @pytest.mark.parametrize(
