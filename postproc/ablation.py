@@ -24,7 +24,29 @@ import numpy as np
 
 from postproc.campaign_analysis import CampaignAnalysis
 
-__all__ = ["AblationLadder", "HarmonicLadder", "RandomLadder", "build_ladder", "ladder_sentences"]
+__all__ = [
+    "STEP_LABELS",
+    "AblationLadder",
+    "HarmonicLadder",
+    "RandomLadder",
+    "build_ladder",
+    "ladder_sentences",
+    "step_label",
+]
+
+#: How the steps read in sentences and legends.
+STEP_LABELS = {
+    "linear": "linear model",
+    "rig": "lift-off (rig)",
+    "unsprung_mass": "unsprung mass",
+    "wheel_radius": "wheel radius (drive mode)",
+    "horizontal_forces": "horizontal forces",
+}
+
+
+def step_label(step: str) -> str:
+    return STEP_LABELS.get(step, step)
+
 
 # Below this |Q_last - Q_linear| relative to Q_linear, shares are not meaningful (0/0).
 _MIN_RELATIVE_DIFFERENCE = 1e-3
@@ -202,7 +224,7 @@ def ladder_sentences(ladder: AblationLadder, top: int = 3) -> list[str]:
             if not np.isfinite(h.share[i]).all():
                 continue
             parts = ", ".join(
-                f"{100 * s:.0f} % from {name}"
+                f"{100 * s:.0f} % from {step_label(name)}"
                 for name, s in zip(ladder.steps[1:], h.share[i], strict=True)
             )
             out.append(
@@ -216,7 +238,8 @@ def ladder_sentences(ladder: AblationLadder, top: int = 3) -> list[str]:
         q = r.broadband_pitch_rms_rad()
         if np.isfinite(s).all():
             parts = ", ".join(
-                f"{100 * x:.0f} % from {name}" for name, x in zip(ladder.steps[1:], s, strict=True)
+                f"{100 * x:.0f} % from {step_label(name)}"
+                for name, x in zip(ladder.steps[1:], s, strict=True)
             )
             out.append(
                 f"{r.vehicle} at {r.speed_m_s:g} m/s on the random road (seed {r.seed}): "

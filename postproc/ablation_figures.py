@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from postproc.ablation import AblationLadder  # noqa: E402
+from postproc.ablation import AblationLadder, step_label  # noqa: E402
 
 __all__ = ["ablation_amplitude_figure", "ablation_band_figure", "ablation_share_figure"]
 
@@ -70,7 +70,7 @@ def ablation_share_figure(
     for j, step in enumerate(ladder.steps[1:]):
         c = contrib[:, j]
         base = np.where(c >= 0, pos, neg)
-        ax.bar(x, c, bottom=base, label=step, color=f"C{j}")
+        ax.bar(x, c, bottom=base, label=step_label(step), color=f"C{j}")
         pos += np.where(c >= 0, c, 0.0)
         neg += np.where(c < 0, c, 0.0)
     ax.plot(
@@ -104,8 +104,8 @@ def ablation_band_figure(ladder: AblationLadder, out_dir: Path, vehicle: str) ->
         x = np.arange(len(r.band_labels))
         for j, step in enumerate(r.steps):
             style = _STYLES[j % len(_STYLES)]
-            axes[0, k].plot(x, 1e3 * r.pitch_rms_rad[j], style, ms=3, lw=1, label=step)
-            axes[1, k].plot(x, r.acc_rms_rad_s2[j], style, ms=3, lw=1, label=step)
+            axes[0, k].plot(x, 1e3 * r.pitch_rms_rad[j], style, ms=3, lw=1, label=step_label(step))
+            axes[1, k].plot(x, r.acc_rms_rad_s2[j], style, ms=3, lw=1, label=step_label(step))
         axes[0, k].set_title(f"{r.speed_m_s:g} m/s, seed {r.seed}", fontsize=9)
         axes[1, k].set_xticks(x[::3], [r.band_labels[i] for i in x[::3]], fontsize=7)
         axes[1, k].set_xlabel("third-octave band [Hz]")

@@ -59,7 +59,7 @@ def test_contributions_sum_to_total_and_shares_to_one():
     # Case 2 has no difference at all: its shares are undefined, not 0/0 garbage.
     assert np.all(np.isnan(h.share[2]))
     text = ladder_sentences(ladder)
-    assert text[0].startswith("base at 12 m/s, 1.80 Hz") and "95 % from rig" in text[0]
+    assert text[0].startswith("base at 12 m/s, 1.80 Hz") and "95 % from lift-off (rig)" in text[0]
 
 
 def test_missing_case_in_a_step_is_refused():
@@ -95,7 +95,7 @@ def test_ablation_campaign_end_to_end(tmp_path):
     assert "Assumption ablation" in page
     # At the pitch resonance nearly all of the difference from the linear model is lift-off
     # (the rig step); the unsprung mass changes nothing (it is part of m and J).
-    share_rig = re.search(r"1\.79 Hz: .*? of that difference (-?\d+) % from rig", page)
+    share_rig = re.search(r"1\.79 Hz: .*? of that difference (-?\d+) % from lift-off", page)
     assert share_rig and 95 <= int(share_rig.group(1)) <= 105
     assert re.search(r"unsprung_mass [0-9.e+-]+ mrad", page)
     unsprung = float(re.search(r"unsprung_mass ([0-9.e+-]+) mrad", page).group(1))
