@@ -140,6 +140,27 @@ def _chassis_inertial(vehicle: Vehicle):
     return mass_c, x_c, z_c, j_c
 
 
+def _axle_body(side: str, axle, x_m: float, cg_height_m: float, site: bool = False) -> str:
+    """MJCF of an axle welded to the chassis: its unsprung mass at the wheel centre (x_m
+    ahead of the CG, wheel_radius_m above the road), a visual wheel, and optionally a
+    ``<side>_wheel_centre`` site. Shared by the rig and drive models."""
+    r = axle.wheel_radius_m
+    inertial = ""
+    if axle.unsprung_mass_kg > 0.0:
+        ixx, iyy, izz = axle_inertia_kg_m2(axle.unsprung_mass_kg, r)
+        inertial = (
+            f'<inertial pos="0 0 0" mass="{_num(axle.unsprung_mass_kg)}" '
+            f'diaginertia="{_num(ixx)} {_num(iyy)} {_num(izz)}"/>'
+        )
+    centre = f'\n          <site name="{side}_wheel_centre" size="0.02"/>' if site else ""
+    return f"""
+        <body name="{side}_axle" pos="{_num(x_m)} 0 {_num(r - cg_height_m)}">
+          {inertial}
+          <geom name="{side}_wheel" type="cylinder" size="{_num(r)} {_num(0.25 * r)}"
+                zaxis="0 1 0" rgba="0.15 0.15 0.15 1"/>{centre}
+        </body>"""
+
+
 def build_mjcf(
     vehicle: Vehicle,
     timestep_s: float = DEFAULT_TIMESTEP_S,
@@ -178,24 +199,7 @@ def build_mjcf(
     h = v.cg_height_m
     box_len = v.wheelbase_m + v.front.wheel_radius_m + v.rear.wheel_radius_m
 
-    def axle_body(side: str, axle, x: float) -> str:
-        z = axle.wheel_radius_m - h
-        r = axle.wheel_radius_m
-        inertial = ""
-        if axle.unsprung_mass_kg > 0.0:
-            ixx, iyy, izz = axle_inertia_kg_m2(axle.unsprung_mass_kg, r)
-            inertial = (
-                f'<inertial pos="0 0 0" mass="{_num(axle.unsprung_mass_kg)}" '
-                f'diaginertia="{_num(ixx)} {_num(iyy)} {_num(izz)}"/>'
-            )
-        return f"""
-      <body name="{side}_axle" pos="{_num(x)} 0 {_num(z)}">
-        {inertial}
-        <geom name="{side}_wheel" type="cylinder" size="{_num(r)} {_num(0.25 * r)}"
-              zaxis="0 1 0" rgba="0.15 0.15 0.15 1"/>
-      </body>"""
-
-    axles = axle_body("front", v.front, v.a) + axle_body("rear", v.rear, -v.b)
+    axles = _axle_body("front", v.front, v.a, h) + _axle_body("rear", v.rear, -v.b, h)
     tyre = []
     for side, load, k, c in (
         ("front", loads.front_n, v.k1, v.c1),

@@ -56,9 +56,9 @@ from .mjcf import (
     DEFAULT_INTEGRATOR,
     DEFAULT_TIMESTEP_S,
     Integrator,
+    _axle_body,
     _chassis_inertial,
     _num,
-    axle_inertia_kg_m2,
 )
 from .vehicle import GRAVITY_M_S2, Vehicle
 
@@ -187,23 +187,6 @@ def build_drive_mjcf(
     )
     sides = (("front", v.front, v.a, loads.front_n), ("rear", v.rear, -v.b, loads.rear_n))
 
-    def axle_body(side: str, axle, x: float) -> str:
-        r = axle.wheel_radius_m
-        inertial = ""
-        if axle.unsprung_mass_kg > 0.0:
-            ixx, iyy, izz = axle_inertia_kg_m2(axle.unsprung_mass_kg, r)
-            inertial = (
-                f'<inertial pos="0 0 0" mass="{_num(axle.unsprung_mass_kg)}" '
-                f'diaginertia="{_num(ixx)} {_num(iyy)} {_num(izz)}"/>'
-            )
-        return f"""
-        <body name="{side}_axle" pos="{_num(x)} 0 {_num(r - h)}">
-          {inertial}
-          <geom name="{side}_wheel" type="cylinder" size="{_num(r)} {_num(0.25 * r)}"
-                zaxis="0 1 0" rgba="0.15 0.15 0.15 1"/>
-          <site name="{side}_wheel_centre" size="0.02"/>
-        </body>"""
-
     mocaps, tendons, tyres = [], [], []
     for side, axle, x, load in sides:
         k, c = axle.tyre_stiffness_n_m, axle.tyre_damping_n_s_m
@@ -263,8 +246,8 @@ def build_drive_mjcf(
                   diaginertia="{_num(j_c)} {_num(j_c)} {_num(j_c)}"/>
         <geom name="chassis_box" type="box" size="{_num(box_len / 2)} 1 0.3"
               pos="{_num((v.a - v.b) / 2)} 0 0.3" rgba="0.9 0.6 0.1 1"/>{
-        axle_body("front", v.front, v.a)
-    }{axle_body("rear", v.rear, -v.b)}
+        _axle_body("front", v.front, v.a, h, site=True)
+    }{_axle_body("rear", v.rear, -v.b, h, site=True)}
       </body>
     </body>
   </worldbody>

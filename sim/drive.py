@@ -33,13 +33,11 @@ from models.mjcf_drive import SERVO_TIME_CONSTANT_S, build_drive_model
 from roads.envelope import WheelContact
 
 from .ride import (
-    _MAX_BOUNCE_M,
-    _MAX_PITCH_RAD,
     CHUNK_STEPS,
     RideConfig,
     RideResult,
     _check_batch,
-    _diverged,
+    _check_chunk,
     _LiftOffCounter,
 )
 
@@ -186,21 +184,9 @@ def run_drive_rides(configs, nthread: int | None = None) -> list[RideResult]:
         rollout.rollout(
             models, datas, state0, ctrl, control_spec=spec, state=state, sensordata=sensordata
         )
-        for d in datas:
-            bad = [mujoco.mjtWarning(w).name for w in range(len(d.warning)) if d.warning[w].number]
-            if bad:
-                raise _diverged(c0, (i0 + n) * dt, f"MuJoCo warnings {', '.join(bad)}")
-        for b, c in enumerate(configs):
-            st, sd = state[b], sensordata[b]
-            if not (np.all(np.isfinite(st)) and np.all(np.isfinite(sd))):
-                raise _diverged(c, (i0 + n) * dt, "non-finite state")
-            if abs(st[-1, 0] - (i0 + n) * dt) > 1e-6 * max(1.0, (i0 + n) * dt):
-                raise _diverged(c, float(st[-1, 0]), "simulation reset, time did not advance")
-            q = st[:, 1 + np.array(qadr)]
-            if np.max(np.abs(q[:, 1])) > _MAX_PITCH_RAD or np.max(np.abs(q[:, 0])) > _MAX_BOUNCE_M:
-                raise _diverged(
-                    c, (i0 + n) * dt, f"|pitch| > {_MAX_PITCH_RAD} rad or |bounce| > 2 m"
-                )
+        _check_chunk(configs, datas, state, sensordata, i0, n, dt, qadr)
+        for b in range(nb):
+            sd = sensordata[b]
             counters[b].add(i0, sd[:, [sens["front_tyre_force_n"], sens["rear_tyre_force_n"]]])
         pick = np.arange((-i0) % dec, n, dec)
         kk = slice(k_out, k_out + pick.size)

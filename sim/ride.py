@@ -394,6 +394,35 @@ def _check_batch(configs: list[RideConfig]) -> None:
                 )
 
 
+def _check_chunk(configs, datas, state, sensordata, i0: int, n: int, dt: float, qadr) -> None:
+    """Raise RideDivergedError if a chunk of rollout steps [i0, i0 + n) went wrong.
+
+    Checks MuJoCo warnings, non-finite state or sensors, the time not advancing (MuJoCo
+    resets a diverged simulation) and bounce/pitch leaving the small-angle model's range.
+    ``qadr`` are the qpos addresses of bounce and pitch. Shared by the rig and drive modes.
+    """
+    for d in datas:
+        bad = [mujoco.mjtWarning(w).name for w in range(len(d.warning)) if d.warning[w].number]
+        if bad:
+            raise _diverged(configs[0], (i0 + n) * dt, f"MuJoCo warnings {', '.join(bad)}")
+    for b, c in enumerate(configs):
+        st, sd = state[b], sensordata[b]
+        if not (np.all(np.isfinite(st)) and np.all(np.isfinite(sd))):
+            row = int(np.argmax(~np.isfinite(st).all(axis=1) | ~np.isfinite(sd).all(axis=1)))
+            raise _diverged(c, (i0 + row) * dt, "non-finite state")
+        expected_end = (i0 + n) * dt
+        if abs(st[-1, 0] - expected_end) > 1e-6 * max(1.0, expected_end):
+            raise _diverged(c, float(st[-1, 0]), "simulation reset, time did not advance")
+        q = st[:, 1 + np.array(qadr)]
+        out = (np.abs(q[:, 1]) > _MAX_PITCH_RAD) | (np.abs(q[:, 0]) > _MAX_BOUNCE_M)
+        if np.any(out):
+            raise _diverged(
+                c,
+                (i0 + int(np.argmax(out)) + 1) * dt,
+                f"|pitch| > {_MAX_PITCH_RAD} rad or |bounce| > {_MAX_BOUNCE_M} m",
+            )
+
+
 def run_ride(config: RideConfig) -> RideResult:
     """Simulate one ride on one thread (see :func:`run_rides`)."""
     return run_rides([config], nthread=1)[0]
@@ -486,30 +515,9 @@ def run_rides(configs, nthread: int | None = None) -> list[RideResult]:
             h, r = c.wheel_inputs(t_ctrl)
             ctrl[b][:, act] = tyre_control(c.vehicle, h, r)
         rollout.rollout(models, datas, state0, ctrl, state=state, sensordata=sensordata)
-        for d in datas:
-            bad = [mujoco.mjtWarning(w).name for w in range(len(d.warning)) if d.warning[w].number]
-            if bad:
-                raise _diverged(c0, (i0 + n) * dt, f"MuJoCo warnings {', '.join(bad)}")
-        for b, c in enumerate(configs):
-            st, sd = state[b], sensordata[b]
-            if not (np.all(np.isfinite(st)) and np.all(np.isfinite(sd))):
-                row = int(np.argmax(~np.isfinite(st).all(axis=1) | ~np.isfinite(sd).all(axis=1)))
-                raise _diverged(c, (i0 + row) * dt, "non-finite state")
-            expected_end = (i0 + n) * dt
-            if abs(st[-1, 0] - expected_end) > 1e-6 * max(1.0, expected_end):
-                raise _diverged(c, float(st[-1, 0]), "simulation reset, time did not advance")
-            q = st[:, 1 + np.array(qadr)]
-            if np.max(np.abs(q[:, 1])) > _MAX_PITCH_RAD or np.max(np.abs(q[:, 0])) > _MAX_BOUNCE_M:
-                row = int(
-                    np.argmax(
-                        (np.abs(q[:, 1]) > _MAX_PITCH_RAD) | (np.abs(q[:, 0]) > _MAX_BOUNCE_M)
-                    )
-                )
-                raise _diverged(
-                    c,
-                    (i0 + row + 1) * dt,
-                    f"|pitch| > {_MAX_PITCH_RAD} rad or |bounce| > {_MAX_BOUNCE_M} m",
-                )
+        _check_chunk(configs, datas, state, sensordata, i0, n, dt, qadr)
+        for b in range(nb):
+            sd = sensordata[b]
             force = sd[:, [sens["front_tyre_force_n"], sens["rear_tyre_force_n"]]]
             counters[b].add(i0, force)
         first = (-i0) % dec
