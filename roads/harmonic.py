@@ -33,9 +33,7 @@ class HarmonicRoad(Road):
                 f"wavelength_m = {self.wavelength_m!r} is out of range; allowed: > 0 m"
             )
         if not (math.isfinite(self.amplitude_m) and self.amplitude_m >= 0.0):
-            raise ValueError(
-                f"amplitude_m = {self.amplitude_m!r} is out of range; allowed: >= 0 m"
-            )
+            raise ValueError(f"amplitude_m = {self.amplitude_m!r} is out of range; allowed: >= 0 m")
         if not math.isfinite(self.start_m):
             raise ValueError(f"start_m = {self.start_m!r} is out of range; allowed: finite")
 

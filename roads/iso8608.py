@@ -70,7 +70,8 @@ def omega_form_to_iso(gd_omega0_m3: float, waviness: float, omega0_rad_m: float 
 
     G_n(n0) = 2 pi G_Omega(2 pi n0) = 2 pi G_d(Omega0) (Omega0 / (2 pi n0))**w.
     """
-    return 2.0 * math.pi * gd_omega0_m3 * (omega0_rad_m / (2.0 * math.pi * ISO_N0_CYCLES_M)) ** waviness
+    ratio = omega0_rad_m / (2.0 * math.pi * ISO_N0_CYCLES_M)
+    return 2.0 * math.pi * gd_omega0_m3 * ratio**waviness
 
 
 def iso_to_omega_form(gd_n0_m3: float, waviness: float, omega0_rad_m: float = 1.0) -> float:

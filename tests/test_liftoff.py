@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from models import load_vehicle
-from models.linear import bounce_transmittance, tyre_force_transmittance, transmittance
+from models.linear import bounce_transmittance, transmittance, tyre_force_transmittance
 from postproc.liftoff import linear_force_ratio, linear_onset_amplitude_m
 
 

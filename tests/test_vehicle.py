@@ -38,9 +38,7 @@ def test_base_vehicle_matches_tab1():
     assert (v.k1, v.k2, v.c1, v.c2) == (1.1e6, 1.1e6, 11400.0, 11400.0)
 
 
-@pytest.mark.parametrize(
-    ("name", "s_expected"), [("base", -0.86), ("v1", 38.72), ("v2", -42.06)]
-)
+@pytest.mark.parametrize(("name", "s_expected"), [("base", -0.86), ("v1", 38.72), ("v2", -42.06)])
 def test_coupling_coefficient_tab2(name, s_expected):
     # Tab. 2 prints s to two decimals, so the tolerance is half a unit in the last place.
     assert coupling_coefficient(load_vehicle(name)) == pytest.approx(s_expected, abs=0.005)
