@@ -23,7 +23,6 @@ from sim.executor import SchedulerError, connect_scheduler, default_workers
 from sim.store import ResultsStore
 
 QUICK_CONFIG = default_campaign_path().parent / "quick.toml"
-SMALL_CAMPAIGN_SIM_S = 2000.0
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -34,8 +33,7 @@ def parse_args(argv=None) -> argparse.Namespace:
         "--workers",
         type=int,
         default=None,
-        help="local worker processes (default: the machine's cores, or 1 for a campaign "
-        "too small to repay starting worker processes)",
+        help="local worker processes (default: the machine's cores)",
     )
     p.add_argument("--scheduler", help="Dask scheduler address tcp://HOST:PORT")
     p.add_argument(
@@ -76,12 +74,7 @@ def main(argv=None) -> int:
         except SchedulerError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
-    workers = args.workers
-    if workers is None:
-        # Starting a worker process costs about 1-2 s (imports); below ~2000 simulated
-        # seconds (about 4 s of stepping on one core) one process is faster.
-        small = sum(c.duration_s for c in cases) < SMALL_CAMPAIGN_SIM_S
-        workers = 1 if small else default_workers()
+    workers = args.workers if args.workers is not None else default_workers()
     out = args.out or Path("out") / config.name
     store = ResultsStore(out)
     where = f"Dask scheduler {args.scheduler}" if client else f"{workers} worker(s)"

@@ -35,6 +35,21 @@ def default_workers() -> int:
         return os.cpu_count() or 1
 
 
+def _worker_context(fn):
+    """Worker processes forked from a server that has imported ``fn``'s module once.
+
+    "forkserver" avoids forking a parent that may hold threads (the progress bar's) and,
+    with the preload, spares each worker the ~1.5 s of importing numpy, scipy and MuJoCo
+    that "spawn" costs. Falls back to "spawn" where forkserver does not exist.
+    """
+    try:
+        ctx = multiprocessing.get_context("forkserver")
+    except ValueError:  # pragma: no cover - platforms without fork
+        return multiprocessing.get_context("spawn")
+    ctx.set_forkserver_preload([fn.__module__])
+    return ctx
+
+
 def _hand_over(fut, index: int, on_done, failures: list) -> None:
     try:
         result = fut.result()
@@ -141,7 +156,7 @@ def run_cases(
     limit = max_in_flight or 4 * workers
     todo: Iterable[tuple[int, object]] = iter(enumerate(cases))
     in_flight: dict = {}
-    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+    with ProcessPoolExecutor(workers, mp_context=_worker_context(fn)) as pool:
         try:
             while True:
                 while len(in_flight) < limit:
