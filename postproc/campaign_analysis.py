@@ -20,7 +20,7 @@ import h5py
 import numpy as np
 
 from models import Vehicle
-from models.linear import transmittance
+from models.linear import static_axle_loads, transmittance
 from postproc.confidence import band_dof, band_rms_confidence, record_length_for_rms_error_s
 from postproc.liftoff import linear_force_ratio
 from postproc.linear_prediction import pitch_acceleration_psd, pitch_psd
@@ -127,6 +127,8 @@ class RandomCase:
     psd_freq_hz, sim_pitch_psd, lin_pitch_psd : (n_f,) ndarray
         Welch PSD of pitch [rad^2/Hz] and the linear |T|^2 G(f).
     share_off_ground, longest_flight_s : (2,) ndarray
+    min_force_ratio : (2,) ndarray
+        Minimum tyre force over its static load (0 = the tyre left the road).
     """
 
     key: str
@@ -150,6 +152,7 @@ class RandomCase:
     lin_pitch_psd: np.ndarray
     share_off_ground: np.ndarray
     longest_flight_s: np.ndarray
+    min_force_ratio: np.ndarray
 
     @property
     def pitch_within_ci(self) -> np.ndarray:
@@ -234,8 +237,6 @@ def _liftoff(attrs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def _harmonic_row(g: h5py.Group, vehicle: Vehicle, cfg: dict) -> dict:
-    from models.linear import static_axle_loads
-
     t = g["t_s"][()]
     pitch = g["pitch_rad"][()]
     speed, lam, amp = cfg["speed_m_s"], cfg["wavelength_m"], cfg["amplitude_m"]
@@ -323,7 +324,8 @@ def _random_case(
     freq, psd = welch(pitch - pitch.mean(), fs=fs, nperseg=nper)
     sel = (freq >= bands.lower_hz[0]) & (freq <= bands.upper_hz[-1])
     freq, psd = freq[sel], psd[sel]
-    share, longest, _ = _liftoff(g.attrs)
+    share, longest, fmin = _liftoff(g.attrs)
+    loads = static_axle_loads(vehicle)
     return RandomCase(
         key=key,
         vehicle=vehicle.name,
@@ -348,6 +350,7 @@ def _random_case(
         lin_pitch_psd=pitch_psd(vehicle, spectrum, freq, speed) * in_road_band(freq),
         share_off_ground=share,
         longest_flight_s=longest,
+        min_force_ratio=fmin / np.array([loads.front_n, loads.rear_n]),
     )
 
 

@@ -36,6 +36,8 @@ class CaseMetric:
     share_off_front: float
     share_off_rear: float
     longest_flight_s: float
+    min_force_ratio_front: float  # minimum tyre force / static load
+    min_force_ratio_rear: float
     lifted: bool
     steady: bool
 
@@ -65,6 +67,8 @@ def case_metrics(an: CampaignAnalysis) -> list[CaseMetric]:
                     share_off_front=float(h.share_off_ground[i, 0]),
                     share_off_rear=float(h.share_off_ground[i, 1]),
                     longest_flight_s=float(np.max(h.longest_flight_s[i])),
+                    min_force_ratio_front=float(h.min_force_ratio[i, 0]),
+                    min_force_ratio_rear=float(h.min_force_ratio[i, 1]),
                     lifted=bool(lifted[i]),
                     steady=bool(h.steady[i]),
                 )
@@ -88,6 +92,8 @@ def case_metrics(an: CampaignAnalysis) -> list[CaseMetric]:
                 share_off_front=float(c.share_off_ground[0]),
                 share_off_rear=float(c.share_off_ground[1]),
                 longest_flight_s=float(np.max(c.longest_flight_s)),
+                min_force_ratio_front=float(c.min_force_ratio[0]),
+                min_force_ratio_rear=float(c.min_force_ratio[1]),
                 lifted=c.lifted,
                 steady=True,
             )

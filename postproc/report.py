@@ -258,6 +258,8 @@ def write_report(
                 "off front",
                 "off rear",
                 "longest flight [s]",
+                "min force / static, front",
+                "rear",
                 "steady",
             ],
             [
@@ -274,6 +276,8 @@ def write_report(
                     r.share_off_front,
                     r.share_off_rear,
                     r.longest_flight_s,
+                    r.min_force_ratio_front,
+                    r.min_force_ratio_rear,
                     "yes" if r.steady else "no",
                 ]
                 for r in rows
