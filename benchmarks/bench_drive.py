@@ -14,10 +14,10 @@ import math
 import sys
 import time
 
-from models import load_vehicle
-from models.mjcf_drive import DriveOptions
-from roads import RandomRoad
-from sim.ride import Mode, RideConfig, run_ride
+from porpoise.models import load_vehicle
+from porpoise.models.mjcf_drive import DriveOptions
+from porpoise.roads import RandomRoad
+from porpoise.sim.ride import Mode, RideConfig, run_ride
 
 TARGET_RATIO = 3.0
 

@@ -15,10 +15,10 @@ import time
 
 import mujoco
 
-from models import load_vehicle
-from models.mjcf import build_model
-from roads import HarmonicRoad
-from sim.ride import RideConfig, run_ride
+from porpoise.models import load_vehicle
+from porpoise.models.mjcf import build_model
+from porpoise.roads import HarmonicRoad
+from porpoise.sim.ride import RideConfig, run_ride
 
 TARGET_WALL_S = 1.5
 TARGET_RATIO = 0.8

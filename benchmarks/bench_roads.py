@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from roads import RandomRoad
+from porpoise.roads import RandomRoad
 
 WHEELBASE_M = 2.98  # a + b of the base vehicle (Tab. 1)
 

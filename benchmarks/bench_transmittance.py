@@ -16,8 +16,8 @@ import time
 
 import numpy as np
 
-from models import load_vehicle
-from models.linear import transmittance
+from porpoise.models import load_vehicle
+from porpoise.models.linear import transmittance
 
 GOAL_S = 0.1
 

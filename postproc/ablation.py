@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from postproc.campaign_analysis import CampaignAnalysis
+from porpoise.postproc.campaign_analysis import CampaignAnalysis
 
 __all__ = [
     "STEP_LABELS",

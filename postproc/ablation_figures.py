@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from postproc.ablation import AblationLadder, step_label  # noqa: E402
+from porpoise.postproc.ablation import AblationLadder, step_label  # noqa: E402
 
 __all__ = ["ablation_amplitude_figure", "ablation_band_figure", "ablation_share_figure"]
 

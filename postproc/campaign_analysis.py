@@ -19,14 +19,14 @@ from dataclasses import dataclass, field
 import h5py
 import numpy as np
 
-from models import Vehicle
-from models.linear import static_axle_loads, transmittance
-from postproc.confidence import band_dof, band_rms_confidence, record_length_for_rms_error_s
-from postproc.liftoff import linear_force_ratio
-from postproc.linear_prediction import pitch_acceleration_psd, pitch_psd
-from postproc.steady_state import SteadyStateError, fit_steady_sine
-from postproc.third_octave import ThirdOctaveBands, band_rms_from_function, band_rms_from_signal
-from roads import RoadSpectrum
+from porpoise.models import Vehicle
+from porpoise.models.linear import static_axle_loads, transmittance
+from porpoise.postproc.confidence import band_dof, band_rms_confidence, record_length_for_rms_error_s
+from porpoise.postproc.liftoff import linear_force_ratio
+from porpoise.postproc.linear_prediction import pitch_acceleration_psd, pitch_psd
+from porpoise.postproc.steady_state import SteadyStateError, fit_steady_sine
+from porpoise.postproc.third_octave import ThirdOctaveBands, band_rms_from_function, band_rms_from_signal
+from porpoise.roads import RoadSpectrum
 
 __all__ = ["CampaignAnalysis", "HarmonicTable", "RandomCase", "analyse_store"]
 
@@ -365,7 +365,7 @@ def analyse_store(path, keys: list[str], campaign: dict) -> CampaignAnalysis:
     campaign : dict
         The campaign's attributes (:meth:`sim.campaign.CampaignConfig.to_attrs`).
     """
-    from postproc.steady_state import settling_time_s
+    from porpoise.postproc.steady_state import settling_time_s
 
     post = campaign["postproc"]
     vehicles: dict[str, Vehicle] = {}

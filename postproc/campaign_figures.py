@@ -15,9 +15,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from models.linear import transmittance  # noqa: E402
-from postproc.campaign_analysis import CampaignAnalysis  # noqa: E402
-from postproc.liftoff import linear_force_ratio  # noqa: E402
+from porpoise.models.linear import transmittance  # noqa: E402
+from porpoise.postproc.campaign_analysis import CampaignAnalysis  # noqa: E402
+from porpoise.postproc.liftoff import linear_force_ratio  # noqa: E402
 
 __all__ = [
     "amplitude_curves",

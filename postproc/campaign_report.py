@@ -15,10 +15,10 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from postproc.campaign_analysis import CampaignAnalysis, analyse_store
-from postproc.campaign_figures import write_all
-from postproc.metrics import case_metrics, overall_metrics
-from postproc.report import write_report
+from porpoise.postproc.campaign_analysis import CampaignAnalysis, analyse_store
+from porpoise.postproc.campaign_figures import write_all
+from porpoise.postproc.metrics import case_metrics, overall_metrics
+from porpoise.postproc.report import write_report
 
 __all__ = ["CampaignOutputs", "format_summary", "report_campaign", "write_derived"]
 
@@ -138,10 +138,10 @@ def format_summary(an: CampaignAnalysis) -> str:
 
 def _sensitivity(an: CampaignAnalysis, config, fig_dir: Path, figures: dict) -> list:
     """The linear model's parameter elasticities at the campaign's speeds and road (issue 5)."""
-    from postproc.sensitivity import elasticities
-    from postproc.sensitivity_figures import plot_elasticities, plot_ranking
-    from postproc.sensitivity_study import paper_verdict
-    from roads import RoadSpectrum
+    from porpoise.postproc.sensitivity import elasticities
+    from porpoise.postproc.sensitivity_figures import plot_elasticities, plot_ranking
+    from porpoise.postproc.sensitivity_study import paper_verdict
+    from porpoise.roads import RoadSpectrum
 
     spectrum = config.random.spectrum if config.random is not None else RoadSpectrum.paper()
     sections = []
@@ -165,9 +165,9 @@ def _sensitivity(an: CampaignAnalysis, config, fig_dir: Path, figures: dict) -> 
 
 def _linear_study(an: CampaignAnalysis, config, out_dir: Path, figures: dict) -> None:
     """The paper's section-3 figures (Figs. 2-5) from the linear model, beside the rides."""
-    from models import bundled_vehicle_names, load_vehicle
-    from postproc.linear_study import run_linear_study
-    from roads import RoadSpectrum
+    from porpoise.models import bundled_vehicle_names, load_vehicle
+    from porpoise.postproc.linear_study import run_linear_study
+    from porpoise.roads import RoadSpectrum
 
     spectrum = config.random.spectrum if config.random is not None else RoadSpectrum.paper()
     vehicles = list(an.vehicles.values())
@@ -193,8 +193,8 @@ def _linear_study(an: CampaignAnalysis, config, out_dir: Path, figures: dict) ->
 
 def _ablation(store, steps: dict, attrs: dict, fig_dir: Path, figures: dict):
     """The assumption ladder: each step analysed against the linear model, then stacked."""
-    from postproc.ablation import build_ladder, ladder_sentences, write_ladder_csv
-    from postproc.ablation_figures import (
+    from porpoise.postproc.ablation import build_ladder, ladder_sentences, write_ladder_csv
+    from porpoise.postproc.ablation_figures import (
         ablation_amplitude_figure,
         ablation_band_figure,
         ablation_share_figure,
@@ -274,7 +274,7 @@ def report_campaign(store, config, *, timings: dict | None = None) -> CampaignOu
     timings : dict, optional
         Run figures shown in the report.
     """
-    from sim.store import code_version
+    from porpoise.sim.store import code_version
 
     keys = [c.key for c in config.cases()]
     attrs = config.to_attrs()

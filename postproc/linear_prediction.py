@@ -21,9 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from models import Vehicle
-from models.linear import coupling_coefficient, modes, transmittance
-from roads.iso8608 import RoadSpectrum
+from porpoise.models import Vehicle
+from porpoise.models.linear import coupling_coefficient, modes, transmittance
+from porpoise.roads.iso8608 import RoadSpectrum
 
 from .third_octave import ThirdOctaveBands, band_rms_from_function
 

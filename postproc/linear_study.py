@@ -21,8 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from models import Vehicle, load_vehicle
-from roads.iso8608 import RoadSpectrum
+from porpoise.models import Vehicle, load_vehicle
+from porpoise.roads.iso8608 import RoadSpectrum
 
 from . import linear_figures as figs
 from .linear_prediction import (

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
-from models.linear import coupling_coefficient, modes
-from postproc.campaign_analysis import CampaignAnalysis
-from postproc.metrics import case_metrics, overall_metrics, verdict
+from porpoise.models.linear import coupling_coefficient, modes
+from porpoise.postproc.campaign_analysis import CampaignAnalysis
+from porpoise.postproc.metrics import case_metrics, overall_metrics, verdict
 
 __all__ = ["write_report"]
 

@@ -52,9 +52,9 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from models import Vehicle
-from models.linear import coupling_coefficient
-from roads.iso8608 import RoadSpectrum
+from porpoise.models import Vehicle
+from porpoise.models.linear import coupling_coefficient
+from porpoise.roads.iso8608 import RoadSpectrum
 
 from .linear_prediction import pitch_psd
 from .third_octave import ThirdOctaveBands, band_rms_from_function

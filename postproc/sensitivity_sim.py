@@ -36,11 +36,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from models import Vehicle
-from models.linear import transmittance
-from roads import RandomRoad, RoadSpectrum
-from roads.random_road import Amplitudes
-from sim.ride import DEFAULT_OUTPUT_RATE_HZ, RideConfig, run_rides
+from porpoise.models import Vehicle
+from porpoise.models.linear import transmittance
+from porpoise.roads import RandomRoad, RoadSpectrum
+from porpoise.roads.random_road import Amplitudes
+from porpoise.sim.ride import DEFAULT_OUTPUT_RATE_HZ, RideConfig, run_rides
 
 from .sensitivity import Parameter, central_elasticity, perturbed, ride_quantities
 from .steady_state import slowest_time_constant_s

@@ -20,8 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from models import Vehicle
-from roads.iso8608 import RoadSpectrum
+from porpoise.models import Vehicle
+from porpoise.roads.iso8608 import RoadSpectrum
 
 from . import sensitivity_figures as figs
 from .sensitivity import Elasticities, Parameter, Ranking, elasticities

@@ -25,8 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from models import Vehicle
-from models.linear import slowest_time_constant_s
+from porpoise.models import Vehicle
+from porpoise.models.linear import slowest_time_constant_s
 
 __all__ = [
     "SineFit",

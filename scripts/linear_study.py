@@ -12,8 +12,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from models import bundled_vehicle_names, load_vehicle
-from postproc.linear_study import StudyGrid, format_table, run_linear_study
+from porpoise.models import bundled_vehicle_names, load_vehicle
+from porpoise.postproc.linear_study import StudyGrid, format_table, run_linear_study
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -20,13 +20,13 @@ import math
 import sys
 from pathlib import Path
 
-from models import load_vehicle
-from models.mjcf import DEFAULT_TIMESTEP_S, Integrator, build_mjcf
-from models.mjcf_drive import DriveOptions, build_drive_mjcf
-from postproc.ride_summary import summarize_ride
-from roads import DEFAULT_AMPLITUDE_M, HarmonicRoad, MeasuredRoad, RandomRoad
-from sim.ride import DEFAULT_OUTPUT_RATE_HZ, Mode, RideConfig, run_ride
-from sim.ride_io import write_ride
+from porpoise.models import load_vehicle
+from porpoise.models.mjcf import DEFAULT_TIMESTEP_S, Integrator, build_mjcf
+from porpoise.models.mjcf_drive import DriveOptions, build_drive_mjcf
+from porpoise.postproc.ride_summary import summarize_ride
+from porpoise.roads import DEFAULT_AMPLITUDE_M, HarmonicRoad, MeasuredRoad, RandomRoad
+from porpoise.sim.ride import DEFAULT_OUTPUT_RATE_HZ, Mode, RideConfig, run_ride
+from porpoise.sim.ride_io import write_ride
 
 
 def _parser() -> argparse.ArgumentParser:

@@ -16,13 +16,12 @@ import sys
 import time
 from pathlib import Path
 
-from postproc.campaign_report import format_summary, report_campaign
-from sim.campaign import CampaignConfigError, default_campaign_path, load_campaign
-from sim.campaign_run import run_campaign
-from sim.executor import SchedulerError, connect_scheduler, default_workers
-from sim.store import ResultsStore
+from porpoise.postproc.campaign_report import format_summary, report_campaign
+from porpoise.sim.campaign import CampaignConfigError, load_campaign
+from porpoise.sim.campaign_run import run_campaign
+from porpoise.sim.executor import SchedulerError, connect_scheduler, default_workers
+from porpoise.sim.store import ResultsStore
 
-QUICK_CONFIG = default_campaign_path().parent / "quick.toml"
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -60,7 +59,7 @@ def main(argv=None) -> int:
         print(f"error: --workers {args.workers} is out of range; allowed: >= 1", file=sys.stderr)
         return 2
     try:
-        config = load_campaign(QUICK_CONFIG if args.quick else args.config)
+        config = load_campaign("quick" if args.quick else args.config)
         cases = config.cases()
         for case in cases:  # every road is constructible before anything runs
             case.road()

@@ -12,8 +12,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from models import load_vehicle
-from postproc.sensitivity_study import format_simulation, run_sensitivity_study
+from porpoise.models import load_vehicle
+from porpoise.postproc.sensitivity_study import format_simulation, run_sensitivity_study
 
 
 def main(argv: list[str] | None = None) -> int:

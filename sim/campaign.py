@@ -51,11 +51,11 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from models import Vehicle, VehicleFileError, load_vehicle
-from models.linear import slowest_time_constant_s
-from models.mjcf import Integrator
-from models.mjcf_drive import DriveOptions
-from roads import HarmonicRoad, IsoClass, RoadSpectrum
+from porpoise.models import Vehicle, VehicleFileError, load_vehicle
+from porpoise.models.linear import slowest_time_constant_s
+from porpoise.models.mjcf import Integrator
+from porpoise.models.mjcf_drive import DriveOptions
+from porpoise.roads import HarmonicRoad, IsoClass, RoadSpectrum
 
 __all__ = [
     "CASE_MODEL_VERSION",
@@ -66,6 +66,8 @@ __all__ = [
     "HarmonicSpec",
     "PostprocSpec",
     "RandomSpec",
+    "bundled_campaign_names",
+    "campaign_path",
     "default_campaign_path",
     "load_campaign",
 ]
@@ -74,7 +76,6 @@ __all__ = [
 # part of every case key, so stored results of the old code are run again.
 CASE_MODEL_VERSION = 1
 
-_CAMPAIGN_DIR = Path(__file__).resolve().parent.parent / "campaigns"
 
 
 class CampaignConfigError(ValueError):
@@ -86,9 +87,46 @@ class CaseKind(enum.Enum):
     RANDOM = "random"
 
 
+def bundled_campaign_dir() -> Path:
+    """Folder of the bundled campaign files (package data ``porpoise.campaigns``)."""
+    from importlib.resources import files
+
+    return Path(str(files("porpoise.campaigns")))
+
+
+def bundled_campaign_names() -> list[str]:
+    """Names of the bundled campaigns (``paper``, ``quick``, ...), sorted."""
+    return sorted(p.stem for p in bundled_campaign_dir().glob("*.toml"))
+
+
 def default_campaign_path() -> Path:
-    """The embedded paper campaign, ``campaigns/paper.toml``."""
-    return _CAMPAIGN_DIR / "paper.toml"
+    """The bundled paper campaign, ``campaigns/paper.toml``."""
+    return bundled_campaign_dir() / "paper.toml"
+
+
+def campaign_path(ref: str | Path | None) -> Path:
+    """The file a campaign reference names: an existing path, or a bundled campaign's name.
+
+    A bare name without folder or suffix (``"ablation"``) is a bundled campaign; anything
+    else is a path. None is the paper campaign.
+
+    Raises
+    ------
+    CampaignConfigError
+        If the path does not exist or the name is not bundled.
+    """
+    if ref is None:
+        return default_campaign_path()
+    p = Path(ref)
+    if p.exists():
+        return p
+    names = bundled_campaign_names()
+    if p.name == str(ref) and not p.suffix and str(ref) in names:
+        return bundled_campaign_dir() / f"{ref}.toml"
+    raise CampaignConfigError(
+        f"{ref}: campaign file not found; allowed: a path to a campaign .toml or a bundled "
+        f"campaign's name ({', '.join(names)})"
+    )
 
 
 def _err(src: str, key: str, value, allowed: str) -> CampaignConfigError:
@@ -288,7 +326,7 @@ class Case:
         """
         if self.kind is CaseKind.HARMONIC:
             return HarmonicRoad(wavelength_m=self.wavelength_m, amplitude_m=self.amplitude_m)
-        from roads import RandomRoad
+        from porpoise.roads import RandomRoad
 
         lam_min = self.min_wavelength_m or self.speed_m_s / (0.4 * self.output_rate_hz)
         # At least 5 samples per shortest wavelength (the road model's interpolation).
@@ -744,10 +782,9 @@ def _parse_ablation(src: str, data: dict) -> tuple[str, ...]:
 
 
 def load_campaign(path: str | Path | None = None) -> CampaignConfig:
-    """Load and validate a campaign file (default: the embedded ``campaigns/paper.toml``)."""
-    p = Path(path) if path is not None else default_campaign_path()
-    if not p.exists():
-        raise CampaignConfigError(f"{p}: campaign file not found")
+    """Load and validate a campaign file or bundled campaign (:func:`campaign_path`; default
+    the bundled ``campaigns/paper.toml``)."""
+    p = campaign_path(path)
     try:
         data = tomllib.loads(p.read_text())
     except tomllib.TOMLDecodeError as exc:

@@ -29,7 +29,7 @@ def simulate_case(case: Case) -> dict:
     dict with keys ``attrs`` (dict of scalars and JSON-able values), ``series`` (dict of
     arrays), ``units`` (dict of str), ``wall_s`` (float, wall time of the ride).
     """
-    from models.mjcf import Integrator
+    from porpoise.models.mjcf import Integrator
 
     from .ride import Mode, RideConfig, run_ride
 

@@ -28,9 +28,9 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from models.mjcf import Integrator
-from models.mjcf_drive import SERVO_TIME_CONSTANT_S, build_drive_model
-from roads.envelope import WheelContact
+from porpoise.models.mjcf import Integrator
+from porpoise.models.mjcf_drive import SERVO_TIME_CONSTANT_S, build_drive_model
+from porpoise.roads.envelope import WheelContact
 
 from .ride import (
     CHUNK_STEPS,

@@ -33,17 +33,17 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from models import Vehicle
-from models.linear import modes
-from models.mjcf import (
+from porpoise.models import Vehicle
+from porpoise.models.linear import modes
+from porpoise.models.mjcf import (
     DEFAULT_INTEGRATOR,
     DEFAULT_TIMESTEP_S,
     Integrator,
     build_model,
     tyre_control,
 )
-from models.mjcf_drive import DriveOptions
-from roads import Road
+from porpoise.models.mjcf_drive import DriveOptions
+from porpoise.roads import Road
 
 __all__ = [
     "CHUNK_STEPS",

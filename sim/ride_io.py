@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
-from importlib import metadata
 from pathlib import Path
 
 import h5py
@@ -28,20 +27,13 @@ import mujoco
 import numpy as np
 
 from .ride import DATASET_UNITS, RideResult
+from .version import code_version
 
 __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "RideFile", "code_version", "read_ride", "write_ride"]
 
 FORMAT_NAME = "porpoise-ride"
 FORMAT_VERSION = 1
 _TWO_COLUMNS = ("road_m", "tyre_force_n", "in_contact")
-
-
-def code_version() -> str:
-    """Version of the installed porpoise package ("unknown" when run from a bare checkout)."""
-    try:
-        return metadata.version("porpoise-check")
-    except metadata.PackageNotFoundError:
-        return "unknown"
 
 
 @dataclass(frozen=True)

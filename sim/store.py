@@ -29,28 +29,11 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from .version import code_version
+
 __all__ = ["FORMAT_VERSION", "ResultsStore", "code_version"]
 
 FORMAT_VERSION = 1
-
-
-def code_version() -> str:
-    """The installed porpoise version (and the git commit when run from a checkout)."""
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        v = version("porpoise-check")
-    except PackageNotFoundError:
-        v = "unknown"
-    head = Path(__file__).resolve().parent.parent / ".git" / "HEAD"
-    try:
-        ref = head.read_text().strip()
-        if ref.startswith("ref: "):
-            ref = (head.parent / ref[5:]).read_text().strip()
-        v += f"+g{ref[:10]}"
-    except OSError:
-        pass
-    return v
 
 
 def _fsync_dir(path: Path) -> None:

@@ -8,12 +8,12 @@ import h5py
 import numpy as np
 import pytest
 
-from postproc.ablation import build_ladder, ladder_sentences
-from postproc.campaign_analysis import CampaignAnalysis, HarmonicTable
-from postproc.campaign_report import report_campaign
-from sim.campaign import parse_campaign
-from sim.campaign_run import run_campaign
-from sim.store import ResultsStore
+from porpoise.postproc.ablation import build_ladder, ladder_sentences
+from porpoise.postproc.campaign_analysis import CampaignAnalysis, HarmonicTable
+from porpoise.postproc.campaign_report import report_campaign
+from porpoise.sim.campaign import parse_campaign
+from porpoise.sim.campaign_run import run_campaign
+from porpoise.sim.store import ResultsStore
 
 
 def _table(sim_amp, lifted_share):

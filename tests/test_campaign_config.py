@@ -2,7 +2,7 @@
 
 import pytest
 
-from sim.campaign import CampaignConfigError, CaseKind, load_campaign, parse_campaign
+from porpoise.sim.campaign import CampaignConfigError, CaseKind, load_campaign, parse_campaign
 
 GOOD = {
     "name": "t",

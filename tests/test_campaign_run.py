@@ -11,10 +11,10 @@ import h5py
 import numpy as np
 import pytest
 
-from sim.campaign import parse_campaign
-from sim.campaign_run import run_campaign
-from sim.executor import SchedulerError, connect_scheduler
-from sim.store import ResultsStore
+from porpoise.sim.campaign import parse_campaign
+from porpoise.sim.campaign_run import run_campaign
+from porpoise.sim.executor import SchedulerError, connect_scheduler
+from porpoise.sim.store import ResultsStore
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -152,7 +152,7 @@ def test_kill_minus_nine_loses_only_cases_in_flight(tmp_path):
 
 
 def test_drive_case_stores_its_extra_series(tmp_path):
-    from sim.campaign_run import simulate_case
+    from porpoise.sim.campaign_run import simulate_case
 
     cfg = parse_campaign(TINY | {"mode": "drive", "drive": {"horizontal_forces": True}})
     case = cfg.cases()[-1]  # the random ride

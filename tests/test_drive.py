@@ -6,13 +6,13 @@ import mujoco
 import numpy as np
 import pytest
 
-from models import bundled_vehicle_names, load_vehicle
-from models.linear import static_axle_loads, transmittance
-from models.mjcf_drive import DRIVE_ELEMENT_NAMES, DriveOptions, build_drive_model
-from postproc.steady_state import fit_steady_sine
-from roads import HarmonicRoad, RandomRoad
-from roads.envelope import disc_envelope, wheel_path
-from sim.ride import Mode, RideConfig, run_rides
+from porpoise.models import bundled_vehicle_names, load_vehicle
+from porpoise.models.linear import static_axle_loads, transmittance
+from porpoise.models.mjcf_drive import DRIVE_ELEMENT_NAMES, DriveOptions, build_drive_model
+from porpoise.postproc.steady_state import fit_steady_sine
+from porpoise.roads import HarmonicRoad, RandomRoad
+from porpoise.roads.envelope import disc_envelope, wheel_path
+from porpoise.sim.ride import Mode, RideConfig, run_rides
 
 AMPLITUDE_M = 1e-3
 DURATION_S = 16.0

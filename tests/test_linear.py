@@ -5,8 +5,8 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
-from models import Axle, Vehicle, load_vehicle
-from models.linear import (
+from porpoise.models import Axle, Vehicle, load_vehicle
+from porpoise.models.linear import (
     axle_transfer_functions,
     bounce_transmittance,
     modes,

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from models import load_vehicle
-from models.linear import modes, transmittance
-from postproc.linear_prediction import (
+from porpoise.models import load_vehicle
+from porpoise.models.linear import modes, transmittance
+from porpoise.postproc.linear_prediction import (
     amplitude_map,
     peak_table,
     pitch_acceleration_psd,
@@ -14,8 +14,8 @@ from postproc.linear_prediction import (
     pitch_psd_map,
     predict_band_rms,
 )
-from postproc.third_octave import ThirdOctaveBands
-from roads import RoadSpectrum
+from porpoise.postproc.third_octave import ThirdOctaveBands
+from porpoise.roads import RoadSpectrum
 
 ROAD = RoadSpectrum.paper()
 

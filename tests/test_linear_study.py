@@ -6,11 +6,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from models import load_vehicle
-from models.linear import transmittance
-from postproc.linear_prediction import peak_table, pitch_psd, predict_band_rms
-from postproc.linear_study import StudyGrid, run_linear_study
-from roads import RoadSpectrum
+from porpoise.models import load_vehicle
+from porpoise.models.linear import transmittance
+from porpoise.postproc.linear_prediction import peak_table, pitch_psd, predict_band_rms
+from porpoise.postproc.linear_study import StudyGrid, run_linear_study
+from porpoise.roads import RoadSpectrum
 
 SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "linear_study.py"
 # CSV numbers are written with 10 significant digits.

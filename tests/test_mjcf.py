@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from mujoco import rollout
 
-from models import load_vehicle
-from models.linear import modes, static_axle_loads
-from models.mjcf import (
+from porpoise.models import load_vehicle
+from porpoise.models.linear import modes, static_axle_loads
+from porpoise.models.mjcf import (
     DEFAULT_TIMESTEP_S,
     ELEMENT_NAMES,
     Integrator,

@@ -6,15 +6,15 @@ import math
 import numpy as np
 import pytest
 
-import sim.ride as ride_module
-from models import bundled_vehicle_names, load_vehicle
-from models.linear import axle_transfer_functions, transmittance
-from models.mjcf import DEFAULT_TIMESTEP_S, Integrator
-from models.nonlinear import simulate_nonlinear
-from postproc.steady_state import fit_steady_sine, settling_time_s
-from roads import HarmonicRoad, RandomRoad
-from sim.ride import RideConfig, RideDivergedError, run_ride, run_rides
-from sim.ride_io import read_ride, write_ride
+import porpoise.sim.ride as ride_module
+from porpoise.models import bundled_vehicle_names, load_vehicle
+from porpoise.models.linear import axle_transfer_functions, transmittance
+from porpoise.models.mjcf import DEFAULT_TIMESTEP_S, Integrator
+from porpoise.models.nonlinear import simulate_nonlinear
+from porpoise.postproc.steady_state import fit_steady_sine, settling_time_s
+from porpoise.roads import HarmonicRoad, RandomRoad
+from porpoise.sim.ride import RideConfig, RideDivergedError, run_ride, run_rides
+from porpoise.sim.ride_io import read_ride, write_ride
 
 STEP_RATE_HZ = 1.0 / DEFAULT_TIMESTEP_S
 

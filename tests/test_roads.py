@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from scipy.signal import welch
 
-from roads import (
+from porpoise.roads import (
     Amplitudes,
     HarmonicRoad,
     MeasuredRoad,

@@ -9,9 +9,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from models import load_vehicle
-from models.linear import coupling_coefficient
-from postproc.sensitivity import (
+from porpoise.models import load_vehicle
+from porpoise.models.linear import coupling_coefficient
+from porpoise.postproc.sensitivity import (
     Elasticities,
     Parameter,
     coupling_family,
@@ -20,9 +20,9 @@ from postproc.sensitivity import (
     perturbed,
     speed_elasticity,
 )
-from postproc.sensitivity_sim import simulated_elasticity
-from postproc.third_octave import ThirdOctaveBands
-from roads.iso8608 import RoadSpectrum
+from porpoise.postproc.sensitivity_sim import simulated_elasticity
+from porpoise.postproc.third_octave import ThirdOctaveBands
+from porpoise.roads.iso8608 import RoadSpectrum
 
 P = Parameter
 SPEEDS = np.array([1.5, 3.0, 6.0, 9.0, 12.0, 15.0])

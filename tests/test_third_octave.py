@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from postproc.third_octave import (
+from porpoise.postproc.third_octave import (
     ThirdOctaveBands,
     band_rms_from_function,
     band_rms_from_psd,

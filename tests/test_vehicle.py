@@ -2,8 +2,8 @@
 
 import pytest
 
-from models import VehicleFileError, bundled_vehicle_names, load_vehicle
-from models.linear import coupling_coefficient
+from porpoise.models import VehicleFileError, bundled_vehicle_names, load_vehicle
+from porpoise.models.linear import coupling_coefficient
 
 BASE_TOML = """
 name = "t"

@@ -1,0 +1,311 @@
+"""The assumption ablation: which neglected effect causes which difference from the linear model.
+
+The paper's linear model rests on stated simplifications; its Adams check relaxed them all at
+once. The ablation relaxes them one at a time, on the same roads, speeds and seeds, as a
+ladder of steps (``sim.campaign.ABLATION_STEPS``)::
+
+    linear model -> rig with lift-off -> + unsprung mass -> + wheel radius (drive mode)
+                 -> + horizontal forces (drive mode, exact geometry, drive force at the road)
+
+For each case (vehicle, speed, input frequency or seed) the difference between the last step
+and the linear model is split into the contributions of the steps, Delta_i = Q_i - Q_(i-1),
+which sum to it exactly; the share of step i is Delta_i / (Q_last - Q_linear). Q is the
+steady-state pitch amplitude (harmonic roads, Fig. 6) or the third-octave band RMS of pitch
+angle and acceleration (random roads, Figs. 7-8).
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from porpoise.postproc.campaign_analysis import CampaignAnalysis
+
+__all__ = [
+    "STEP_LABELS",
+    "AblationLadder",
+    "HarmonicLadder",
+    "RandomLadder",
+    "build_ladder",
+    "ladder_sentences",
+    "step_label",
+]
+
+#: How the steps read in sentences and legends.
+STEP_LABELS = {
+    "linear": "linear model",
+    "rig": "lift-off (rig)",
+    "unsprung_mass": "unsprung mass",
+    "wheel_radius": "wheel radius (drive mode)",
+    "horizontal_forces": "horizontal forces",
+}
+
+
+def step_label(step: str) -> str:
+    return STEP_LABELS.get(step, step)
+
+
+# Below this |Q_last - Q_linear| relative to Q_linear, shares are not meaningful (0/0).
+_MIN_RELATIVE_DIFFERENCE = 1e-3
+
+
+@dataclass(frozen=True)
+class HarmonicLadder:
+    """Pitch amplitude per step for each harmonic case.
+
+    Attributes
+    ----------
+    steps : tuple of str
+        "linear" then the simulated steps, in ladder order.
+    vehicle : list of str
+    speed_m_s, freq_hz : (n,) ndarray
+    amplitude_rad : (n, n_steps) ndarray
+        Steady-state pitch amplitude [rad] at each step (column 0: linear |T| A).
+    lifted : (n, n_steps) ndarray of bool
+        A tyre left the road at that step (False for the linear column).
+    """
+
+    steps: tuple[str, ...]
+    vehicle: list
+    speed_m_s: np.ndarray
+    freq_hz: np.ndarray
+    amplitude_rad: np.ndarray
+    lifted: np.ndarray
+
+    @property
+    def contribution_rad(self) -> np.ndarray:
+        """(n, n_steps - 1): Q_i - Q_(i-1) for the simulated steps [rad]."""
+        return np.diff(self.amplitude_rad, axis=1)
+
+    @property
+    def share(self) -> np.ndarray:
+        """(n, n_steps - 1): each step's share of Q_last - Q_linear (nan where it is ~0)."""
+        total = self.amplitude_rad[:, -1] - self.amplitude_rad[:, 0]
+        ok = np.abs(total) > _MIN_RELATIVE_DIFFERENCE * self.amplitude_rad[:, 0]
+        out = np.full(self.contribution_rad.shape, np.nan)
+        out[ok] = self.contribution_rad[ok] / total[ok, None]
+        return out
+
+
+@dataclass(frozen=True)
+class RandomLadder:
+    """Band RMS per step for one random-road case (vehicle, speed, seed).
+
+    Attributes
+    ----------
+    steps : tuple of str
+    vehicle : str
+    speed_m_s : float
+    seed : int
+    band_labels : tuple of str
+    pitch_rms_rad, acc_rms_rad_s2 : (n_steps, n_bands) ndarray
+        Row 0: the linear model's band RMS; then each simulated step.
+    share_off_ground : (n_steps, 2) ndarray
+    """
+
+    steps: tuple[str, ...]
+    vehicle: str
+    speed_m_s: float
+    seed: int
+    band_labels: tuple
+    pitch_rms_rad: np.ndarray
+    acc_rms_rad_s2: np.ndarray
+    share_off_ground: np.ndarray
+
+    def broadband_pitch_rms_rad(self) -> np.ndarray:
+        """(n_steps,) pitch RMS over all bands [rad]."""
+        return np.sqrt(np.sum(self.pitch_rms_rad**2, axis=1))
+
+    def broadband_share(self) -> np.ndarray:
+        """(n_steps - 1,) shares of the broadband pitch RMS difference (nan if ~0)."""
+        q = self.broadband_pitch_rms_rad()
+        total = q[-1] - q[0]
+        if abs(total) <= _MIN_RELATIVE_DIFFERENCE * q[0]:
+            return np.full(q.size - 1, np.nan)
+        return np.diff(q) / total
+
+
+@dataclass(frozen=True)
+class AblationLadder:
+    steps: tuple[str, ...]
+    harmonic: HarmonicLadder | None
+    random: list
+
+
+def _key(vehicle: str, speed: float, x: float) -> tuple:
+    return (vehicle, round(float(speed), 9), round(float(x), 9))
+
+
+def build_ladder(steps: list[tuple[str, CampaignAnalysis]]) -> AblationLadder:
+    """Match the cases of each simulated step and stack them into a ladder.
+
+    Parameters
+    ----------
+    steps : list of (step name, CampaignAnalysis)
+        The simulated steps in ladder order, each analysed against the linear model. The
+        linear column is taken from the first step's linear predictions.
+
+    Raises
+    ------
+    ValueError
+        If a case of the first step has no counterpart in another step.
+    """
+    if not steps:
+        raise ValueError("steps is empty; allowed: at least one simulated step")
+    names = ("linear", *(s for s, _ in steps))
+    first = steps[0][1]
+    harmonic = None
+    if first.harmonic is not None:
+        h0 = first.harmonic
+        keys = [_key(v, s, f) for v, s, f in zip(h0.vehicle, h0.speed_m_s, h0.freq_hz, strict=True)]
+        amp = np.empty((len(keys), len(names)))
+        lifted = np.zeros((len(keys), len(names)), dtype=bool)
+        amp[:, 0] = h0.lin_amplitude_rad
+        for j, (name, an) in enumerate(steps, start=1):
+            h = an.harmonic
+            index = {
+                _key(v, s, f): i
+                for i, (v, s, f) in enumerate(zip(h.vehicle, h.speed_m_s, h.freq_hz, strict=True))
+            }
+            missing = [k for k in keys if k not in index]
+            if missing:
+                raise ValueError(f"step {name!r} lacks the harmonic case {missing[0]}")
+            rows = [index[k] for k in keys]
+            amp[:, j] = h.sim_amplitude_rad[rows]
+            lifted[:, j] = h.lifted[rows]
+        harmonic = HarmonicLadder(
+            names, list(h0.vehicle), h0.speed_m_s.copy(), h0.freq_hz.copy(), amp, lifted
+        )
+    randoms = []
+    for c0 in first.random:
+        pitch = [c0.lin_pitch_rms_rad]
+        acc = [c0.lin_acc_rms_rad_s2]
+        off = [np.zeros(2)]
+        for name, an in steps:
+            match = [
+                c
+                for c in an.random
+                if _key(c.vehicle, c.speed_m_s, c.seed) == _key(c0.vehicle, c0.speed_m_s, c0.seed)
+            ]
+            if not match:
+                raise ValueError(
+                    f"step {name!r} lacks the random case {c0.vehicle} "
+                    f"{c0.speed_m_s} m/s seed {c0.seed}"
+                )
+            pitch.append(match[0].sim_pitch_rms_rad)
+            acc.append(match[0].sim_acc_rms_rad_s2)
+            off.append(match[0].share_off_ground)
+        randoms.append(
+            RandomLadder(
+                names,
+                c0.vehicle,
+                c0.speed_m_s,
+                c0.seed,
+                tuple(c0.bands.labels),
+                np.array(pitch),
+                np.array(acc),
+                np.array(off),
+            )
+        )
+    return AblationLadder(names, harmonic, randoms)
+
+
+def ladder_sentences(ladder: AblationLadder, top: int = 3) -> list[str]:
+    """Sentences such as "at 12 m/s, 1.80 Hz, 64 % of the difference comes from lift-off"."""
+    out = []
+    h = ladder.harmonic
+    if h is not None:
+        total = h.amplitude_rad[:, -1] - h.amplitude_rad[:, 0]
+        order = np.argsort(-np.abs(total))[:top]
+        for i in order:
+            if not np.isfinite(h.share[i]).all():
+                continue
+            parts = ", ".join(
+                f"{100 * s:.0f} % from {step_label(name)}"
+                for name, s in zip(ladder.steps[1:], h.share[i], strict=True)
+            )
+            out.append(
+                f"{h.vehicle[i]} at {h.speed_m_s[i]:g} m/s, {h.freq_hz[i]:.2f} Hz: the pitch "
+                f"amplitude goes from {1e3 * h.amplitude_rad[i, 0]:.1f} mrad (linear) to "
+                f"{1e3 * h.amplitude_rad[i, -1]:.1f} mrad (last step); of that difference "
+                f"{parts}."
+            )
+    for r in ladder.random:
+        s = r.broadband_share()
+        q = r.broadband_pitch_rms_rad()
+        if np.isfinite(s).all():
+            parts = ", ".join(
+                f"{100 * x:.0f} % from {step_label(name)}"
+                for name, x in zip(ladder.steps[1:], s, strict=True)
+            )
+            out.append(
+                f"{r.vehicle} at {r.speed_m_s:g} m/s on the random road (seed {r.seed}): "
+                f"broadband pitch RMS {1e3 * q[0]:.2f} mrad (linear) -> {1e3 * q[-1]:.2f} mrad; "
+                f"{parts}."
+            )
+    return out
+
+
+def write_ladder_csv(ladder: AblationLadder, out_dir: Path) -> list[Path]:
+    """The ladder as CSV: harmonic amplitudes per step, random band RMS per step."""
+    out_dir = Path(out_dir)
+    files = []
+    h = ladder.harmonic
+    if h is not None:
+        p = out_dir / "ablation_harmonic.csv"
+        with open(p, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(
+                [
+                    "vehicle",
+                    "speed_m_s",
+                    "freq_hz",
+                    *[f"amplitude_rad_{s}" for s in ladder.steps],
+                    *[f"share_{s}" for s in ladder.steps[1:]],
+                ]
+            )
+            for i in range(len(h.vehicle)):
+                w.writerow(
+                    [
+                        h.vehicle[i],
+                        f"{h.speed_m_s[i]:g}",
+                        f"{h.freq_hz[i]:.6g}",
+                        *[f"{x:.9g}" for x in h.amplitude_rad[i]],
+                        *[f"{x:.6g}" for x in h.share[i]],
+                    ]
+                )
+        files.append(p)
+    if ladder.random:
+        p = out_dir / "ablation_random.csv"
+        with open(p, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(
+                ["vehicle", "speed_m_s", "seed", "step", "quantity", *ladder.random[0].band_labels]
+            )
+            for r in ladder.random:
+                for k, step in enumerate(r.steps):
+                    w.writerow(
+                        [
+                            r.vehicle,
+                            f"{r.speed_m_s:g}",
+                            r.seed,
+                            step,
+                            "pitch_rms_rad",
+                            *[f"{x:.9g}" for x in r.pitch_rms_rad[k]],
+                        ]
+                    )
+                    w.writerow(
+                        [
+                            r.vehicle,
+                            f"{r.speed_m_s:g}",
+                            r.seed,
+                            step,
+                            "acc_rms_rad_s2",
+                            *[f"{x:.9g}" for x in r.acc_rms_rad_s2[k]],
+                        ]
+                    )
+        files.append(p)
+    return files

@@ -1,0 +1,181 @@
+"""Figures of the linear study (Figs. 2-5 of the paper), each PNG with its data as CSV beside it.
+
+Every ``plot_*`` function consumes data objects of :mod:`postproc.linear_prediction` (it
+computes nothing of its own), writes ``<path>.png`` and the numbers drawn to ``<path>.csv``
+(or ``<path>_<part>.csv``), and returns the paths written. Matplotlib is used through
+:class:`matplotlib.figure.Figure` with the Agg canvas, so no global backend state is touched.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.colors import LogNorm
+from matplotlib.figure import Figure
+
+from .linear_prediction import FrequencySpeedMap
+
+__all__ = [
+    "plot_amplitude_curves",
+    "plot_amplitude_map",
+    "plot_comparison",
+    "plot_psd_map",
+    "write_csv",
+]
+
+DPI = 120
+
+
+def write_csv(path: Path, header: list[str], columns) -> Path:
+    """Write equal-length columns as CSV with a one-line header (names carry the units)."""
+    data = np.column_stack([np.asarray(c, dtype=float) for c in columns])
+    np.savetxt(path, data, delimiter=",", header=",".join(header), comments="", fmt="%.10g")
+    return path
+
+
+def _save(fig: Figure, path: Path) -> Path:
+    """Write ``path`` + ".png" (``path`` is a stem: vehicle names may hold dots)."""
+    png = path.with_name(path.name + ".png")
+    fig.savefig(png, dpi=DPI)
+    return png
+
+
+def _zero_lines(ax, wheelbase_m: float, f_max_hz: float, v_min_m_s: float) -> None:
+    """Wheelbase zeros f = n V/(a+b), i.e. V = f (a+b)/n, as lines in the (f, V) plane."""
+    f = np.array([0.0, f_max_hz])
+    n_max = min(int(f_max_hz * wheelbase_m / v_min_m_s), 12)  # the first dozen that reach v_min
+    for n in range(1, n_max + 1):
+        label = "wheelbase zeros f = nV/(a+b)" if n == 1 else None
+        ax.plot(f, f * wheelbase_m / n, color="w", lw=0.6, ls="--", alpha=0.8, label=label)
+
+
+def _map_figure(m: FrequencySpeedMap, resonance_hz: float, title: str, *, log: bool) -> Figure:
+    fig = Figure(figsize=(7.5, 5.0))
+    fig.subplots_adjust(left=0.09, right=0.98, bottom=0.1, top=0.93)  # no layout engine: fast
+    ax = fig.add_subplot()
+    values = np.maximum(m.values, np.max(m.values) * 1e-8) if log else m.values
+    norm = LogNorm(vmin=values.max() * 1e-5, vmax=values.max()) if log else None
+    mesh = ax.pcolormesh(
+        m.freq_hz, m.speed_m_s, values.T, shading="auto", norm=norm, cmap="viridis"
+    )
+    fig.colorbar(mesh, ax=ax, label=f"{m.quantity} [{m.units}]")
+    _zero_lines(ax, m.wheelbase_m, m.freq_hz[-1], m.speed_m_s[0])
+    ax.axvline(
+        resonance_hz,
+        color="r",
+        ls=":",
+        lw=1.0,
+        alpha=0.6,
+        label=f"pitch resonance {resonance_hz:.3f} Hz",
+    )
+    ax.set(
+        xlim=(m.freq_hz[0], m.freq_hz[-1]),
+        ylim=(m.speed_m_s[0], m.speed_m_s[-1]),
+        xlabel="input frequency f [Hz]",
+        ylabel="speed V [m/s]",
+        title=title,
+    )
+    ax.legend(loc="upper left", fontsize=8, framealpha=0.8)
+    return fig
+
+
+def plot_amplitude_map(m: FrequencySpeedMap, resonance_hz: float, path: Path) -> list[Path]:
+    """|T| against frequency and speed (Fig. 2) with the wheelbase zeros and the resonance."""
+    fig = _map_figure(m, resonance_hz, f"{m.vehicle_name}: amplitude characteristic |T|", log=False)
+    csv = write_csv(
+        path.with_name(path.name + ".csv"), ["freq_hz", "speed_m_s", "gain_rad_m"], m.long_form().T
+    )
+    return [_save(fig, path), csv]
+
+
+def plot_psd_map(m: FrequencySpeedMap, resonance_hz: float, path: Path, road: str) -> list[Path]:
+    """Pitch PSD against frequency and speed on the random road (Fig. 3), log colour scale."""
+    fig = _map_figure(m, resonance_hz, f"{m.vehicle_name}: pitch PSD on {road}", log=True)
+    csv = write_csv(
+        path.with_name(path.name + ".csv"),
+        ["freq_hz", "speed_m_s", "pitch_psd_rad2_hz"],
+        m.long_form().T,
+    )
+    return [_save(fig, path), csv]
+
+
+def plot_amplitude_curves(m: FrequencySpeedMap, resonance_hz: float, path: Path) -> list[Path]:
+    """|T| against frequency at the few speeds of ``m``, zeros marked, resonance line."""
+    fig = Figure(figsize=(7.5, 4.5))
+    fig.subplots_adjust(left=0.09, right=0.97, bottom=0.11, top=0.92)
+    ax = fig.add_subplot()
+    for j, speed in enumerate(m.speed_m_s):
+        (line,) = ax.plot(m.freq_hz, m.values[:, j], lw=1.2, label=f"V = {speed:g} m/s")
+        fz = speed / m.wheelbase_m * np.arange(1, int(m.freq_hz[-1] * m.wheelbase_m / speed) + 1)
+        fz = fz[fz >= m.freq_hz[0]]
+        ax.plot(fz, np.interp(fz, m.freq_hz, m.values[:, j]), "v", color=line.get_color(), ms=5)
+    ax.plot([], [], "kv", ms=5, label="wheelbase zeros f = nV/(a+b)")
+    ax.axvline(resonance_hz, color="r", ls=":", label=f"pitch resonance {resonance_hz:.3f} Hz")
+    ax.set(
+        xlabel="input frequency f [Hz]",
+        ylabel="pitch gain |T| [rad/m]",
+        xlim=(m.freq_hz[0], m.freq_hz[-1]),
+        ylim=(0, None),
+        title=f"{m.vehicle_name}: amplitude characteristic at selected speeds",
+    )
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    header = ["freq_hz"] + [f"gain_rad_m_at_{s:g}_m_s" for s in m.speed_m_s]
+    csv = write_csv(path.with_name(path.name + ".csv"), header, [m.freq_hz, *m.values.T])
+    return [_save(fig, path), csv]
+
+
+def plot_comparison(
+    title: str,
+    at_resonance: dict[str, tuple[float, np.ndarray, np.ndarray]],
+    curves: dict[str, FrequencySpeedMap],
+    path: Path,
+) -> list[Path]:
+    """Compare vehicles (Figs. 4-5): pitch PSD at each one's resonance against speed, and
+    pitch PSD against frequency at one speed.
+
+    Parameters
+    ----------
+    at_resonance : dict
+        Vehicle name -> (resonance_hz, speed_m_s (n,), pitch PSD at resonance_hz (n,)
+        [rad^2/Hz]); all on the same speeds.
+    curves : dict
+        Vehicle name -> pitch PSD map with one speed (the same for all vehicles).
+    """
+    fig = Figure(figsize=(11.0, 4.8))
+    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.11, top=0.86, wspace=0.22)
+    ax1, ax2 = fig.subplots(1, 2)
+    names = list(at_resonance)
+    speed = next(iter(at_resonance.values()))[1]
+    for name, (f_res, s, psd) in at_resonance.items():
+        ax1.semilogy(s, psd, lw=1.2, label=f"{name} (f = {f_res:.3f} Hz)")
+    ax1.set(
+        xlabel="speed V [m/s]",
+        ylabel="pitch PSD at resonance [rad^2/Hz]",
+        title="at each vehicle's pitch resonance",
+    )
+    curve_speed = next(iter(curves.values())).speed_m_s[0]
+    freq = next(iter(curves.values())).freq_hz
+    for name, m in curves.items():
+        ax2.semilogy(m.freq_hz, m.values[:, 0], lw=1.2, label=name)
+    ax2.set(
+        xlabel="input frequency f [Hz]",
+        ylabel="pitch PSD [rad^2/Hz]",
+        title=f"at V = {curve_speed:g} m/s",
+    )
+    for ax in (ax1, ax2):
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=8)
+    fig.suptitle(title)
+    csv1 = write_csv(
+        path.with_name(path.name + "_vs_speed.csv"),
+        ["speed_m_s"] + [f"pitch_psd_rad2_hz_{n}_at_{at_resonance[n][0]:.4f}_hz" for n in names],
+        [speed] + [at_resonance[n][2] for n in names],
+    )
+    csv2 = write_csv(
+        path.with_name(path.name + f"_at_{curve_speed:g}_m_s.csv"),
+        ["freq_hz"] + [f"pitch_psd_rad2_hz_{n}" for n in curves],
+        [freq] + [m.values[:, 0] for m in curves.values()],
+    )
+    return [_save(fig, path), csv1, csv2]

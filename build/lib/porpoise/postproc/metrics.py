@@ -1,0 +1,281 @@
+"""Cross-validation metrics of a campaign and the verdict they support.
+
+Per case: amplitude ratio sim/linear and phase error (harmonic), band RMS ratio and whether
+the linear value lies in the simulated value's confidence interval (random), each with its
+lift-off flag, since the linear model is not valid where a tyre leaves the road.
+Overall: the same aggregated over the cases with and without lift-off, the peak frequency
+shift per speed, and whether the record length suffices band by band.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from porpoise.postproc.campaign_analysis import AMPLITUDE_RTOL, CampaignAnalysis
+
+__all__ = ["CaseMetric", "OverallMetrics", "case_metrics", "overall_metrics", "verdict"]
+
+
+@dataclass(frozen=True)
+class CaseMetric:
+    """One row of the metrics table (and of ``summary.csv``)."""
+
+    key: str
+    kind: str
+    vehicle: str
+    speed_m_s: float
+    freq_hz: float  # input frequency (harmonic) or nan-free 0 (random)
+    seed: int
+    sim_value: float  # pitch amplitude [rad] or broadband pitch RMS [rad]
+    lin_value: float
+    ratio: float  # sim / linear: amplitude or broadband RMS
+    phase_error_deg: float  # harmonic only (0 for random)
+    bands_within_ci: str  # random only: "k/n" pitch angle, "" for harmonic
+    share_off_front: float
+    share_off_rear: float
+    longest_flight_s: float
+    min_force_ratio_front: float  # minimum tyre force / static load
+    min_force_ratio_rear: float
+    lifted: bool
+    steady: bool
+
+    def as_row(self) -> dict:
+        return dict(self.__dict__)
+
+
+def case_metrics(an: CampaignAnalysis) -> list[CaseMetric]:
+    out: list[CaseMetric] = []
+    h = an.harmonic
+    if h is not None:
+        ratio, phase, lifted = h.amplitude_ratio, h.phase_error_deg, h.lifted
+        for i in range(len(h)):
+            out.append(
+                CaseMetric(
+                    key=h.key[i],
+                    kind="harmonic",
+                    vehicle=h.vehicle[i],
+                    speed_m_s=float(h.speed_m_s[i]),
+                    freq_hz=float(h.freq_hz[i]),
+                    seed=0,
+                    sim_value=float(h.sim_amplitude_rad[i]),
+                    lin_value=float(h.lin_amplitude_rad[i]),
+                    ratio=float(ratio[i]),
+                    phase_error_deg=float(phase[i]),
+                    bands_within_ci="",
+                    share_off_front=float(h.share_off_ground[i, 0]),
+                    share_off_rear=float(h.share_off_ground[i, 1]),
+                    longest_flight_s=float(np.max(h.longest_flight_s[i])),
+                    min_force_ratio_front=float(h.min_force_ratio[i, 0]),
+                    min_force_ratio_rear=float(h.min_force_ratio[i, 1]),
+                    lifted=bool(lifted[i]),
+                    steady=bool(h.steady[i]),
+                )
+            )
+    for c in an.random:
+        sim = float(np.sqrt(np.sum(c.sim_pitch_rms_rad**2)))
+        lin = float(np.sqrt(np.sum(c.lin_pitch_rms_rad**2)))
+        out.append(
+            CaseMetric(
+                key=c.key,
+                kind="random",
+                vehicle=c.vehicle,
+                speed_m_s=c.speed_m_s,
+                freq_hz=0.0,
+                seed=c.seed,
+                sim_value=sim,
+                lin_value=lin,
+                ratio=sim / lin,
+                phase_error_deg=0.0,
+                bands_within_ci=f"{int(np.sum(c.pitch_within_ci))}/{len(c.bands)}",
+                share_off_front=float(c.share_off_ground[0]),
+                share_off_rear=float(c.share_off_ground[1]),
+                longest_flight_s=float(np.max(c.longest_flight_s)),
+                min_force_ratio_front=float(c.min_force_ratio[0]),
+                min_force_ratio_rear=float(c.min_force_ratio[1]),
+                lifted=c.lifted,
+                steady=True,
+            )
+        )
+    return out
+
+
+@dataclass(frozen=True)
+class OverallMetrics:
+    """Aggregates over the campaign.
+
+    Attributes
+    ----------
+    n_harmonic, n_harmonic_lifted : int
+    max_abs_amplitude_error_unlifted : float
+        max |sim/linear - 1| over harmonic cases without lift-off (nan if none).
+    max_abs_phase_error_deg_unlifted : float
+    n_unlifted_within_tol : int
+        Harmonic cases without lift-off whose amplitude is within AMPLITUDE_RTOL.
+    lifted_ratio_min, lifted_ratio_max : float
+        Range of sim/linear amplitude over lifted harmonic cases (nan if none).
+    n_random, bands_total, pitch_bands_within_ci, acc_bands_within_ci : int
+    bands_long_enough : list of str
+        Band labels for which the record gives a +-10 % RMS interval.
+    record_s : float
+        Random record length used (after the settle time) [s].
+    """
+
+    n_harmonic: int
+    n_harmonic_lifted: int
+    max_abs_amplitude_error_unlifted: float
+    max_abs_phase_error_deg_unlifted: float
+    n_unlifted_within_tol: int
+    lifted_ratio_min: float
+    lifted_ratio_max: float
+    n_random: int
+    bands_total: int
+    pitch_bands_within_ci: int
+    acc_bands_within_ci: int
+    bands_long_enough: list
+    bands_too_short: list
+    record_s: float
+
+
+def overall_metrics(an: CampaignAnalysis) -> OverallMetrics:
+    h = an.harmonic
+    nan = float("nan")
+    if h is not None and len(h):
+        un = ~h.lifted
+        err = np.abs(h.amplitude_ratio[un] - 1.0)
+        ph = np.abs(h.phase_error_deg[un])
+        lr = h.amplitude_ratio[h.lifted]
+        harm = dict(
+            n_harmonic=len(h),
+            n_harmonic_lifted=int(np.sum(h.lifted)),
+            max_abs_amplitude_error_unlifted=float(err.max()) if err.size else nan,
+            max_abs_phase_error_deg_unlifted=float(ph.max()) if ph.size else nan,
+            n_unlifted_within_tol=int(np.sum(err <= AMPLITUDE_RTOL)),
+            lifted_ratio_min=float(lr.min()) if lr.size else nan,
+            lifted_ratio_max=float(lr.max()) if lr.size else nan,
+        )
+    else:
+        harm = dict(
+            n_harmonic=0,
+            n_harmonic_lifted=0,
+            max_abs_amplitude_error_unlifted=nan,
+            max_abs_phase_error_deg_unlifted=nan,
+            n_unlifted_within_tol=0,
+            lifted_ratio_min=nan,
+            lifted_ratio_max=nan,
+        )
+    rnd = dict(
+        n_random=len(an.random),
+        bands_total=0,
+        pitch_bands_within_ci=0,
+        acc_bands_within_ci=0,
+        bands_long_enough=[],
+        bands_too_short=[],
+        record_s=nan,
+    )
+    if an.random:
+        c0 = an.random[0]
+        rnd["bands_total"] = sum(len(c.bands) for c in an.random)
+        rnd["pitch_bands_within_ci"] = int(sum(np.sum(c.pitch_within_ci) for c in an.random))
+        rnd["acc_bands_within_ci"] = int(sum(np.sum(c.acc_within_ci) for c in an.random))
+        # Long enough in a band when it is so at every speed (the need varies with speed).
+        enough = np.all([c.required_record_s <= c.record_s for c in an.random], axis=0)
+        rnd["bands_long_enough"] = [
+            lab for lab, e in zip(c0.bands.labels, enough, strict=True) if e
+        ]
+        rnd["bands_too_short"] = [
+            lab for lab, e in zip(c0.bands.labels, enough, strict=True) if not e
+        ]
+        rnd["record_s"] = c0.record_s
+    return OverallMetrics(**harm, **rnd)
+
+
+def verdict(an: CampaignAnalysis) -> list[str]:
+    """A few sentences naming where the linear model holds and where it fails."""
+    m = overall_metrics(an)
+    out = []
+    h = an.harmonic
+    if h is not None and len(h):
+        n_un = m.n_harmonic - m.n_harmonic_lifted
+        out.append(
+            f"Harmonic roads: in {n_un} of {m.n_harmonic} cases both tyres stayed on the road; "
+            f"there the simulated pitch amplitude agrees with |T| A within "
+            f"{100 * m.max_abs_amplitude_error_unlifted:.2f} % (phase within "
+            f"{m.max_abs_phase_error_deg_unlifted:.2f}°), and {m.n_unlifted_within_tol} of "
+            f"{n_un} are within the {100 * AMPLITUDE_RTOL:g} % target: the linear model holds."
+            if n_un
+            else "Harmonic roads: a tyre left the road in every case."
+        )
+        if m.n_harmonic_lifted:
+            lifted = h.lifted
+            # The case the linear model gets most wrong in absolute terms: its resonance.
+            worst = int(
+                np.argmax(np.where(lifted, h.lin_amplitude_rad - h.sim_amplitude_rad, -np.inf))
+            )
+            speeds = np.unique(h.speed_m_s[lifted])
+            freqs = h.freq_hz[lifted]
+            out.append(
+                f"It fails where a tyre leaves the road: {m.n_harmonic_lifted} cases, at "
+                f"{speeds.min():g}-{speeds.max():g} m/s and {freqs.min():.2f}-"
+                f"{freqs.max():.2f} Hz around the pitch and bounce resonances. There the "
+                f"simulated amplitude is {m.lifted_ratio_min:.2f}-{m.lifted_ratio_max:.2f} "
+                f"times the linear one. Largest difference at {h.speed_m_s[worst]:g} m/s, "
+                f"{h.freq_hz[worst]:.2f} Hz: {1e3 * h.sim_amplitude_rad[worst]:.1f} mrad "
+                f"against {1e3 * h.lin_amplitude_rad[worst]:.1f} mrad linear "
+                f"(ratio {h.amplitude_ratio[worst]:.2f}), with the front tyre off the ground "
+                f"{100 * h.share_off_ground[worst, 0]:.0f} % and the rear "
+                f"{100 * h.share_off_ground[worst, 1]:.0f} % of the time."
+            )
+        onset = np.max(h.lin_force_ratio, axis=1) >= 1.0
+        agree = int(np.sum(onset == h.lifted))
+        out.append(
+            f"The linear model's own lift-off criterion (dynamic tyre force = static load) "
+            f"predicts lift-off correctly in {agree} of {m.n_harmonic} cases."
+        )
+    if an.random:
+        out.append(
+            f"Random road: the linear band RMS of pitch angle lies within the simulated "
+            f"value's {100 * an.confidence:g} % interval in {m.pitch_bands_within_ci} of "
+            f"{m.bands_total} bands, of pitch acceleration in {m.acc_bands_within_ci}."
+        )
+        for label, group in (
+            (
+                "tyres off the ground < 5 % of the time",
+                [c for c in an.random if np.max(c.share_off_ground) < 0.05],
+            ),
+            (
+                "tyres off the ground >= 5 % of the time",
+                [c for c in an.random if np.max(c.share_off_ground) >= 0.05],
+            ),
+        ):
+            if group:
+                inside = sum(int(np.sum(c.pitch_within_ci)) for c in group)
+                total = sum(len(c.bands) for c in group)
+                speeds = sorted({c.speed_m_s for c in group})
+                out.append(
+                    f"At {', '.join(f'{v:g}' for v in speeds)} m/s ({label}): "
+                    f"{inside} of {total} bands ({100 * inside / total:.0f} %) within the "
+                    f"interval (expected {100 * an.confidence:g} % if the linear model holds)."
+                )
+        if m.bands_too_short:
+            out.append(
+                f"A record of {m.record_s:.0f} s gives the band RMS to +-10 % (at "
+                f"{100 * an.confidence:g} % confidence) only from the "
+                f"{m.bands_long_enough[0] if m.bands_long_enough else '-'} Hz band up; in the "
+                f"bands {', '.join(m.bands_too_short)} Hz it is too short, as the paper "
+                "suspected of its 150 s."
+            )
+        else:
+            out.append(f"A record of {m.record_s:.0f} s gives every band RMS to +-10 %.")
+        lifted = [c for c in an.random if c.lifted]
+        if lifted:
+            out.append(
+                "Tyres left the random road at "
+                + ", ".join(
+                    f"{c.speed_m_s:g} m/s ({100 * np.max(c.share_off_ground):.1f} %)"
+                    for c in lifted
+                )
+                + "; there the linear model is not valid."
+            )
+    return out

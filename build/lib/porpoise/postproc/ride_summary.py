@@ -1,0 +1,87 @@
+"""One-line summary of a ride: pitch RMS, steady amplitude (harmonic input), time off the ground."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .steady_state import SineFit, SteadyStateError, fit_steady_sine, settling_time_s
+
+__all__ = ["RideSummary", "summarize_ride"]
+
+
+@dataclass(frozen=True)
+class RideSummary:
+    """Headline numbers of a ride.
+
+    Attributes
+    ----------
+    pitch_rms_rad : float
+        RMS of the pitch angle about its mean over the whole record [rad].
+    steady : SineFit or None
+        Steady-state pitch fit at the input frequency (harmonic roads only; None otherwise
+        or when the record is too short, see ``steady_note``).
+    steady_note : str
+        Why there is no fit, or "".
+    share_off_ground : (2,) ndarray
+        Share of time each tyre (front, rear) was off the ground, step rate [1].
+    longest_flight_s : (2,) ndarray
+        Longest flight per tyre [s].
+    """
+
+    pitch_rms_rad: float
+    steady: SineFit | None
+    steady_note: str
+    share_off_ground: np.ndarray
+    longest_flight_s: np.ndarray
+
+    def line(self) -> str:
+        """The summary as one line of text."""
+        if self.steady is not None:
+            steady = (
+                f"steady pitch amplitude {1e3 * self.steady.amplitude:.3f} mrad at "
+                f"{self.steady.freq_hz:.4g} Hz (drift {100 * self.steady.convergence:.2g} %)"
+            )
+        else:
+            steady = f"steady pitch amplitude n/a ({self.steady_note})"
+        off = self.share_off_ground
+        return (
+            f"pitch RMS {1e3 * self.pitch_rms_rad:.3f} mrad; {steady}; off the ground: front "
+            f"{100 * off[0]:.1f} %, rear {100 * off[1]:.1f} % of the time (longest flight "
+            f"{self.longest_flight_s[0]:.3f} / {self.longest_flight_s[1]:.3f} s)"
+        )
+
+
+def summarize_ride(result) -> RideSummary:
+    """Summarise a :class:`sim.ride.RideResult`.
+
+    The steady amplitude is a :func:`~postproc.steady_state.fit_steady_sine` after
+    :func:`~postproc.steady_state.settling_time_s`, without the convergence refusal (a tyre
+    that leaves the road makes the response only nearly periodic): its drift is reported.
+    """
+    cfg = result.config
+    pitch = np.asarray(result.pitch_rad)
+    steady, note = None, "not a harmonic road"
+    freq = getattr(cfg.road, "input_frequency_hz", None)
+    if freq is not None:
+        f_hz = float(freq(cfg.speed_m_s))
+        try:
+            steady = fit_steady_sine(
+                result.t_s,
+                pitch,
+                f_hz,
+                settling_time_s(cfg.vehicle, f_hz),
+                convergence_rtol=math.inf,
+            )
+            note = ""
+        except (SteadyStateError, ValueError) as exc:
+            note = str(exc)
+    return RideSummary(
+        pitch_rms_rad=float(np.std(pitch)),
+        steady=steady,
+        steady_note=note,
+        share_off_ground=np.asarray(result.liftoff.share_off_ground),
+        longest_flight_s=np.asarray(result.liftoff.longest_flight_s),
+    )

@@ -1,0 +1,485 @@
+"""Elasticities of the pitch ride: which vehicle parameter matters, by how much, at which speed.
+
+The elasticity of a positive quantity Q with respect to a parameter p is
+
+    E_p = d ln Q / d ln p      (per cent change of Q per per cent change of p),
+
+computed here from the linear model (eq. 6 of the paper, :mod:`postproc.linear_prediction`)
+on a random road of power-law PSD, at each speed, for
+
+- Q = the peak pitch PSD, max over f of G_phi(f) = |T(j 2 pi f)|^2 G_f(f) [rad^2/Hz], the
+  quantity of the paper's Figs. 4-5;
+- Q = the broadband pitch RMS (all third-octave bands together) and each band's RMS [rad].
+
+Parameters p are m, J, k1, k2, c1, c2, a, b (each alone, the others fixed) and the coupling
+coefficient s of eq. (7) "at constant pitch stiffness as in Tab. 2": the one-parameter family
+of :func:`coupling_family`, which changes k1 and k2 (and c1, c2 with them, c_i / k_i fixed)
+so that s changes while k1 a^2 + k2 b^2 stays the same. The base vehicle has s = -0.86
+1/(m s^2), nearly zero, so d ln Q / d ln s would measure the change per per cent of an
+almost-zero number. Instead s is measured in units of s_ref = (k1 a + k2 b) / (2 J)
+(:func:`coupling_scale`, 42.67 1/(m s^2) for the base vehicle), the size of each axle's term
+in s = (k1 a - k2 b) / J, and
+
+    E_s = d ln Q / d (s / s_ref).
+
+A change of s by s_ref is what a 100 % change of one axle's moment k_i a_i would give; it is
+also the step the paper takes: its versions 1 and 2 lie at (s - s_base) / s_ref = +0.93 and
+-0.96. So E_s is on the same footing as E_k1, E_k2.
+
+Numerics: central differences in ln p (in s / s_ref for s) with step h = 2.5e-4 (default).
+Their error is c h^2 (truncation); measured by comparison with h = 5e-4 and 1e-3 on the base
+vehicle over 1-15 m/s (the error falls 4x per halving), c h^2 is below 1e-5 for the peak PSD
+and the broadband RMS and below 5e-4 in the worst band (a band at 1 m/s that holds many
+wheelbase zeros). The quantities are computed to ~1e-13 relative (Brent's method to 1e-9 Hz
+for the peak, whose value error is quadratic in that; fixed Gauss-Legendre nodes for the
+bands), so round-off adds ~1e-13 / h = 4e-10. The peak over
+frequency is a maximum of local maxima: where two local maxima have nearly the same height
+the maximum has a kink and its elasticity jumps; :attr:`Elasticities.peak_switch` flags the
+speeds where the two evaluations found their maxima at different local maxima.
+
+Closed-form checks (tests): scaling m, J, k1, k2, c1, c2 all by one factor leaves T(jw)
+unchanged, so E_m + E_J + E_k1 + E_k2 + E_c1 + E_c2 = 0 for every quantity here; scaling the
+lengths a, b by lambda, J by lambda^2 and the speed V by lambda gives T / lambda and a road
+PSD times lambda^(w-1), so E_a + E_b + 2 E_J + E_V = w - 3 for the PSD and (w - 3)/2 for
+the RMS (:func:`speed_elasticity` gives E_V).
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, replace
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from porpoise.models import Vehicle
+from porpoise.models.linear import coupling_coefficient
+from porpoise.roads.iso8608 import RoadSpectrum
+
+from .linear_prediction import pitch_psd
+from .third_octave import ThirdOctaveBands, band_rms_from_function
+
+__all__ = [
+    "DEFAULT_LOG_STEP",
+    "Elasticities",
+    "Parameter",
+    "Ranking",
+    "RideQuantities",
+    "central_elasticity",
+    "coupling_family",
+    "coupling_scale",
+    "elasticities",
+    "perturbed",
+    "ride_quantities",
+    "speed_elasticity",
+]
+
+DEFAULT_LOG_STEP = 2.5e-4
+_PEAK_GRID_HZ = 0.005  # grid before Brent: 1/20 of the pitch resonance's half-power width
+_PEAK_SWITCH_HZ = 0.05  # a smooth shift of the maximum is ~h f = 2e-3 Hz; a switch is more
+
+
+class Parameter(enum.Enum):
+    """Vehicle parameters of the sensitivity study (value = the paper's symbol)."""
+
+    M = "m"
+    J = "J"
+    K1 = "k1"
+    K2 = "k2"
+    C1 = "c1"
+    C2 = "c2"
+    A = "a"
+    B = "b"
+    S = "s"
+
+    @property
+    def description(self) -> str:
+        return _DESCRIPTIONS[self]
+
+
+_DESCRIPTIONS = {
+    Parameter.M: "mass m [kg]",
+    Parameter.J: "pitch inertia J [kg m^2]",
+    Parameter.K1: "front tyre stiffness k1 [N/m]",
+    Parameter.K2: "rear tyre stiffness k2 [N/m]",
+    Parameter.C1: "front tyre damping c1 [N s/m]",
+    Parameter.C2: "rear tyre damping c2 [N s/m]",
+    Parameter.A: "front axle distance a [m]",
+    Parameter.B: "rear axle distance b [m]",
+    Parameter.S: "coupling s at constant pitch stiffness (Tab. 2), per s_ref",
+}
+
+
+def coupling_scale(vehicle: Vehicle) -> float:
+    """s_ref = (k1 a + k2 b) / (2 J) [1/(m s^2)]: the size of each axle's term in eq. (7)."""
+    return (vehicle.k1 * vehicle.a + vehicle.k2 * vehicle.b) / (2.0 * vehicle.J)
+
+
+def coupling_family(vehicle: Vehicle, coupling_s: float) -> Vehicle:
+    """The vehicle with coupling coefficient s changed at constant pitch stiffness (Tab. 2).
+
+    Solves k1 a - k2 b = s J and k1 a^2 + k2 b^2 = P (P of ``vehicle``)::
+
+        k1 = (P + b s J) / (a (a + b)),    k2 = (P - a s J) / (b (a + b)),
+
+    and keeps each axle's c_i / k_i, as the paper changed the damping "proportionally".
+    m, J, a, b are unchanged. With the base vehicle this gives versions 1 and 2 of Tab. 2.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        Needs a > 0 and b > 0.
+    coupling_s : float
+        The new s [1/(m s^2)], between -P / (b J) and P / (a J) (both k_i > 0).
+    """
+    a, b, J = vehicle.a, vehicle.b, vehicle.J
+    if not (a > 0.0 and b > 0.0):
+        raise ValueError(f"coupling_family needs a > 0 and b > 0; got a = {a!r}, b = {b!r}")
+    p = vehicle.k1 * a * a + vehicle.k2 * b * b
+    lo, hi = -p / (b * J), p / (a * J)
+    if not lo < coupling_s < hi:
+        raise ValueError(
+            f"coupling_s = {coupling_s!r} is out of range; allowed: {lo:.6g} < s < {hi:.6g} "
+            "1/(m s^2) (both tyre stiffnesses > 0 at constant pitch stiffness)"
+        )
+    k1 = (p + b * coupling_s * J) / (a * (a + b))
+    k2 = (p - a * coupling_s * J) / (b * (a + b))
+    front = replace(
+        vehicle.front, tyre_stiffness_n_m=k1, tyre_damping_n_s_m=vehicle.c1 * k1 / vehicle.k1
+    )
+    rear = replace(
+        vehicle.rear, tyre_stiffness_n_m=k2, tyre_damping_n_s_m=vehicle.c2 * k2 / vehicle.k2
+    )
+    return replace(vehicle, front=front, rear=rear)
+
+
+def perturbed(vehicle: Vehicle, parameters, step: float) -> Vehicle:
+    """The vehicle with ``parameters`` changed by ``step``.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    parameters : Parameter or tuple of Parameter
+        Changed together (e.g. ``(Parameter.C1, Parameter.C2)`` for "the tyre damping").
+    step : float
+        Change in ln p: p -> p exp(step); for :attr:`Parameter.S` the change in s / s_ref:
+        s -> s + step * s_ref, with s_ref = :func:`coupling_scale` of ``vehicle``.
+    """
+    params = (parameters,) if isinstance(parameters, Parameter) else tuple(parameters)
+    scale = float(np.exp(step))
+    out = vehicle
+    for p in params:
+        if p is Parameter.S:
+            s_new = coupling_coefficient(out) + step * coupling_scale(vehicle)
+            out = coupling_family(out, s_new)
+        elif p is Parameter.M:
+            out = replace(out, mass_kg=out.mass_kg * scale)
+        elif p is Parameter.J:
+            out = replace(out, pitch_inertia_kg_m2=out.pitch_inertia_kg_m2 * scale)
+        else:
+            side = "front" if p in (Parameter.K1, Parameter.C1, Parameter.A) else "rear"
+            axle = getattr(out, side)
+            field = {
+                Parameter.K1: "tyre_stiffness_n_m",
+                Parameter.K2: "tyre_stiffness_n_m",
+                Parameter.C1: "tyre_damping_n_s_m",
+                Parameter.C2: "tyre_damping_n_s_m",
+                Parameter.A: "distance_m",
+                Parameter.B: "distance_m",
+            }[p]
+            axle = replace(axle, **{field: getattr(axle, field) * scale})
+            out = replace(out, **{side: axle})
+    return out
+
+
+@dataclass(frozen=True)
+class RideQuantities:
+    """The quantities whose elasticities are taken, for one vehicle, at each speed.
+
+    Attributes
+    ----------
+    speed_m_s : (n_speeds,) ndarray
+        Speeds [m/s].
+    peak_psd_rad2_hz : (n_speeds,) ndarray
+        max over ``peak_band_hz`` of the pitch PSD G_phi(f) [rad^2/Hz].
+    peak_freq_hz : (n_speeds,) ndarray
+        Frequency of that maximum [Hz].
+    band_rms_rad : (n_speeds, n_bands) ndarray
+        Third-octave band RMS of pitch [rad].
+    """
+
+    speed_m_s: np.ndarray
+    peak_psd_rad2_hz: np.ndarray
+    peak_freq_hz: np.ndarray
+    band_rms_rad: np.ndarray
+
+    @property
+    def broadband_rms_rad(self) -> np.ndarray:
+        """(n_speeds,) ndarray: pitch RMS over all the bands together [rad]."""
+        return np.sqrt(np.sum(self.band_rms_rad**2, axis=-1))
+
+
+def _peak(vehicle, road, speed, f_grid) -> tuple[float, float]:
+    """(frequency [Hz], value [rad^2/Hz]) of the largest pitch PSD at one speed."""
+    psd = pitch_psd(vehicle, road, f_grid, speed)
+    i = int(np.argmax(psd))
+    if i in (0, f_grid.size - 1):  # a maximum at the end of the range
+        return float(f_grid[i]), float(psd[i])
+    res = minimize_scalar(
+        lambda f: -float(pitch_psd(vehicle, road, f, speed)),
+        bounds=(f_grid[i - 1], f_grid[i + 1]),
+        method="bounded",
+        options={"xatol": 1e-9},
+    )
+    return (float(res.x), -float(res.fun)) if -res.fun >= psd[i] else (float(f_grid[i]), psd[i])
+
+
+def ride_quantities(
+    vehicle: Vehicle,
+    road: RoadSpectrum,
+    speed_m_s,
+    bands: ThirdOctaveBands,
+    peak_band_hz: tuple[float, float] = (0.5, 20.0),
+    n_sub: int = 96,
+) -> RideQuantities:
+    """Peak pitch PSD and band RMS of the linear model at each speed.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    road : RoadSpectrum
+    speed_m_s : (n_speeds,) array_like
+        Speeds [m/s], > 0.
+    bands : ThirdOctaveBands
+    peak_band_hz : (float, float)
+        Frequency range [Hz] of the peak search (grid of 0.005 Hz, then Brent's method).
+    n_sub : int
+        Gauss-Legendre sub-intervals per band (8 nodes each). The default 96 keeps them below
+        0.05 Hz in the widest band up to 20 Hz (4.6 Hz wide), a quarter of the resonance's
+        half-power width, as :func:`postproc.linear_prediction.predict_band_rms` does; the
+        nodes do not depend on the vehicle, so differences between vehicles are smooth.
+    """
+    v = np.atleast_1d(np.asarray(speed_m_s, dtype=float))
+    lo, hi = peak_band_hz
+    f_grid = np.linspace(lo, hi, int(round((hi - lo) / _PEAK_GRID_HZ)) + 1)
+    peaks = np.array([_peak(vehicle, road, s, f_grid) for s in v])
+    rms = band_rms_from_function(
+        bands, lambda f: pitch_psd(vehicle, road, f[None, :], v[:, None]), n_sub=n_sub
+    )
+    return RideQuantities(v, peaks[:, 1], peaks[:, 0], rms)
+
+
+def central_elasticity(q_plus: RideQuantities, q_minus: RideQuantities, step: float):
+    """Central differences (ln Q+ - ln Q-) / (2 step) of two :class:`RideQuantities`.
+
+    Returns
+    -------
+    peak_psd, broadband_rms : (n_speeds,) ndarray
+    band_rms : (n_speeds, n_bands) ndarray
+    peak_switch : (n_speeds,) ndarray of bool
+        The two maxima are more than 0.05 Hz apart (different local maxima).
+    """
+
+    def d(x_plus, x_minus):
+        return (np.log(x_plus) - np.log(x_minus)) / (2.0 * step)
+
+    return (
+        d(q_plus.peak_psd_rad2_hz, q_minus.peak_psd_rad2_hz),
+        d(q_plus.broadband_rms_rad, q_minus.broadband_rms_rad),
+        d(q_plus.band_rms_rad, q_minus.band_rms_rad),
+        np.abs(q_plus.peak_freq_hz - q_minus.peak_freq_hz) > _PEAK_SWITCH_HZ,
+    )
+
+
+@dataclass(frozen=True)
+class Elasticities:
+    """Elasticities of the pitch ride with respect to the vehicle parameters, per speed.
+
+    Attributes
+    ----------
+    vehicle_name : str
+    parameters : tuple of Parameter
+        Row order of the arrays (n_params).
+    speed_m_s : (n_speeds,) ndarray
+        Speeds [m/s].
+    bands : ThirdOctaveBands
+    log_step : float
+        Central-difference step h in ln p (in s / s_ref for s).
+    coupling_scale_1_m_s2 : float
+        s_ref [1/(m s^2)] of :func:`coupling_scale`: E_s = d ln Q / d (s / s_ref).
+    base : RideQuantities
+        The quantities of the unperturbed vehicle.
+    peak_psd : (n_params, n_speeds) ndarray
+        d ln(peak pitch PSD) / d ln p [1].
+    broadband_rms : (n_params, n_speeds) ndarray
+        d ln(pitch RMS over all bands) / d ln p [1].
+    band_rms : (n_params, n_speeds, n_bands) ndarray
+        d ln(band pitch RMS) / d ln p [1].
+    peak_switch : (n_params, n_speeds) ndarray of bool
+        The +h and -h vehicles have their peak at different local maxima (more than 0.05 Hz
+        apart): there the peak elasticity is the slope across a kink.
+    """
+
+    vehicle_name: str
+    parameters: tuple[Parameter, ...]
+    speed_m_s: np.ndarray
+    bands: ThirdOctaveBands
+    log_step: float
+    coupling_scale_1_m_s2: float
+    base: RideQuantities
+    peak_psd: np.ndarray
+    broadband_rms: np.ndarray
+    band_rms: np.ndarray
+    peak_switch: np.ndarray
+
+    def __post_init__(self) -> None:
+        if not all(isinstance(p, Parameter) for p in self.parameters):
+            raise TypeError(f"parameters = {self.parameters!r} must all be Parameter members")
+        if not (np.isfinite(self.log_step) and self.log_step > 0.0):
+            raise ValueError(f"log_step = {self.log_step!r} is out of range; allowed: > 0")
+        shape = (len(self.parameters), self.speed_m_s.size)
+        for name in ("peak_psd", "broadband_rms", "peak_switch"):
+            if getattr(self, name).shape != shape:
+                raise ValueError(f"{name} has shape {getattr(self, name).shape}; needs {shape}")
+        if self.band_rms.shape != shape + (self.bands.n_bands,):
+            raise ValueError(
+                f"band_rms has shape {self.band_rms.shape}; needs {shape + (self.bands.n_bands,)}"
+            )
+
+    def row(self, parameter: Parameter) -> int:
+        """Row of ``parameter`` in the arrays."""
+        return self.parameters.index(parameter)
+
+    def ranking(self) -> Ranking:
+        """Parameters ordered by the mean over speeds of |E| of the peak pitch PSD."""
+        peak = np.mean(np.abs(self.peak_psd), axis=1)
+        rms = np.mean(np.abs(self.broadband_rms), axis=1)
+        order = np.argsort(-peak, kind="stable")
+        rms_rank = np.empty(len(self.parameters), dtype=int)
+        rms_rank[np.argsort(-rms, kind="stable")] = np.arange(1, len(self.parameters) + 1)
+        return Ranking(
+            vehicle_name=self.vehicle_name,
+            parameters=tuple(self.parameters[i] for i in order),
+            mean_abs_peak_psd=peak[order],
+            mean_abs_broadband_rms=rms[order],
+            rms_rank=rms_rank[order],
+            speed_range_m_s=(float(self.speed_m_s[0]), float(self.speed_m_s[-1])),
+        )
+
+
+@dataclass(frozen=True)
+class Ranking:
+    """Parameters ranked by mean |elasticity| over the speed range.
+
+    Attributes
+    ----------
+    vehicle_name : str
+    parameters : tuple of Parameter
+        Ordered by ``mean_abs_peak_psd``, largest first.
+    mean_abs_peak_psd, mean_abs_broadband_rms : (n_params,) ndarray
+        Mean over the speeds of |E| of the peak pitch PSD and of the broadband pitch RMS [1].
+    rms_rank : (n_params,) ndarray of int
+        Rank (1 = largest) of each parameter by ``mean_abs_broadband_rms``.
+    speed_range_m_s : (float, float)
+    """
+
+    vehicle_name: str
+    parameters: tuple[Parameter, ...]
+    mean_abs_peak_psd: np.ndarray
+    mean_abs_broadband_rms: np.ndarray
+    rms_rank: np.ndarray
+    speed_range_m_s: tuple[float, float]
+
+    def rank_of(self, parameter: Parameter) -> int:
+        """Rank (1 = most influential) of ``parameter`` by the peak pitch PSD."""
+        return self.parameters.index(parameter) + 1
+
+    def format(self) -> str:
+        """The ranking as a fixed-width text table."""
+        lo, hi = self.speed_range_m_s
+        lines = [
+            f"{self.vehicle_name}: mean |elasticity| over {lo:g}-{hi:g} m/s",
+            f"{'rank':>4}  {'p':<3} {'peak PSD':>9} {'RMS':>7} {'RMS rank':>8}  description",
+        ]
+        for i, p in enumerate(self.parameters):
+            lines.append(
+                f"{i + 1:>4}  {p.value:<3} {self.mean_abs_peak_psd[i]:>9.3f} "
+                f"{self.mean_abs_broadband_rms[i]:>7.3f} {self.rms_rank[i]:>8d}  {p.description}"
+            )
+        return "\n".join(lines)
+
+
+def elasticities(
+    vehicle: Vehicle,
+    road: RoadSpectrum,
+    speed_m_s,
+    bands: ThirdOctaveBands | None = None,
+    parameters: tuple[Parameter, ...] = tuple(Parameter),
+    log_step: float = DEFAULT_LOG_STEP,
+    peak_band_hz: tuple[float, float] = (0.5, 20.0),
+) -> Elasticities:
+    """Elasticities of the peak pitch PSD and of the band pitch RMS, by central differences.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    road : RoadSpectrum
+        Random road; the elasticities do not depend on its level G_d(n0) (every quantity is
+        proportional to it), only on its waviness w.
+    speed_m_s : (n_speeds,) array_like
+        Speeds [m/s], > 0.
+    bands : ThirdOctaveBands, optional
+        Default ``ThirdOctaveBands.standard()`` (0.5 ... 20 Hz).
+    parameters : tuple of Parameter
+        Default all nine.
+    log_step : float
+        Step h of the central difference in ln p (s / s_ref for s), > 0; see module docstring.
+    peak_band_hz : (float, float)
+        Range of the peak search [Hz].
+    """
+    bands = ThirdOctaveBands.standard() if bands is None else bands
+    if not (np.isfinite(log_step) and 0.0 < log_step < 0.5):
+        raise ValueError(f"log_step = {log_step!r} is out of range; allowed: 0 < h < 0.5")
+    v = np.atleast_1d(np.asarray(speed_m_s, dtype=float))
+
+    def q(veh):
+        return ride_quantities(veh, road, v, bands, peak_band_hz)
+
+    rows = [
+        central_elasticity(
+            q(perturbed(vehicle, p, log_step)), q(perturbed(vehicle, p, -log_step)), log_step
+        )
+        for p in parameters
+    ]
+    return Elasticities(
+        vehicle_name=vehicle.name,
+        parameters=tuple(parameters),
+        speed_m_s=v,
+        bands=bands,
+        log_step=float(log_step),
+        coupling_scale_1_m_s2=coupling_scale(vehicle),
+        base=q(vehicle),
+        peak_psd=np.array([r[0] for r in rows]),
+        broadband_rms=np.array([r[1] for r in rows]),
+        band_rms=np.array([r[2] for r in rows]),
+        peak_switch=np.array([r[3] for r in rows]),
+    )
+
+
+def speed_elasticity(
+    vehicle: Vehicle,
+    road: RoadSpectrum,
+    speed_m_s,
+    bands: ThirdOctaveBands | None = None,
+    log_step: float = DEFAULT_LOG_STEP,
+    peak_band_hz: tuple[float, float] = (0.5, 20.0),
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """E_V = d ln Q / d ln V of (peak PSD (n_speeds,), broadband RMS (n_speeds,), band RMS
+    (n_speeds, n_bands)), by central differences in ln V; for the dimensional check."""
+    bands = ThirdOctaveBands.standard() if bands is None else bands
+    v = np.atleast_1d(np.asarray(speed_m_s, dtype=float))
+    plus, minus = (
+        ride_quantities(vehicle, road, v * np.exp(x), bands, peak_band_hz)
+        for x in (log_step, -log_step)
+    )
+    return central_elasticity(plus, minus, log_step)[:3]

@@ -1,0 +1,107 @@
+"""Figures of the sensitivity study, each PNG with its data as CSV beside it.
+
+The ``plot_*`` functions consume :class:`~postproc.sensitivity.Elasticities` and
+:class:`~postproc.sensitivity.Ranking` (they compute nothing), write ``<path>.png`` and
+``<path>.csv`` and return the paths written. Matplotlib through :class:`Figure` (Agg), no
+global state.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from .linear_figures import write_csv
+from .sensitivity import Elasticities, Ranking
+
+__all__ = ["plot_elasticities", "plot_ranking", "write_ranking_csv"]
+
+DPI = 120
+
+
+def _png(fig: Figure, path: Path) -> Path:
+    png = path.with_name(path.name + ".png")
+    fig.savefig(png, dpi=DPI)
+    return png
+
+
+def plot_elasticities(e: Elasticities, path: Path) -> list[Path]:
+    """Elasticity of the peak pitch PSD and of the broadband pitch RMS against speed, one
+    line per parameter; CSV columns ``speed_m_s, peak_psd_<p>..., broadband_rms_<p>...``."""
+    fig = Figure(figsize=(11.0, 4.8))
+    fig.subplots_adjust(left=0.07, right=0.87, bottom=0.11, top=0.87, wspace=0.22)
+    axes = fig.subplots(1, 2, sharex=True)
+    titles = ("peak pitch PSD  max_f G_phi(f)", "broadband pitch RMS (third-octave bands)")
+    for ax, values, title in zip(axes, (e.peak_psd, e.broadband_rms), titles, strict=True):
+        for i, p in enumerate(e.parameters):
+            style = "--" if p.value in ("a", "b", "s") else "-"
+            ax.plot(e.speed_m_s, values[i], style, lw=1.2, label=p.value)
+        ax.axhline(0.0, color="k", lw=0.6)
+        ax.set(xlabel="speed V [m/s]", ylabel="elasticity d ln Q / d ln p [1]", title=title)
+        ax.grid(alpha=0.3)
+    axes[1].legend(fontsize=8, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    fig.suptitle(
+        f"{e.vehicle_name}: elasticities of the pitch ride (linear model; s per s_ref = "
+        f"{e.coupling_scale_1_m_s2:.3g} 1/(m s^2))"
+    )
+    names = [p.value for p in e.parameters]
+    header = (
+        ["speed_m_s"]
+        + [f"peak_psd_elasticity_{n}" for n in names]
+        + [f"broadband_rms_elasticity_{n}" for n in names]
+    )
+    csv_path = write_csv(
+        path.with_name(path.name + ".csv"),
+        header,
+        [e.speed_m_s, *e.peak_psd, *e.broadband_rms],
+    )
+    return [_png(fig, path), csv_path]
+
+
+def write_ranking_csv(r: Ranking, path: Path) -> Path:
+    """The ranking as CSV: rank, parameter, mean |E| of peak PSD and RMS, RMS rank."""
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(
+            [
+                "rank",
+                "parameter",
+                "mean_abs_elasticity_peak_psd",
+                "mean_abs_elasticity_rms",
+                "rms_rank",
+            ]
+        )
+        for i, p in enumerate(r.parameters):
+            w.writerow(
+                [
+                    i + 1,
+                    p.value,
+                    f"{r.mean_abs_peak_psd[i]:.6g}",
+                    f"{r.mean_abs_broadband_rms[i]:.6g}",
+                    int(r.rms_rank[i]),
+                ]
+            )
+    return path
+
+
+def plot_ranking(r: Ranking, path: Path) -> list[Path]:
+    """Bar chart of mean |elasticity| over speed per parameter (peak PSD and RMS)."""
+    fig = Figure(figsize=(7.5, 4.5))
+    fig.subplots_adjust(left=0.1, right=0.97, bottom=0.12, top=0.9)
+    ax = fig.add_subplot()
+    x = np.arange(len(r.parameters))
+    ax.bar(x - 0.2, r.mean_abs_peak_psd, 0.4, label="peak pitch PSD")
+    ax.bar(x + 0.2, r.mean_abs_broadband_rms, 0.4, label="broadband pitch RMS")
+    ax.set_xticks(x, [p.value for p in r.parameters])
+    lo, hi = r.speed_range_m_s
+    ax.set(
+        xlabel="parameter (ranked by peak PSD)",
+        ylabel="mean |d ln Q / d ln p| [1]",
+        title=f"{r.vehicle_name}: ranking, mean over {lo:g}-{hi:g} m/s",
+    )
+    ax.grid(alpha=0.3, axis="y")
+    ax.legend(fontsize=8)
+    return [_png(fig, path), write_ranking_csv(r, path.with_name(path.name + ".csv"))]

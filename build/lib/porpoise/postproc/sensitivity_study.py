@@ -1,0 +1,206 @@
+"""The sensitivity study of one vehicle: elasticities, ranking, simulation check, verdict.
+
+:func:`run_sensitivity_study` computes with :mod:`postproc.sensitivity` and
+:mod:`postproc.sensitivity_sim`, writes with :mod:`postproc.sensitivity_figures`, and returns
+a :class:`SensitivityStudy`. Files in the output folder (``<name>`` the vehicle's name):
+
+- ``elasticities_<name>.png/.csv``: elasticities against speed (peak PSD, broadband RMS);
+- ``ranking_<name>.png/.csv``: mean |elasticity| per parameter, ranked;
+- ``elasticity_table_<name>.csv``: long form, one row per (parameter, speed);
+- ``band_elasticities_<name>.csv``: per third-octave band, one row per (parameter, speed);
+- ``simulation_check_<name>.csv``: MuJoCo against linear elasticities at a few points;
+- ``verdict_<name>.txt``: the comparison with the paper's conclusion.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from porpoise.models import Vehicle
+from porpoise.roads.iso8608 import RoadSpectrum
+
+from . import sensitivity_figures as figs
+from .sensitivity import Elasticities, Parameter, Ranking, elasticities
+from .sensitivity_sim import SimulatedElasticity, simulated_elasticity
+
+__all__ = ["SIM_POINTS", "SensitivityStudy", "paper_verdict", "run_sensitivity_study"]
+
+P = Parameter
+#: Parameters (groups) and speeds [m/s] of the simulation check: J, the tyre damping of
+#: both axles (the paper's version 5) and m, at 5 m/s (near the wheelbase cancellation of
+#: the resonance, V = f (a+b) = 5.3 m/s) and at the paper's 12 m/s.
+SIM_POINTS = (((P.J,), 5.0), ((P.J,), 12.0), ((P.C1, P.C2), 12.0), ((P.M,), 12.0))
+
+
+def _group_mean_abs(e: Elasticities, group) -> tuple[float, float, np.ndarray]:
+    """Mean over speed of |sum of the group's elasticities| (peak PSD, RMS), and the per-speed
+    peak-PSD elasticity of the group (the chain rule: scaling all by one factor)."""
+    peak = sum(e.peak_psd[e.row(p)] for p in group)
+    rms = sum(e.broadband_rms[e.row(p)] for p in group)
+    return float(np.mean(np.abs(peak))), float(np.mean(np.abs(rms))), peak
+
+
+def paper_verdict(e: Elasticities) -> str:
+    """Text: does "J and the tyre damping matter most, m and s little" hold, and where not.
+
+    The paper changed c1 and c2 together (version 5), so its "tyre damping" is the group
+    c = (c1, c2), whose elasticity is E_c1 + E_c2.
+    """
+    groups = {"J": (P.J,), "c": (P.C1, P.C2), "m": (P.M,), "s": (P.S,)}
+    stats = {k: _group_mean_abs(e, g) for k, g in groups.items()}
+    lines = ["Mean |elasticity| over speed (peak PSD / broadband RMS):"]
+    lines += [f"  {k}: {v[0]:.3f} / {v[1]:.3f}" for k, v in stats.items()]
+    holds = all(
+        min(stats["J"][i], stats["c"][i]) > max(stats["m"][i], stats["s"][i]) for i in (0, 1)
+    )
+    lines.append(
+        "Paper's conclusion (J and c matter more than m and s): "
+        + ("AGREES on the speed average." if holds else "DOES NOT hold on the speed average.")
+    )
+    small = np.minimum(np.abs(stats["J"][2]), np.abs(stats["c"][2]))
+    large = np.maximum(np.abs(stats["m"][2]), np.abs(stats["s"][2]))
+    bad = e.speed_m_s[small <= large]
+    if bad.size:
+        lines.append(
+            "Speeds [m/s] where min(|E_J|, |E_c|) <= max(|E_m|, |E_s|) for the peak PSD: "
+            + ", ".join(f"{v:g}" for v in bad)
+        )
+    ranking = e.ranking()
+    above = [p.value for p in ranking.parameters[: ranking.rank_of(P.J) - 1]]
+    if above:
+        lines.append(
+            "Ranked above J by the peak PSD: "
+            + ", ".join(above)
+            + " (the paper varied neither axle position)."
+        )
+    lines.append("Ranking by peak PSD: " + " > ".join(p.value for p in ranking.parameters))
+    return "\n".join(lines)
+
+
+@dataclass(frozen=True)
+class SensitivityStudy:
+    """What :func:`run_sensitivity_study` computed and wrote.
+
+    Attributes
+    ----------
+    elasticities : Elasticities
+    ranking : Ranking
+    simulation : tuple of SimulatedElasticity
+    verdict : str
+    files : tuple of Path
+    """
+
+    elasticities: Elasticities
+    ranking: Ranking
+    simulation: tuple[SimulatedElasticity, ...]
+    verdict: str
+    files: tuple[Path, ...]
+
+
+def _write_tables(e: Elasticities, out: Path) -> list[Path]:
+    table = out / f"elasticity_table_{e.vehicle_name}.csv"
+    bands = out / f"band_elasticities_{e.vehicle_name}.csv"
+    with table.open("w", newline="") as fh, bands.open("w", newline="") as fb:
+        w, wb = csv.writer(fh), csv.writer(fb)
+        w.writerow(
+            [
+                "parameter",
+                "speed_m_s",
+                "peak_psd_elasticity",
+                "broadband_rms_elasticity",
+                "peak_freq_hz",
+                "peak_switch",
+            ]
+        )
+        wb.writerow(["parameter", "speed_m_s"] + [f"band_{lab}_hz" for lab in e.bands.labels])
+        for i, p in enumerate(e.parameters):
+            for j, v in enumerate(e.speed_m_s):
+                w.writerow(
+                    [
+                        p.value,
+                        f"{v:g}",
+                        f"{e.peak_psd[i, j]:.6g}",
+                        f"{e.broadband_rms[i, j]:.6g}",
+                        f"{e.base.peak_freq_hz[j]:.5g}",
+                        int(e.peak_switch[i, j]),
+                    ]
+                )
+                wb.writerow([p.value, f"{v:g}"] + [f"{x:.6g}" for x in e.band_rms[i, j]])
+    return [table, bands]
+
+
+def _write_sim(sims, path: Path) -> Path:
+    keys = (
+        "simulated",
+        "simulated_standard_error",
+        "same_road",
+        "max_sim_minus_same_road",
+        "ensemble",
+        "derivative",
+    )
+    with path.open("w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(
+            ["parameters", "speed_m_s", "relative_change", "n_seeds", "duration_s"]
+            + [f"broadband_{k}" for k in keys]
+            + ["max_rms_error", "share_off_ground"]
+        )
+        for s in sims:
+            b = s.broadband()
+            w.writerow(
+                [s.label, f"{s.speed_m_s:g}", s.relative_change, len(s.seeds), s.duration_s]
+                + [f"{b[k]:.6g}" for k in keys]
+                + [f"{s.max_rms_error:.3g}", f"{s.share_off_ground:.3g}"]
+            )
+    return path
+
+
+def format_simulation(sims) -> str:
+    """The simulation check as text, one line per point."""
+    lines = ["Simulation check (broadband pitch RMS, +-10 %, common random numbers):"]
+    for s in sims:
+        b = s.broadband()
+        lines.append(
+            f"  {s.label:<6} V = {s.speed_m_s:>4g} m/s: sim {b['simulated']:+.4f} "
+            f"+- {b['simulated_standard_error']:.4f} (n = {len(s.seeds)}), same road "
+            f"{b['same_road']:+.4f} (max |diff| {b['max_sim_minus_same_road']:.1e}), linear "
+            f"secant {b['ensemble']:+.4f}, derivative {b['derivative']:+.4f}; "
+            f"off ground {s.share_off_ground:.2g}"
+        )
+    return "\n".join(lines)
+
+
+def run_sensitivity_study(
+    vehicle: Vehicle, out_dir, *, quick: bool = False, road: RoadSpectrum | None = None
+) -> SensitivityStudy:
+    """Elasticities over 1-15 m/s, ranking, simulation check, figures and tables.
+
+    ``quick``: speeds every 1 m/s (else 0.25 m/s), one seed of 60 s rides at one point
+    (else four seeds of 300 s at each of :data:`SIM_POINTS`).
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    road = RoadSpectrum.paper() if road is None else road
+    speeds = np.arange(1.0, 15.0 + 1e-9, 1.0 if quick else 0.25)
+    e = elasticities(vehicle, road, speeds)
+    ranking = e.ranking()
+    points = SIM_POINTS[:1] if quick else SIM_POINTS
+    seeds, duration = ((1,), 60.0) if quick else ((1, 2, 3, 4), 300.0)
+    sims = tuple(
+        simulated_elasticity(vehicle, params, v, seeds=seeds, duration_s=duration)
+        for params, v in points
+    )
+    verdict = paper_verdict(e)
+    name = vehicle.name
+    files = figs.plot_elasticities(e, out / f"elasticities_{name}")
+    files += figs.plot_ranking(ranking, out / f"ranking_{name}")
+    files += _write_tables(e, out)
+    files.append(_write_sim(sims, out / f"simulation_check_{name}.csv"))
+    text = out / f"verdict_{name}.txt"
+    text.write_text(ranking.format() + "\n\n" + format_simulation(sims) + "\n\n" + verdict + "\n")
+    files.append(text)
+    return SensitivityStudy(e, ranking, sims, verdict, tuple(files))

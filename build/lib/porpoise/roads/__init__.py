@@ -1,0 +1,36 @@
+"""What the vehicle drives on.
+
+- :class:`Road`: the interface (height and slope at any distance, wheel inputs at speed V).
+- :class:`HarmonicRoad`: sine road, amplitude and wavelength, or frequency at a speed.
+- :class:`RoadSpectrum`, :class:`IsoClass`: the paper's eq. (6) PSD and ISO 8608 classes,
+  with the spatial-to-temporal conversion at speed V.
+- :class:`RandomRoad`: one seeded realisation of a :class:`RoadSpectrum` on [0, L], band
+  limited in wavelength (:class:`Amplitudes`: random phase or Gaussian);
+  :func:`wavelength_band_m` gives the band a speed range sees in a frequency band,
+  :func:`band_variance_m2` the variance of a spectrum over a band.
+- :class:`MeasuredRoad`: a measured profile from a CSV of distance [m], height [m]
+  (:func:`read_profile_csv`, :func:`write_profile_csv`, :class:`RoadFileError`).
+"""
+
+from .base import Road
+from .harmonic import DEFAULT_AMPLITUDE_M, HarmonicRoad
+from .iso8608 import PAPER_GD0_M3, IsoClass, RoadSpectrum
+from .profile import MeasuredRoad, RoadFileError, read_profile_csv, write_profile_csv
+from .random_road import Amplitudes, RandomRoad, band_variance_m2, wavelength_band_m
+
+__all__ = [
+    "DEFAULT_AMPLITUDE_M",
+    "PAPER_GD0_M3",
+    "Amplitudes",
+    "HarmonicRoad",
+    "IsoClass",
+    "MeasuredRoad",
+    "RandomRoad",
+    "Road",
+    "RoadFileError",
+    "RoadSpectrum",
+    "band_variance_m2",
+    "read_profile_csv",
+    "wavelength_band_m",
+    "write_profile_csv",
+]

@@ -1,0 +1,39 @@
+"""Sensitivity study: elasticities of the pitch ride, ranking, MuJoCo check, paper verdict.
+
+    python scripts/sensitivity.py                      # base vehicle, out/sensitivity
+    python scripts/sensitivity.py --vehicle v4 --out out/sens_v4
+    python scripts/sensitivity.py --quick              # coarse speeds, one short ride pair
+
+See docs/sensitivity.md for the method, the files written and the measured numbers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from porpoise.models import load_vehicle
+from porpoise.postproc.sensitivity_study import format_simulation, run_sensitivity_study
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument(
+        "--vehicle",
+        default="base",
+        metavar="NAME_OR_PATH",
+        help="bundled vehicle name (base, v1 ... v5) or path to a .toml file (default: base)",
+    )
+    parser.add_argument("--out", default="out/sensitivity", help="output folder")
+    parser.add_argument("--quick", action="store_true", help="coarse run in seconds (CI)")
+    args = parser.parse_args(argv)
+    study = run_sensitivity_study(load_vehicle(args.vehicle), args.out, quick=args.quick)
+    print(study.ranking.format(), end="\n\n")
+    print(format_simulation(study.simulation), end="\n\n")
+    print(study.verdict, end="\n\n")
+    print(f"wrote {len(study.files)} files to {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,792 @@
+"""Campaign configuration: a TOML file that expands into cases, each keyed by what determines it.
+
+A campaign file (``campaigns/paper.toml`` is the embedded default)::
+
+    name = "paper"
+    description = "..."
+    vehicles = ["base"]                 # bundled names or paths to vehicle .toml files
+    speeds_m_s = [1.0, 2.0, 3.0]
+    output_rate_hz = 100.0              # rate of the stored time series
+    timestep_s = 0.001                  # MuJoCo step
+    integrator = "RK4"                  # or "Euler", "implicitfast" (models.mjcf.Integrator)
+    mode = "rig"                        # optional: or "drive" (sim.drive; docs/drive_mode.md)
+
+    [drive]                             # optional, only with mode = "drive"; all default false
+    wheel_radius = false                # rigid-disc contact (geometric filtering)
+    horizontal_forces = false           # exact geometry: force along the road normal
+    drive_at_ground = false             # speed servo at the road, not at the CG
+
+    [harmonic]                          # optional: harmonic roads
+    amplitude_m = 0.015
+    frequencies_hz = [0.5, 1.0, 1.5]    # or wavelengths_m = [...], not both
+    settle_s = 0.0                      # 0 = automatic from the vehicle's slowest decay
+    steady_s = 10.0                     # record kept after the transient, for the sine fit
+
+    [random]                            # optional: random roads
+    gd_omega0_m3 = 1.55e-4              # or gd_n0_m3 = ..., or iso_class = "D"
+    waviness = 2.0
+    duration_s = 150.0
+    seeds = [1]
+    min_wavelength_m = 0.0              # optional band limits; 0 = automatic per speed:
+    max_wavelength_m = 0.0              #   V / (0.4 output_rate_hz) .. V / 0.3 Hz
+    amplitudes = "gaussian"             # or "random_phase" (see roads.random_road)
+
+    [postproc]                          # optional
+    band_lo_hz = 0.5
+    band_hi_hz = 20.0
+    confidence = 0.90
+    welch_segment_s = 20.0
+
+Every key is checked before any case runs: an unknown key, a wrong type, an impossible value
+or an unknown vehicle fails at once with a message naming the file, the key and the value.
+"""
+
+from __future__ import annotations
+
+import enum
+import hashlib
+import json
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from porpoise.models import Vehicle, VehicleFileError, load_vehicle
+from porpoise.models.linear import slowest_time_constant_s
+from porpoise.models.mjcf import Integrator
+from porpoise.models.mjcf_drive import DriveOptions
+from porpoise.roads import HarmonicRoad, IsoClass, RoadSpectrum
+
+__all__ = [
+    "CASE_MODEL_VERSION",
+    "Case",
+    "CaseKind",
+    "CampaignConfig",
+    "CampaignConfigError",
+    "HarmonicSpec",
+    "PostprocSpec",
+    "RandomSpec",
+    "bundled_campaign_names",
+    "campaign_path",
+    "default_campaign_path",
+    "load_campaign",
+]
+
+# Bump when a change of the simulation code changes the numbers of an existing case: it is
+# part of every case key, so stored results of the old code are run again.
+CASE_MODEL_VERSION = 1
+
+
+
+class CampaignConfigError(ValueError):
+    """A campaign file with a missing, unknown or impossible entry."""
+
+
+class CaseKind(enum.Enum):
+    HARMONIC = "harmonic"
+    RANDOM = "random"
+
+
+def bundled_campaign_dir() -> Path:
+    """Folder of the bundled campaign files (package data ``porpoise.campaigns``)."""
+    from importlib.resources import files
+
+    return Path(str(files("porpoise.campaigns")))
+
+
+def bundled_campaign_names() -> list[str]:
+    """Names of the bundled campaigns (``paper``, ``quick``, ...), sorted."""
+    return sorted(p.stem for p in bundled_campaign_dir().glob("*.toml"))
+
+
+def default_campaign_path() -> Path:
+    """The bundled paper campaign, ``campaigns/paper.toml``."""
+    return bundled_campaign_dir() / "paper.toml"
+
+
+def campaign_path(ref: str | Path | None) -> Path:
+    """The file a campaign reference names: an existing path, or a bundled campaign's name.
+
+    A bare name without folder or suffix (``"ablation"``) is a bundled campaign; anything
+    else is a path. None is the paper campaign.
+
+    Raises
+    ------
+    CampaignConfigError
+        If the path does not exist or the name is not bundled.
+    """
+    if ref is None:
+        return default_campaign_path()
+    p = Path(ref)
+    if p.exists():
+        return p
+    names = bundled_campaign_names()
+    if p.name == str(ref) and not p.suffix and str(ref) in names:
+        return bundled_campaign_dir() / f"{ref}.toml"
+    raise CampaignConfigError(
+        f"{ref}: campaign file not found; allowed: a path to a campaign .toml or a bundled "
+        f"campaign's name ({', '.join(names)})"
+    )
+
+
+def _err(src: str, key: str, value, allowed: str) -> CampaignConfigError:
+    return CampaignConfigError(f"{src}: {key} = {value!r} is not allowed; allowed: {allowed}")
+
+
+def _num(src: str, key: str, value, *, lo: float = -math.inf, lo_open=False, allowed="") -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise _err(src, key, value, allowed or "a finite number")
+    value = float(value)
+    if value < lo or (lo_open and value == lo):
+        raise _err(src, key, value, allowed or (f"> {lo}" if lo_open else f">= {lo}"))
+    return value
+
+
+def _num_list(src: str, key: str, value, *, allowed: str) -> tuple[float, ...]:
+    if not isinstance(value, list) or not value:
+        raise _err(src, key, value, f"a non-empty list of numbers, each {allowed}")
+    out = tuple(
+        _num(src, f"{key}[{i}]", x, lo=0.0, lo_open=True, allowed=allowed)
+        for i, x in enumerate(value)
+    )
+    if len(set(out)) != len(out):
+        raise _err(src, key, value, "a list without repeated values")
+    return out
+
+
+def _check_keys(src: str, section: str, table: dict, allowed: set[str]) -> None:
+    for key in table:
+        if key not in allowed:
+            where = f"{section}.{key}" if section else key
+            raise CampaignConfigError(
+                f"{src}: unknown key {where}; allowed: {', '.join(sorted(allowed))}"
+            )
+
+
+@dataclass(frozen=True)
+class HarmonicSpec:
+    """Harmonic-road cases: one per (vehicle, speed, frequency or wavelength).
+
+    ``settle_s`` = 0 picks the transient length from the vehicle and speed: the rear wheel's
+    delay (a + b)/V plus 7 time constants of the slowest-decaying mode (e^-7 < 0.1 %).
+    """
+
+    amplitude_m: float = 0.015
+    frequencies_hz: tuple[float, ...] = ()
+    wavelengths_m: tuple[float, ...] = ()
+    settle_s: float = 0.0
+    steady_s: float = 10.0
+
+    def __post_init__(self) -> None:
+        if bool(self.frequencies_hz) == bool(self.wavelengths_m):
+            raise CampaignConfigError(
+                "harmonic: give exactly one of frequencies_hz and wavelengths_m"
+            )
+
+
+@dataclass(frozen=True)
+class RandomSpec:
+    """Random-road cases: one per (vehicle, speed, seed)."""
+
+    spectrum: RoadSpectrum = field(default_factory=RoadSpectrum.paper)
+    duration_s: float = 150.0
+    seeds: tuple[int, ...] = (1,)
+    min_wavelength_m: float = 0.0
+    max_wavelength_m: float = 0.0
+    amplitudes: str = "gaussian"
+
+
+@dataclass(frozen=True)
+class PostprocSpec:
+    """Post-processing options: third-octave range, confidence level, Welch segment length."""
+
+    band_lo_hz: float = 0.5
+    band_hi_hz: float = 20.0
+    confidence: float = 0.90
+    welch_segment_s: float = 20.0
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.band_lo_hz < self.band_hi_hz:
+            raise CampaignConfigError(
+                f"postproc: band_lo_hz = {self.band_lo_hz!r}, band_hi_hz = {self.band_hi_hz!r}; "
+                "allowed: 0 < band_lo_hz < band_hi_hz"
+            )
+        if not 0.0 < self.confidence < 1.0:
+            raise CampaignConfigError(
+                f"postproc: confidence = {self.confidence!r}; allowed: 0 < confidence < 1"
+            )
+
+
+@dataclass(frozen=True)
+class Case:
+    """One ride of a campaign.
+
+    Attributes
+    ----------
+    kind : CaseKind
+    vehicle : Vehicle
+    speed_m_s : float
+    duration_s : float
+        Simulated time [s] (settle + steady for harmonic cases).
+    output_rate_hz, timestep_s : float
+    amplitude_m, wavelength_m : float
+        Harmonic road (0 for random cases).
+    settle_s : float
+        Transient to discard before the sine fit [s] (harmonic cases).
+    spectrum : RoadSpectrum or None, seed : int
+        Random road; ``min_wavelength_m``/``max_wavelength_m`` its band limits (0 = default).
+    mode : str
+        "rig" or "drive" (value of :class:`sim.ride.Mode`).
+    drive : DriveOptions
+        Drive-mode switches (enter the key only for drive cases, so rig keys are unchanged).
+    """
+
+    kind: CaseKind
+    vehicle: Vehicle
+    speed_m_s: float
+    duration_s: float
+    output_rate_hz: float
+    timestep_s: float
+    integrator: str = "RK4"
+    amplitude_m: float = 0.0
+    wavelength_m: float = 0.0
+    settle_s: float = 0.0
+    spectrum: RoadSpectrum | None = None
+    seed: int = 0
+    min_wavelength_m: float = 0.0
+    max_wavelength_m: float = 0.0
+    amplitudes: str = "gaussian"
+    mode: str = "rig"
+    drive: DriveOptions = field(default_factory=DriveOptions)
+    step: str = ""
+
+    @property
+    def input_frequency_hz(self) -> float:
+        """Input frequency V / lambda [Hz] of a harmonic case (0 for random cases)."""
+        return self.speed_m_s / self.wavelength_m if self.kind is CaseKind.HARMONIC else 0.0
+
+    def to_attrs(self) -> dict:
+        """Everything that determines the case's result, as plain JSON-able values."""
+        out = {
+            "kind": self.kind.value,
+            "vehicle": self.vehicle.to_dict(),
+            "speed_m_s": self.speed_m_s,
+            "duration_s": self.duration_s,
+            "output_rate_hz": self.output_rate_hz,
+            "timestep_s": self.timestep_s,
+            "integrator": self.integrator,
+            "model_version": CASE_MODEL_VERSION,
+        }
+        if self.kind is CaseKind.HARMONIC:
+            out |= {
+                "amplitude_m": self.amplitude_m,
+                "wavelength_m": self.wavelength_m,
+                "settle_s": self.settle_s,
+            }
+        else:
+            out |= {
+                "gd_n0_m3": self.spectrum.gd_n0_m3,
+                "waviness": self.spectrum.waviness,
+                "seed": self.seed,
+                "min_wavelength_m": self.min_wavelength_m,
+                "max_wavelength_m": self.max_wavelength_m,
+                "amplitudes": self.amplitudes,
+            }
+        if self.mode != "rig":
+            out |= {"mode": self.mode, "drive": self.drive.to_attrs()}
+        if self.step:
+            out["ablation_step"] = self.step
+        return out
+
+    @property
+    def key(self) -> str:
+        """sha256 (first 16 hex digits) of :meth:`to_attrs` in canonical JSON."""
+        text = json.dumps(self.to_attrs(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    @property
+    def label(self) -> str:
+        """Short human-readable name of the case."""
+        v = f"{self.vehicle.name} V={self.speed_m_s:g} m/s"
+        if self.mode != "rig":
+            v = f"{v} {self.mode}"
+        if self.step:
+            v = f"{v} [{self.step}]"
+        if self.kind is CaseKind.HARMONIC:
+            return f"{v} harmonic f={self.input_frequency_hz:.4g} Hz A={self.amplitude_m:g} m"
+        return f"{v} random seed={self.seed}"
+
+    def road(self):
+        """The road this case drives on.
+
+        A random road starts (a + b) behind the front wheel's start, so the rear wheel is on
+        it from t = 0 (:attr:`start_distance_m`). Unless the campaign sets band limits, it
+        holds wavelengths from V / (0.4 output rate) (no content the stored series could
+        alias: 40 Hz at 100 Hz) to V / 0.3 Hz (below the 0.5 Hz band's lower edge, 0.45 Hz).
+        """
+        if self.kind is CaseKind.HARMONIC:
+            return HarmonicRoad(wavelength_m=self.wavelength_m, amplitude_m=self.amplitude_m)
+        from porpoise.roads import RandomRoad
+
+        lam_min = self.min_wavelength_m or self.speed_m_s / (0.4 * self.output_rate_hz)
+        # At least 5 samples per shortest wavelength (the road model's interpolation).
+        spacing = 0.01
+        while spacing > lam_min / 5.0:
+            spacing /= 2.0
+        length = self.start_distance_m + self.speed_m_s * self.duration_s + 1.0
+        length = math.ceil(length / spacing) * spacing
+        lam_max = self.max_wavelength_m or min(self.speed_m_s / 0.3, length)
+        return RandomRoad(
+            spectrum=self.spectrum,
+            seed=self.seed,
+            length_m=length,
+            spacing_m=spacing,
+            min_wavelength_m=lam_min,
+            max_wavelength_m=lam_max,
+            amplitudes=self.amplitudes,
+        )
+
+    @property
+    def start_distance_m(self) -> float:
+        """Front wheel's distance along the road at t = 0 [m]: a + b on random roads."""
+        return self.vehicle.wheelbase_m if self.kind is CaseKind.RANDOM else 0.0
+
+
+#: The assumption ladder of the ablation (issue 5), each step relaxing one more of the
+#: paper's simplifications. Values: (mode, DriveOptions, keep the file's unsprung masses).
+#: ``drive_at_ground`` is not a step: a stiff servo at the road pins the ground point and in
+#: effect adds m h^2 to the pitch inertia (docs/drive_mode.md), which no real drive does.
+ABLATION_STEPS = {
+    "rig": ("rig", DriveOptions(), False),
+    "unsprung_mass": ("rig", DriveOptions(), True),
+    "wheel_radius": ("drive", DriveOptions(wheel_radius=True), True),
+    "horizontal_forces": ("drive", DriveOptions(wheel_radius=True, horizontal_forces=True), True),
+}
+
+
+def _without_unsprung(vehicle: Vehicle) -> Vehicle:
+    from dataclasses import replace
+
+    return replace(
+        vehicle,
+        front=replace(vehicle.front, unsprung_mass_kg=0.0),
+        rear=replace(vehicle.rear, unsprung_mass_kg=0.0),
+    )
+
+
+def _settle_s(vehicle: Vehicle, speed_m_s: float) -> float:
+    """Transient to drop: the rear input starts (a + b)/V late, then 7 slowest time constants.
+
+    e^-7 leaves < 0.1 % of the initial transient; rounded up to 0.1 s so that durations are
+    whole numbers of steps and output samples.
+    """
+    t = vehicle.wheelbase_m / speed_m_s + 7.0 * slowest_time_constant_s(vehicle)
+    return math.ceil(10.0 * t) / 10.0
+
+
+@dataclass(frozen=True)
+class CampaignConfig:
+    """A whole campaign, validated; :meth:`cases` expands it."""
+
+    name: str
+    description: str
+    vehicles: tuple[Vehicle, ...]
+    speeds_m_s: tuple[float, ...]
+    output_rate_hz: float = 100.0
+    timestep_s: float = 0.001
+    integrator: str = "RK4"
+    mode: str = "rig"
+    drive: DriveOptions = field(default_factory=DriveOptions)
+    harmonic: HarmonicSpec | None = None
+    random: RandomSpec | None = None
+    postproc: PostprocSpec = field(default_factory=PostprocSpec)
+    ablation: tuple[str, ...] = ()
+    source: str = "<in memory>"
+
+    def cases(self) -> list[Case]:
+        """All cases, harmonic first, in a stable order (per ablation step, if any)."""
+        if not self.ablation:
+            return self._cases(self.mode, self.drive, "", keep_unsprung=True)
+        out: list[Case] = []
+        for step in self.ablation:
+            mode, drive, keep = ABLATION_STEPS[step]
+            out += self._cases(mode, drive, step, keep_unsprung=keep)
+        return out
+
+    def step_cases(self) -> dict[str, list[Case]]:
+        """The cases of each ablation step, in ladder order ({"": all} without ablation)."""
+        if not self.ablation:
+            return {"": self.cases()}
+        return {
+            step: self._cases(
+                *ABLATION_STEPS[step][:2], step, keep_unsprung=ABLATION_STEPS[step][2]
+            )
+            for step in self.ablation
+        }
+
+    def _cases(self, mode: str, drive: DriveOptions, step: str, keep_unsprung: bool):
+        out: list[Case] = []
+        common = {
+            "output_rate_hz": self.output_rate_hz,
+            "timestep_s": self.timestep_s,
+            "integrator": self.integrator,
+            "mode": mode,
+            "drive": drive,
+            "step": step,
+        }
+        for vehicle in self.vehicles:
+            vehicle = vehicle if keep_unsprung else _without_unsprung(vehicle)
+            h = self.harmonic
+            if h is not None:
+                for v in self.speeds_m_s:
+                    settle = h.settle_s if h.settle_s > 0.0 else _settle_s(vehicle, v)
+                    lambdas = h.wavelengths_m or tuple(v / f for f in h.frequencies_hz)
+                    for lam in lambdas:
+                        out.append(
+                            Case(
+                                CaseKind.HARMONIC,
+                                vehicle,
+                                v,
+                                settle + h.steady_s,
+                                amplitude_m=h.amplitude_m,
+                                wavelength_m=lam,
+                                settle_s=settle,
+                                **common,
+                            )
+                        )
+            r = self.random
+            if r is not None:
+                for v in self.speeds_m_s:
+                    for seed in r.seeds:
+                        out.append(
+                            Case(
+                                CaseKind.RANDOM,
+                                vehicle,
+                                v,
+                                r.duration_s,
+                                spectrum=r.spectrum,
+                                seed=seed,
+                                min_wavelength_m=r.min_wavelength_m,
+                                max_wavelength_m=r.max_wavelength_m,
+                                amplitudes=r.amplitudes,
+                                **common,
+                            )
+                        )
+        return out
+
+    def to_attrs(self) -> dict:
+        return {
+            "name": self.name,
+            "description": self.description,
+            "source": self.source,
+            "vehicles": [v.name for v in self.vehicles],
+            "speeds_m_s": list(self.speeds_m_s),
+            "output_rate_hz": self.output_rate_hz,
+            "timestep_s": self.timestep_s,
+            "integrator": self.integrator,
+            "mode": self.mode,
+            "drive": self.drive.to_attrs(),
+            "ablation": list(self.ablation),
+            "postproc": {
+                "band_lo_hz": self.postproc.band_lo_hz,
+                "band_hi_hz": self.postproc.band_hi_hz,
+                "confidence": self.postproc.confidence,
+                "welch_segment_s": self.postproc.welch_segment_s,
+            },
+        }
+
+
+_TOP = {
+    "ablation",
+    "integrator",
+    "mode",
+    "drive",
+    "name",
+    "description",
+    "vehicles",
+    "speeds_m_s",
+    "output_rate_hz",
+    "timestep_s",
+    "harmonic",
+    "random",
+    "postproc",
+}
+_HARM = {"amplitude_m", "frequencies_hz", "wavelengths_m", "settle_s", "steady_s"}
+_RAND = {
+    "gd_omega0_m3",
+    "gd_n0_m3",
+    "iso_class",
+    "waviness",
+    "duration_s",
+    "seeds",
+    "min_wavelength_m",
+    "max_wavelength_m",
+    "amplitudes",
+}
+_POST = {"band_lo_hz", "band_hi_hz", "confidence", "welch_segment_s"}
+_DRIVE = ("wheel_radius", "horizontal_forces", "drive_at_ground")
+_MODES = ("rig", "drive")
+
+
+def _parse_drive(src: str, data: dict) -> tuple[str, DriveOptions]:
+    mode = data.get("mode", "rig")
+    if mode not in _MODES:
+        raise _err(src, "mode", mode, "'rig' or 'drive'")
+    if "drive" not in data:
+        return mode, DriveOptions()
+    t = data["drive"]
+    if not isinstance(t, dict):
+        raise _err(src, "drive", t, "a table")
+    if mode != "drive":
+        raise CampaignConfigError(
+            f"{src}: [drive] is given but mode = {mode!r}; allowed: [drive] only with "
+            "mode = 'drive'"
+        )
+    _check_keys(src, "drive", t, set(_DRIVE))
+    for key, value in t.items():
+        if not isinstance(value, bool):
+            raise _err(src, f"drive.{key}", value, "true or false")
+    return mode, DriveOptions(**t)
+
+
+def _parse_harmonic(src: str, t: dict) -> HarmonicSpec:
+    _check_keys(src, "harmonic", t, _HARM)
+    kw = {}
+    if "amplitude_m" in t:
+        kw["amplitude_m"] = _num(
+            src, "harmonic.amplitude_m", t["amplitude_m"], lo=0.0, lo_open=True, allowed="> 0 m"
+        )
+    for key, unit in (("frequencies_hz", "Hz"), ("wavelengths_m", "m")):
+        if key in t:
+            kw[key] = _num_list(src, f"harmonic.{key}", t[key], allowed=f"> 0 {unit}")
+    if ("frequencies_hz" in t) == ("wavelengths_m" in t):
+        raise CampaignConfigError(
+            f"{src}: [harmonic] needs exactly one of frequencies_hz and wavelengths_m"
+        )
+    if "settle_s" in t:
+        kw["settle_s"] = _num(
+            src, "harmonic.settle_s", t["settle_s"], lo=0.0, allowed=">= 0 s (0 = automatic)"
+        )
+    if "steady_s" in t:
+        kw["steady_s"] = _num(
+            src, "harmonic.steady_s", t["steady_s"], lo=0.0, lo_open=True, allowed="> 0 s"
+        )
+    return HarmonicSpec(**kw)
+
+
+def _parse_random(src: str, t: dict) -> RandomSpec:
+    _check_keys(src, "random", t, _RAND)
+    given = [k for k in ("gd_omega0_m3", "gd_n0_m3", "iso_class") if k in t]
+    if len(given) > 1:
+        raise CampaignConfigError(
+            f"{src}: [random] gives {', '.join(given)}; allowed: at most one of "
+            "gd_omega0_m3, gd_n0_m3, iso_class"
+        )
+    waviness = _num(
+        src, "random.waviness", t.get("waviness", 2.0), lo=0.0, lo_open=True, allowed="> 0"
+    )
+    if "iso_class" in t:
+        if t["iso_class"] not in [c.name for c in IsoClass]:
+            raise _err(src, "random.iso_class", t["iso_class"], "one of A, B, C, D, E, F, G, H")
+        spectrum = RoadSpectrum(IsoClass[t["iso_class"]].gd_n0_m3, waviness)
+    elif "gd_n0_m3" in t:
+        spectrum = RoadSpectrum(
+            _num(src, "random.gd_n0_m3", t["gd_n0_m3"], lo=0.0, lo_open=True, allowed="> 0 m^3"),
+            waviness,
+        )
+    else:
+        gd = _num(
+            src,
+            "random.gd_omega0_m3",
+            t.get("gd_omega0_m3", 1.55e-4),
+            lo=0.0,
+            lo_open=True,
+            allowed="> 0 m^3",
+        )
+        spectrum = RoadSpectrum.from_omega_form(gd, waviness)
+    kw = {"spectrum": spectrum}
+    if "duration_s" in t:
+        kw["duration_s"] = _num(
+            src, "random.duration_s", t["duration_s"], lo=0.0, lo_open=True, allowed="> 0 s"
+        )
+    if "seeds" in t:
+        seeds = t["seeds"]
+        if (
+            not isinstance(seeds, list)
+            or not seeds
+            or not all(isinstance(s, int) and not isinstance(s, bool) and s >= 0 for s in seeds)
+            or len(set(seeds)) != len(seeds)
+        ):
+            raise _err(src, "random.seeds", seeds, "a non-empty list of distinct integers >= 0")
+        kw["seeds"] = tuple(seeds)
+    for key in ("min_wavelength_m", "max_wavelength_m"):
+        if key in t:
+            kw[key] = _num(
+                src,
+                f"random.{key}",
+                t[key],
+                lo=0.0,
+                allowed=">= 0 m (0 = the road model's default)",
+            )
+    if "amplitudes" in t:
+        if t["amplitudes"] not in ("gaussian", "random_phase"):
+            raise _err(src, "random.amplitudes", t["amplitudes"], "'gaussian' or 'random_phase'")
+        kw["amplitudes"] = t["amplitudes"]
+    if 0.0 < kw.get("max_wavelength_m", 0.0) <= kw.get("min_wavelength_m", 0.0):
+        raise CampaignConfigError(
+            f"{src}: random.max_wavelength_m = {kw['max_wavelength_m']!r} must exceed "
+            f"random.min_wavelength_m = {kw['min_wavelength_m']!r}"
+        )
+    return RandomSpec(**kw)
+
+
+def _parse_postproc(src: str, t: dict) -> PostprocSpec:
+    _check_keys(src, "postproc", t, _POST)
+    kw = {
+        k: _num(src, f"postproc.{k}", t[k], lo=0.0, lo_open=True, allowed="> 0")
+        for k in _POST
+        if k in t
+    }
+    try:
+        return PostprocSpec(**kw)
+    except CampaignConfigError as exc:
+        raise CampaignConfigError(f"{src}: {exc}") from None
+
+
+def parse_campaign(data: dict, src: str = "<in memory>") -> CampaignConfig:
+    """Validate a campaign given as the dict of its TOML file."""
+    _check_keys(src, "", data, _TOP)
+    for key in ("vehicles", "speeds_m_s"):
+        if key not in data:
+            raise CampaignConfigError(f"{src}: missing key {key} (required)")
+    vehicles = data["vehicles"]
+    if (
+        not isinstance(vehicles, list)
+        or not vehicles
+        or not all(isinstance(v, str) for v in vehicles)
+    ):
+        raise _err(src, "vehicles", vehicles, "a non-empty list of vehicle names or paths")
+    loaded = []
+    base_dir = Path(src).parent if src != "<in memory>" else Path.cwd()
+    for name in vehicles:
+        ref = name
+        if name.endswith(".toml") and not Path(name).is_absolute():
+            candidate = base_dir / name
+            ref = str(candidate) if candidate.exists() else name
+        try:
+            loaded.append(load_vehicle(ref))
+        except VehicleFileError as exc:
+            raise CampaignConfigError(f"{src}: vehicles: {exc}") from None
+    speeds = _num_list(src, "speeds_m_s", data["speeds_m_s"], allowed="> 0 m/s")
+    out_rate = _num(
+        src,
+        "output_rate_hz",
+        data.get("output_rate_hz", 100.0),
+        lo=0.0,
+        lo_open=True,
+        allowed="> 0 Hz",
+    )
+    dt = _num(
+        src, "timestep_s", data.get("timestep_s", 0.001), lo=0.0, lo_open=True, allowed="> 0 s"
+    )
+    integrator = data.get("integrator", "RK4")
+    allowed_integrators = [i.name for i in Integrator]
+    if not isinstance(integrator, str) or integrator.upper() not in allowed_integrators:
+        raise _err(src, "integrator", integrator, ", ".join(allowed_integrators))
+    integrator = integrator.upper()
+    steps_per_sample = 1.0 / (out_rate * dt)
+    if (
+        abs(steps_per_sample - round(steps_per_sample)) > 1e-9 * steps_per_sample
+        or round(steps_per_sample) < 1
+    ):
+        raise CampaignConfigError(
+            f"{src}: output_rate_hz = {out_rate!r} with timestep_s = {dt!r}; allowed: "
+            "1/(output_rate_hz * timestep_s) a whole number >= 1"
+        )
+    for key in ("harmonic", "random", "postproc"):
+        if key in data and not isinstance(data[key], dict):
+            raise _err(src, key, data[key], "a table")
+    if "harmonic" not in data and "random" not in data:
+        raise CampaignConfigError(f"{src}: no [harmonic] and no [random] table: nothing to run")
+    for key in ("name", "description"):
+        if key in data and not isinstance(data[key], str):
+            raise _err(src, key, data[key], "a string")
+    harmonic = _parse_harmonic(src, data["harmonic"]) if "harmonic" in data else None
+    random = _parse_random(src, data["random"]) if "random" in data else None
+    if harmonic is not None:
+        # The steady-state fit needs at least 4 whole periods of the slowest input.
+        f_min = (
+            min(harmonic.frequencies_hz)
+            if harmonic.frequencies_hz
+            else min(speeds) / max(harmonic.wavelengths_m)
+        )
+        if harmonic.steady_s < 4.0 / f_min:
+            raise CampaignConfigError(
+                f"{src}: harmonic.steady_s = {harmonic.steady_s!r} holds fewer than 4 periods "
+                f"of the lowest input frequency {f_min:.4g} Hz; allowed: >= {4.0 / f_min:.4g} s"
+            )
+    post = _parse_postproc(src, data.get("postproc", {}))
+    mode, drive = _parse_drive(src, data)
+    ablation = _parse_ablation(src, data)
+    if out_rate < 2.0 * post.band_hi_hz * 1.25:
+        raise CampaignConfigError(
+            f"{src}: output_rate_hz = {out_rate!r} cannot resolve the top third-octave band "
+            f"(postproc.band_hi_hz = {post.band_hi_hz!r}); allowed: output_rate_hz >= "
+            f"{2.5 * post.band_hi_hz:g}"
+        )
+    return CampaignConfig(
+        name=data.get("name", Path(src).stem),
+        description=data.get("description", ""),
+        vehicles=tuple(loaded),
+        speeds_m_s=speeds,
+        output_rate_hz=out_rate,
+        timestep_s=dt,
+        integrator=integrator,
+        mode=mode,
+        drive=drive,
+        harmonic=harmonic,
+        random=random,
+        postproc=post,
+        ablation=ablation,
+        source=src,
+    )
+
+
+def _parse_ablation(src: str, data: dict) -> tuple[str, ...]:
+    if "ablation" not in data:
+        return ()
+    t = data["ablation"]
+    if not isinstance(t, dict):
+        raise _err(src, "ablation", t, "a table with steps = [...]")
+    _check_keys(src, "ablation", t, {"steps"})
+    steps = t.get("steps")
+    order = list(ABLATION_STEPS)
+    if (
+        not isinstance(steps, list)
+        or not steps
+        or not all(s in order for s in steps)
+        or [order.index(s) for s in steps] != sorted({order.index(s) for s in steps})
+    ):
+        raise _err(
+            src,
+            "ablation.steps",
+            steps,
+            f"a non-empty list of distinct steps in ladder order, from {order}",
+        )
+    if "mode" in data or "drive" in data:
+        raise CampaignConfigError(
+            f"{src}: mode / [drive] and [ablation] both given; allowed: one of them "
+            "(each ablation step sets its own mode and switches)"
+        )
+    return tuple(steps)
+
+
+def load_campaign(path: str | Path | None = None) -> CampaignConfig:
+    """Load and validate a campaign file or bundled campaign (:func:`campaign_path`; default
+    the bundled ``campaigns/paper.toml``)."""
+    p = campaign_path(path)
+    try:
+        data = tomllib.loads(p.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise CampaignConfigError(f"{p}: not valid TOML: {exc}") from exc
+    return parse_campaign(data, str(p))

@@ -1,0 +1,175 @@
+"""Running many cases: serially, on local worker processes, or on a Dask distributed cluster.
+
+The three paths run the same picklable top-level function on the same case objects, so they
+give the same numbers bit for bit (tests/test_campaign.py checks local against Dask).
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+from collections.abc import Callable, Iterable
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import dataclass
+
+__all__ = ["CaseFailure", "SchedulerError", "connect_scheduler", "default_workers", "run_cases"]
+
+
+class SchedulerError(RuntimeError):
+    """The Dask scheduler address is malformed, unreachable, or distributed is missing."""
+
+
+@dataclass(frozen=True)
+class CaseFailure:
+    """A case that raised: its index in the input and the error text."""
+
+    index: int
+    error: str
+
+
+def default_workers() -> int:
+    """The machine's cores available to this process."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+def _worker_context(fn):
+    """Worker processes forked from a server that has imported ``fn``'s module once.
+
+    "forkserver" avoids forking a parent that may hold threads (the progress bar's) and,
+    with the preload, spares each worker the ~1.5 s of importing numpy, scipy and MuJoCo
+    that "spawn" costs. Falls back to "spawn" where forkserver does not exist.
+    """
+    try:
+        ctx = multiprocessing.get_context("forkserver")
+    except ValueError:  # pragma: no cover - platforms without fork
+        return multiprocessing.get_context("spawn")
+    ctx.set_forkserver_preload([fn.__module__])
+    return ctx
+
+
+def _hand_over(fut, index: int, on_done, failures: list) -> None:
+    try:
+        result = fut.result()
+    except Exception as exc:  # noqa: BLE001 - reported per case, the run goes on
+        failures.append(CaseFailure(index, f"{type(exc).__name__}: {exc}"))
+        return
+    on_done(index, result)
+
+
+def _run_on_client(fn, cases, on_done, client, max_in_flight) -> list[CaseFailure]:
+    from distributed import as_completed
+
+    failures: list[CaseFailure] = []
+    limit = max_in_flight or 4 * max(1, sum(client.nthreads().values()))
+    todo = iter(enumerate(cases))
+    index = {}
+
+    def submit(item):
+        fut = client.submit(fn, item[1], pure=False)
+        index[fut.key] = item[0]
+        return fut
+
+    first = [submit(item) for _, item in zip(range(limit), todo, strict=False)]
+    if not first:
+        return failures
+    # as_completed takes the futures' own client (there may be no default client).
+    pending = as_completed(first, loop=client.loop)
+    for fut in pending:
+        _hand_over(fut, index.pop(fut.key), on_done, failures)
+        nxt = next(todo, None)
+        if nxt is not None:
+            pending.add(submit(nxt))
+    return failures
+
+
+def connect_scheduler(address: str, timeout_s: float = 10.0):
+    """Connect to an existing Dask distributed scheduler, or fail at once with the reason."""
+    if not address.startswith(("tcp://", "tls://", "inproc://", "ws://", "wss://")):
+        raise SchedulerError(
+            f"--scheduler {address!r} is not a scheduler address; allowed: tcp://HOST:PORT"
+        )
+    try:
+        from distributed import Client
+    except ImportError as exc:
+        raise SchedulerError(
+            "--scheduler needs Dask distributed: pip install -e '.[distributed]'"
+        ) from exc
+    try:
+        return Client(address, timeout=f"{timeout_s}s", set_as_default=False)
+    except (OSError, TimeoutError) as exc:
+        raise SchedulerError(
+            f"cannot reach the Dask scheduler at {address} within {timeout_s:g} s: {exc}"
+        ) from exc
+
+
+def run_cases(
+    fn: Callable,
+    cases: list,
+    on_done: Callable[[int, object], None],
+    *,
+    workers: int = 1,
+    client=None,
+    max_in_flight: int | None = None,
+) -> list[CaseFailure]:
+    """Run ``fn(case)`` for every case and hand each result to ``on_done(index, result)``.
+
+    Results are handed over in the main process as they finish (in completion order), so the
+    caller can store each at once: a crash loses only the cases in flight.
+
+    Parameters
+    ----------
+    fn : callable
+        A top-level (picklable) function of one case.
+    cases : list
+    on_done : callable(int, result)
+    workers : int
+        Local worker processes (1 runs in this process); ignored with ``client``.
+    client : distributed.Client, optional
+        Run on this Dask cluster instead.
+    max_in_flight : int, optional
+        At most this many cases submitted and unfinished at once (default 4 per worker), so
+        a kill loses little and memory stays bounded.
+
+    Returns
+    -------
+    list of CaseFailure
+        The cases that raised; every other case was handed to ``on_done``.
+    """
+    if workers < 1:
+        raise ValueError(f"workers = {workers!r} is out of range; allowed: >= 1")
+    failures: list[CaseFailure] = []
+    if client is None and workers == 1:
+        for i, case in enumerate(cases):
+            try:
+                result = fn(case)
+            except Exception as exc:  # noqa: BLE001 - reported per case, run goes on
+                failures.append(CaseFailure(i, f"{type(exc).__name__}: {exc}"))
+                continue
+            on_done(i, result)
+        return failures
+
+    if client is not None:
+        return _run_on_client(fn, cases, on_done, client, max_in_flight)
+    limit = max_in_flight or 4 * workers
+    todo: Iterable[tuple[int, object]] = iter(enumerate(cases))
+    in_flight: dict = {}
+    with ProcessPoolExecutor(workers, mp_context=_worker_context(fn)) as pool:
+        try:
+            while True:
+                while len(in_flight) < limit:
+                    nxt = next(todo, None)
+                    if nxt is None:
+                        break
+                    in_flight[pool.submit(fn, nxt[1])] = nxt[0]
+                if not in_flight:
+                    break
+                done, _ = wait(list(in_flight), return_when=FIRST_COMPLETED)
+                for fut in done:
+                    _hand_over(fut, in_flight.pop(fut), on_done, failures)
+        finally:
+            for fut in in_flight:
+                fut.cancel()
+    return failures
