@@ -14,10 +14,9 @@ import math
 import sys
 import time
 
-from porpoise.models import load_vehicle
-from porpoise.models.mjcf_drive import DriveOptions
+from porpoise.models import DriveOptions, Mode, load_vehicle
 from porpoise.roads import RandomRoad
-from porpoise.sim.ride import Mode, RideConfig, run_ride
+from porpoise.sim import RideConfig, run_ride
 
 TARGET_RATIO = 3.0
 

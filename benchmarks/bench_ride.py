@@ -18,7 +18,7 @@ import mujoco
 from porpoise.models import load_vehicle
 from porpoise.models.mjcf import build_model
 from porpoise.roads import HarmonicRoad
-from porpoise.sim.ride import RideConfig, run_ride
+from porpoise.sim import RideConfig, run_ride
 
 TARGET_WALL_S = 1.5
 TARGET_RATIO = 0.8

@@ -1,22 +1,55 @@
 """What the vehicle is.
 
-Vehicle parameter sets (TOML files, :mod:`models.vehicle`), the linear 2-DOF spectral
-transmittance of the paper (:mod:`models.linear`).
-
-- :func:`load_vehicle`, :class:`Vehicle`, :class:`Axle`, :func:`bundled_vehicle_names`
-- :mod:`models.linear`: :func:`~models.linear.transmittance` T(jw) = phi/x1 (eq. 5), the
-  single-axle transfer functions (eqs. 1-2), bounce response, natural modes, static axle
-  loads, coupling coefficient s (eq. 7).
-- :mod:`models.mjcf`: the MuJoCo vehicle, :func:`build_mjcf` (MJCF text) and
-  :func:`build_model` (``mujoco.MjModel``): rigid body on unilateral Kelvin-Voigt tyres
-  (tendon + affine actuator), exact mass and inertia with unsprung axles;
-  :class:`Integrator`, :func:`~models.mjcf.tyre_control`.
-- :mod:`models.nonlinear`: independent scipy reference of the same 2-DOF equations with
-  tyres that leave the road, :func:`simulate_nonlinear` -> :class:`NonlinearRide`.
+- :mod:`porpoise.models.vehicle`: :func:`load_vehicle`, :class:`Vehicle`, :class:`Axle`,
+  :func:`bundled_vehicle_names`, :class:`VehicleFileError` (TOML parameter files).
+- :mod:`porpoise.models.linear`: the paper's linear 2-DOF model: :func:`transmittance`
+  T(jw) = phi/x1 (eq. 5), :func:`axle_transfer_functions` (eqs. 1-2),
+  :func:`bounce_transmittance`, :func:`tyre_force_transmittance`, natural :func:`modes`,
+  :func:`static_axle_loads`, the coupling coefficient :func:`coupling_coefficient` (eq. 7),
+  :func:`slowest_time_constant_s`, :func:`wheelbase_zero_frequencies_hz`.
+- :mod:`porpoise.models.mjcf`: the MuJoCo vehicle, :func:`build_mjcf` (MJCF text) and
+  :func:`build_model` (``mujoco.MjModel``) for every :class:`Mode` (rig or drive, with
+  :class:`DriveOptions`): a rigid body on unilateral Kelvin-Voigt tyres in N/m and N s/m;
+  :func:`element_names`, :data:`SENSORS`, :func:`tyre_control`, :func:`tyre_gains`;
+  :class:`Integrator`, :data:`DEFAULT_TIMESTEP_S`, :data:`DEFAULT_INTEGRATOR`.
+- :mod:`porpoise.models.nonlinear`: an independent scipy reference of the same 2-DOF
+  equations with tyres that leave the road, :func:`simulate_nonlinear` ->
+  :class:`NonlinearRide`.
 """
 
 from . import linear, mjcf, nonlinear
-from .mjcf import Integrator, build_mjcf, build_model
+from .linear import (
+    AxleLoads,
+    Modes,
+    axle_transfer_functions,
+    bounce_transmittance,
+    coupling_coefficient,
+    modes,
+    slowest_time_constant_s,
+    static_axle_loads,
+    stiffness_matrix,
+    transmittance,
+    tyre_force_transmittance,
+    wheelbase_zero_frequencies_hz,
+)
+from .mjcf import (
+    SENSORS,
+    Sensor,
+    axle_inertia_kg_m2,
+    build_mjcf,
+    build_model,
+    element_names,
+    tyre_control,
+    tyre_gains,
+)
+from .mjcf_options import (
+    DEFAULT_INTEGRATOR,
+    DEFAULT_TIMESTEP_S,
+    SERVO_TIME_CONSTANT_S,
+    DriveOptions,
+    Integrator,
+    Mode,
+)
 from .nonlinear import NonlinearRide, simulate_nonlinear
 from .vehicle import (
     GRAVITY_M_S2,
@@ -28,18 +61,41 @@ from .vehicle import (
 )
 
 __all__ = [
+    "DEFAULT_INTEGRATOR",
+    "DEFAULT_TIMESTEP_S",
     "GRAVITY_M_S2",
+    "SENSORS",
+    "SERVO_TIME_CONSTANT_S",
     "Axle",
+    "AxleLoads",
+    "DriveOptions",
     "Integrator",
+    "Mode",
+    "Modes",
     "NonlinearRide",
+    "Sensor",
     "Vehicle",
     "VehicleFileError",
+    "axle_inertia_kg_m2",
+    "axle_transfer_functions",
+    "bounce_transmittance",
     "build_mjcf",
     "build_model",
     "bundled_vehicle_names",
+    "coupling_coefficient",
+    "element_names",
     "linear",
     "load_vehicle",
     "mjcf",
+    "modes",
     "nonlinear",
     "simulate_nonlinear",
+    "slowest_time_constant_s",
+    "static_axle_loads",
+    "stiffness_matrix",
+    "transmittance",
+    "tyre_control",
+    "tyre_force_transmittance",
+    "tyre_gains",
+    "wheelbase_zero_frequencies_hz",
 ]

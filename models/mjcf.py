@@ -1,97 +1,175 @@
-"""The MuJoCo vehicle: an MJCF rigid body on two unilateral Kelvin-Voigt tyres.
+"""The MuJoCo vehicle: one MJCF builder for the rig and drive modes.
 
-The chassis is one body with a slide joint ``bounce`` (z, up) and a hinge ``pitch`` (axis
-0 -1 0, so positive = nose-up with x forward) at the centre of gravity; ``qpos = 0`` is the
-static equilibrium on a flat road. The tyres are *not* MuJoCo contacts (whose softness is
-scaled by MuJoCo's own effective-mass estimate, not in N/m): each tyre is a fixed tendon
-whose length is the small-angle contact-point displacement of the paper,
-``L1 = z + a phi`` (``front_tyre``) and ``L2 = z - b phi`` (``rear_tyre``), driven by a
+Rig mode (:attr:`Mode.RIG`). The chassis is one body with a slide joint ``bounce`` (z, up)
+and a hinge ``pitch`` (axis 0 -1 0, so positive = nose-up with x forward) at the centre of
+gravity; ``qpos = 0`` is the static equilibrium on a flat road. The tyres are *not* MuJoCo
+contacts (whose softness is scaled by MuJoCo's own effective-mass estimate, not in N/m): each
+tyre is a fixed tendon whose length is the small-angle contact-point displacement of the
+paper, ``L1 = z + a phi`` (``front_tyre``) and ``L2 = z - b phi`` (``rear_tyre``), driven by a
 ``general`` actuator with ``gainprm = 1``, affine bias ``[F_static, -k, -c]`` and
 ``forcerange = [0, large]``::
 
     F = clamp(ctrl + F_static - k L - c dL/dt, 0, large)
 
 With the per-step control ``ctrl = k x(t) + c dx/dt(t)`` carrying the road height x and rate
-at that axle (:func:`tyre_control`), this is exactly the unilateral tyre
-``F = max(0, F_static + k (x - L) + c (dx/dt - dL/dt))``: the force is zero while the tyre
-would pull (the wheel is off the road), and it lands again by itself.
+at that axle (:func:`tyre_control`, which reads k and c back from the compiled actuators),
+this is exactly the unilateral tyre ``F = max(0, F_static + k (x - L) + c (dx/dt - dL/dt))``:
+the force is zero while the tyre would pull (the wheel is off the road), and it lands again.
 
-Unsprung mass: an unsprung vehicle has its axles rigidly on the body, so each axle is a
-named body welded to the chassis (no joint) at the axle position and wheel-centre height,
-with the file's ``unsprung_mass_kg`` (a solid cylinder of the wheel radius and length equal
-to the radius, axis along y). The chassis body's own mass, centre of mass and inertia are
-reduced so that the totals are exactly the file's: mass m, centre of gravity at the joint
-origin, pitch inertia J about it.
+Drive mode (:attr:`Mode.DRIVE`)::
 
-Default timestep and integrator, by measurement (2-core machine, 1 mm harmonic input,
-steady-state sine fit against |T(jw)| A of eq. (5), time base of :mod:`sim.ride`; all six
-bundled vehicles, 0.3-6 Hz, 2-15 m/s): semi-implicit ``Euler`` errs to first order in dt,
-worst amplitude error 0.40 % at ``timestep_s = 1e-3`` (v1/v2 near 3 Hz; 0.28 % for base)
-and 0.16 % at 5e-4, phase below 0.35 and 0.17 degrees (largest at the pitch resonance,
-where the phase is steepest). ``RK4`` at 1 ms is below 0.01 % but costs 3.5 times as much
-per simulated second (145 k against 470-600 k steps/s on one core); ``implicitfast`` errs
-as much as Euler with the opposite sign. Euler's error is relative to each axle's own
-response, so where the front and rear contributions nearly cancel it is large relative to
-|T| (v1 at 10 m/s and 2.0 Hz: +2.2 % at 0.5 ms). Default: ``RK4`` at 1 ms, < 0.01 % and
-0.002 degrees everywhere including those points, a 150 s ride in about 0.84 s (179 k
-steps/s, 0.97 of a bare ``mj_step`` loop; benchmarks/bench_ride.py). See docs/mjcf_model.md.
+    world
+      front_contact, rear_contact   mocap bodies, placed each step at the tyre's contact point
+      carriage  [drive: slide x]    massless; the speed servo acts here (or at the ground point)
+        chassis [bounce, pitch]     as in the rig
+          front_axle, rear_axle     the file's unsprung masses, welded; site at the wheel centre
+
+The contact point is geometry, computed from the road for the nominal path x(t) = x0 + V t
+(:func:`porpoise.roads.wheel_path`) and fed per step (no MuJoCo contacts: a rigid disc or a
+contact shoe on a sampled height field chatters). The tyre is the rig's unilateral actuator;
+its transmission depends on ``DriveOptions.horizontal_forces``:
+
+- off: the rig's fixed tendon ``z + a phi`` (``z - b phi``), bias F_static, and the road
+  enters through ctrl = k x + c dx/dt with x the effective road under the wheel (the road, or
+  the disc envelope minus R). Vertical force, small-angle kinematics: exactly the rig.
+- on: a *site* transmission from the wheel-centre site ``{side}_wheel_centre`` to the refsite
+  ``{side}_contact`` on the mocap body, gear ``0 0 1 0 0 0``: the length is
+  L = n . (W - P), the wheel centre W relative to the contact point P along the mocap frame's
+  z axis, which is set each step to the unit normal n from P to the nominal wheel centre.
+  Bias F_static + k R (L = R at rest), so F = F_static + k (R - L) - c dL/dt: the force acts
+  at the actual wheel centre along the road normal, with the actual lever arms of the
+  pitched body (its longitudinal component on a slope, the m g (h - R) pitch term). MuJoCo's
+  dL/dt is n . v_W only (mocap bodies have zero velocity), so ctrl = c n . v_P adds the
+  contact point's motion. A site/refsite length was chosen over a spatial tendon |W - P|:
+  with P on the nominal path, a wheel centre displaced along the road by pitch, (h - R) phi,
+  would tilt a tendon by (h - R) phi / R and add a spurious horizontal stiffness F/R.
+
+Drive servo: a ``general`` actuator with an integrator activation, act' = ctrl = V and
+F = kp (act - x) - kd dx/dt, critically damped (:data:`SERVO_TIME_CONSTANT_S`), on the target
+act = x0 + (kd / kp) V + V t. The activation is part of the state and integrated with it, so
+the servo holds the nominal path: a mean resistance gives no drift, only F / kp of offset. It
+acts on the carriage's x (force at the centre of gravity), or with
+``DriveOptions.drive_at_ground`` on the fixed tendon ``x + h phi``, the point cg_height_m below
+the centre of gravity.
+
+Unsprung mass (both modes): an unsprung vehicle has its axles rigidly on the body, so each
+axle is a named body welded to the chassis at the axle position and wheel-centre height, with
+the file's ``unsprung_mass_kg`` (a solid cylinder of the wheel radius and length equal to the
+radius, axis along y). The chassis body's own mass, centre of mass and inertia are reduced so
+that the totals are exactly the file's: mass m, centre of gravity at the joint origin, pitch
+inertia J about it.
+
+Every element is named (:func:`element_names`, tested); the sensors of both modes come from
+one table, :data:`SENSORS`.
 """
 
 from __future__ import annotations
 
 import math
-from enum import Enum
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
 from .linear import static_axle_loads
+from .mjcf_options import (
+    DEFAULT_INTEGRATOR,
+    DEFAULT_TIMESTEP_S,
+    SERVO_TIME_CONSTANT_S,
+    DriveOptions,
+    Integrator,
+    Mode,
+)
 from .vehicle import GRAVITY_M_S2, Vehicle
 
 __all__ = [
-    "DEFAULT_INTEGRATOR",
-    "DEFAULT_TIMESTEP_S",
-    "ELEMENT_NAMES",
-    "Integrator",
+    "SENSORS",
+    "Sensor",
     "axle_inertia_kg_m2",
     "build_mjcf",
     "build_model",
+    "element_names",
     "tyre_control",
+    "tyre_gains",
 ]
-
-
-class Integrator(Enum):
-    """MuJoCo integrators offered for rides (value = MJCF ``option/@integrator``)."""
-
-    EULER = "Euler"
-    IMPLICITFAST = "implicitfast"
-    RK4 = "RK4"
-
-
-DEFAULT_TIMESTEP_S = 1e-3
-DEFAULT_INTEGRATOR = Integrator.RK4
 
 # Upper actuator force limit [N]: far above any tyre load, only there because MuJoCo's
 # forcerange needs two finite numbers. Divergence is caught by sim.ride, not by this cap.
 _FORCE_CAP_N = 1e12
+_SIDES = ("front", "rear")
 
-#: Names of every element of the model, by MuJoCo object type (tested).
-ELEMENT_NAMES = {
-    "body": ("world", "chassis", "front_axle", "rear_axle"),
-    "joint": ("bounce", "pitch"),
-    "geom": ("road", "chassis_box", "front_wheel", "rear_wheel"),
-    "tendon": ("front_tyre", "rear_tyre"),
-    "actuator": ("front_tyre", "rear_tyre"),
-    "sensor": (
-        "bounce_m",
-        "pitch_rad",
-        "bounce_rate_m_s",
-        "pitch_rate_rad_s",
-        "chassis_angacc_rad_s2",
-        "front_tyre_force_n",
-        "rear_tyre_force_n",
-    ),
-}
+
+@dataclass(frozen=True)
+class Sensor:
+    """One MuJoCo sensor of the vehicle.
+
+    Attributes
+    ----------
+    name : str
+        Sensor name, with its unit in the name.
+    element : str
+        MJCF sensor element (``jointpos``, ``actuatorfrc``, ...).
+    target : str
+        Its attribute, e.g. ``joint="bounce"``.
+    units : str
+    drive_only : bool
+        Only in the drive-mode model.
+    """
+
+    name: str
+    element: str
+    target: str
+    units: str
+    drive_only: bool = False
+
+
+#: The sensors of the vehicle, in model order (rig: the first seven).
+SENSORS = (
+    Sensor("bounce_m", "jointpos", 'joint="bounce"', "m"),
+    Sensor("pitch_rad", "jointpos", 'joint="pitch"', "rad"),
+    Sensor("bounce_rate_m_s", "jointvel", 'joint="bounce"', "m/s"),
+    Sensor("pitch_rate_rad_s", "jointvel", 'joint="pitch"', "rad/s"),
+    Sensor("chassis_angacc_rad_s2", "frameangacc", 'objtype="body" objname="chassis"', "rad/s^2"),
+    Sensor("front_tyre_force_n", "actuatorfrc", 'actuator="front_tyre"', "N"),
+    Sensor("rear_tyre_force_n", "actuatorfrc", 'actuator="rear_tyre"', "N"),
+    Sensor("drive_force_n", "actuatorfrc", 'actuator="drive"', "N", drive_only=True),
+    Sensor("position_m", "jointpos", 'joint="drive"', "m", drive_only=True),
+    Sensor("speed_m_s", "jointvel", 'joint="drive"', "m/s", drive_only=True),
+)
+
+
+def element_names(mode: Mode = Mode.RIG, drive: DriveOptions | None = None) -> dict:
+    """Names of every element of the model, by MuJoCo object type, in model order."""
+    drive = drive or DriveOptions()
+    sensors = tuple(s.name for s in SENSORS if mode is Mode.DRIVE or not s.drive_only)
+    if mode is Mode.RIG:
+        return {
+            "body": ("world", "chassis", "front_axle", "rear_axle"),
+            "joint": ("bounce", "pitch"),
+            "geom": ("road", "chassis_box", "front_wheel", "rear_wheel"),
+            "site": (),
+            "tendon": ("front_tyre", "rear_tyre"),
+            "actuator": ("front_tyre", "rear_tyre"),
+            "sensor": sensors,
+        }
+    tendons = () if drive.horizontal_forces else ("front_tyre", "rear_tyre")
+    return {
+        "body": (
+            "world",
+            "front_contact",
+            "rear_contact",
+            "carriage",
+            "chassis",
+            "front_axle",
+            "rear_axle",
+        ),
+        "joint": ("drive", "bounce", "pitch"),
+        "geom": ("chassis_box", "front_wheel", "rear_wheel"),
+        "site": ("front_contact", "rear_contact", "front_wheel_centre", "rear_wheel_centre"),
+        "tendon": tendons + (("drive_point",) if drive.drive_at_ground else ()),
+        "actuator": ("front_tyre", "rear_tyre", "drive"),
+        "sensor": sensors,
+    }
 
 
 def axle_inertia_kg_m2(mass_kg: float, wheel_radius_m: float) -> tuple[float, float, float]:
@@ -113,14 +191,8 @@ def _chassis_inertial(vehicle: Vehicle):
     parts = []
     for axle, x in ((vehicle.front, vehicle.a), (vehicle.rear, -vehicle.b)):
         z = axle.wheel_radius_m - vehicle.cg_height_m
-        parts.append(
-            (
-                axle.unsprung_mass_kg,
-                x,
-                z,
-                axle_inertia_kg_m2(axle.unsprung_mass_kg, axle.wheel_radius_m)[1],
-            )
-        )
+        iyy = axle_inertia_kg_m2(axle.unsprung_mass_kg, axle.wheel_radius_m)[1]
+        parts.append((axle.unsprung_mass_kg, x, z, iyy))
     mass_c = vehicle.m - sum(p[0] for p in parts)
     # Total CoM at the origin: mass_c * r_c + sum(m_i r_i) = 0.
     x_c = -sum(p[0] * p[1] for p in parts) / mass_c
@@ -140,10 +212,10 @@ def _chassis_inertial(vehicle: Vehicle):
     return mass_c, x_c, z_c, j_c
 
 
-def _axle_body(side: str, axle, x_m: float, cg_height_m: float, site: bool = False) -> str:
-    """MJCF of an axle welded to the chassis: its unsprung mass at the wheel centre (x_m
-    ahead of the CG, wheel_radius_m above the road), a visual wheel, and optionally a
-    ``<side>_wheel_centre`` site. Shared by the rig and drive models."""
+def _axle_body(side: str, axle, x_m: float, cg_height_m: float, site: bool) -> str:
+    """An axle welded to the chassis: its unsprung mass at the wheel centre (x_m ahead of the
+    CG, wheel_radius_m above the road), a visual wheel, optionally a ``<side>_wheel_centre``
+    site."""
     r = axle.wheel_radius_m
     inertial = ""
     if axle.unsprung_mass_kg > 0.0:
@@ -152,7 +224,7 @@ def _axle_body(side: str, axle, x_m: float, cg_height_m: float, site: bool = Fal
             f'<inertial pos="0 0 0" mass="{_num(axle.unsprung_mass_kg)}" '
             f'diaginertia="{_num(ixx)} {_num(iyy)} {_num(izz)}"/>'
         )
-    centre = f'\n          <site name="{side}_wheel_centre" size="0.02"/>' if site else ""
+    centre = f'<site name="{side}_wheel_centre" size="0.02"/>' if site else ""
     return f"""
         <body name="{side}_axle" pos="{_num(x_m)} 0 {_num(r - cg_height_m)}">
           {inertial}
@@ -161,11 +233,65 @@ def _axle_body(side: str, axle, x_m: float, cg_height_m: float, site: bool = Fal
         </body>"""
 
 
+def _chassis_body(v: Vehicle, sites: bool) -> str:
+    """The chassis at the centre of gravity with its bounce and pitch joints and axles."""
+    mass_c, x_c, z_c, j_c = _chassis_inertial(v)
+    h = v.cg_height_m
+    box_len = v.wheelbase_m + v.front.wheel_radius_m + v.rear.wheel_radius_m
+    axles = _axle_body("front", v.front, v.a, h, sites) + _axle_body("rear", v.rear, -v.b, h, sites)
+    return f"""
+    <body name="chassis" pos="0 0 {_num(h)}">
+      <joint name="bounce" type="slide" axis="0 0 1"/>
+      <joint name="pitch" type="hinge" axis="0 -1 0"/>
+      <inertial pos="{_num(x_c)} 0 {_num(z_c)}" mass="{_num(mass_c)}"
+                diaginertia="{_num(j_c)} {_num(j_c)} {_num(j_c)}"/>
+      <geom name="chassis_box" type="box" size="{_num(box_len / 2)} 1 0.3"
+            pos="{_num((v.a - v.b) / 2)} 0 0.3" rgba="0.9 0.6 0.1 1"/>{axles}
+    </body>"""
+
+
+def _fixed_tendon(name: str, coefs: dict[str, float]) -> str:
+    joints = "".join(f'<joint joint="{j}" coef="{_num(c)}"/>' for j, c in coefs.items())
+    return f'<fixed name="{name}">{joints}</fixed>'
+
+
+def _tyre(side: str, transmission: str, bias0_n: float, k: float, c: float) -> str:
+    """The unilateral tyre actuator: F = clamp(ctrl + bias0 - k L - c L', 0, cap)."""
+    return (
+        f'<general name="{side}_tyre" {transmission} gainprm="1" biastype="affine" '
+        f'biasprm="{_num(bias0_n)} {_num(-k)} {_num(-c)}" ctrllimited="false" '
+        f'forcelimited="true" forcerange="0 {_FORCE_CAP_N!r}"/>'
+    )
+
+
+def _check_args(timestep_s, integrator, gravity_m_s2, mode, drive) -> None:
+    if not (math.isfinite(timestep_s) and timestep_s > 0.0):
+        raise ValueError(f"timestep_s = {timestep_s!r} is out of range; allowed: > 0 s")
+    if not isinstance(integrator, Integrator):
+        raise TypeError(
+            f"integrator = {integrator!r} is not an Integrator; allowed: "
+            f"{', '.join(i.name for i in Integrator)}"
+        )
+    if not (math.isfinite(gravity_m_s2) and gravity_m_s2 > 0.0):
+        raise ValueError(f"gravity_m_s2 = {gravity_m_s2!r} is out of range; allowed: > 0 m/s^2")
+    if not isinstance(mode, Mode):
+        raise TypeError(
+            f"mode = {mode!r} is not a Mode; allowed: {', '.join(m.name for m in Mode)}"
+        )
+    if not isinstance(drive, DriveOptions):
+        raise TypeError(f"drive = {drive!r} is not a DriveOptions")
+    if mode is Mode.RIG and drive != DriveOptions():
+        raise ValueError(f"drive = {drive!r} needs mode = Mode.DRIVE; allowed: the defaults")
+
+
 def build_mjcf(
     vehicle: Vehicle,
     timestep_s: float = DEFAULT_TIMESTEP_S,
     integrator: Integrator = DEFAULT_INTEGRATOR,
     gravity_m_s2: float = GRAVITY_M_S2,
+    *,
+    mode: Mode = Mode.RIG,
+    drive: DriveOptions | None = None,
 ) -> str:
     """MJCF XML of the vehicle on unilateral tyres.
 
@@ -177,42 +303,74 @@ def build_mjcf(
     integrator : Integrator
     gravity_m_s2 : float
         Gravitational acceleration [m/s^2], > 0; also sets the static tyre loads.
+    mode : Mode
+        ``Mode.RIG`` (default) or ``Mode.DRIVE``.
+    drive : DriveOptions, optional
+        Switches of the drive mode (default all off; must stay default for the rig).
 
     Returns
     -------
     str
-        The model; ``qpos = 0`` is static equilibrium, element names as in
-        :data:`ELEMENT_NAMES`.
+        The model; ``qpos = 0`` is static equilibrium on a flat road at height 0 (drive: with
+        the carriage at x = 0), element names as :func:`element_names`.
     """
-    if not (math.isfinite(timestep_s) and timestep_s > 0.0):
-        raise ValueError(f"timestep_s = {timestep_s!r} is out of range; allowed: > 0 s")
-    if not isinstance(integrator, Integrator):
-        raise TypeError(
-            f"integrator = {integrator!r} is not an Integrator; allowed: "
-            f"{', '.join(i.name for i in Integrator)}"
-        )
-    if not (math.isfinite(gravity_m_s2) and gravity_m_s2 > 0.0):
-        raise ValueError(f"gravity_m_s2 = {gravity_m_s2!r} is out of range; allowed: > 0 m/s^2")
+    drive = DriveOptions() if drive is None else drive
+    _check_args(timestep_s, integrator, gravity_m_s2, mode, drive)
     v = vehicle
     loads = static_axle_loads(v, gravity_m_s2)
-    mass_c, x_c, z_c, j_c = _chassis_inertial(v)
-    h = v.cg_height_m
-    box_len = v.wheelbase_m + v.front.wheel_radius_m + v.rear.wheel_radius_m
-
-    axles = _axle_body("front", v.front, v.a, h) + _axle_body("rear", v.rear, -v.b, h)
-    tyre = []
-    for side, load, k, c in (
-        ("front", loads.front_n, v.k1, v.c1),
-        ("rear", loads.rear_n, v.k2, v.c2),
-    ):
-        tyre.append(
-            f'    <general name="{side}_tyre" tendon="{side}_tyre" gainprm="1" '
-            f'biastype="affine" biasprm="{_num(load)} {_num(-k)} {_num(-c)}" ctrllimited="false" '
-            f'forcelimited="true" forcerange="0 {_FORCE_CAP_N!r}"/>'
+    sides = (
+        ("front", v.front, v.a, loads.front_n, v.k1, v.c1),
+        ("rear", v.rear, -v.b, loads.rear_n, v.k2, v.c2),
+    )
+    chassis = _chassis_body(v, sites=mode is Mode.DRIVE)
+    tendons, actuators, bodies = [], [], []
+    for side, axle, x, load, k, c in sides:
+        if mode is Mode.DRIVE:
+            bodies.append(
+                f'<body name="{side}_contact" mocap="true" pos="{_num(x)} 0 0">'
+                f'<site name="{side}_contact" size="0.02" rgba="0.8 0.1 0.1 1"/></body>'
+            )
+        if mode is Mode.DRIVE and drive.horizontal_forces:
+            site = f'site="{side}_wheel_centre" refsite="{side}_contact" gear="0 0 1 0 0 0"'
+            actuators.append(_tyre(side, site, load + k * axle.wheel_radius_m, k, c))
+        else:
+            tendons.append(_fixed_tendon(f"{side}_tyre", {"bounce": 1.0, "pitch": x}))
+            actuators.append(_tyre(side, f'tendon="{side}_tyre"', load, k, c))
+    if mode is Mode.RIG:
+        box_len = v.wheelbase_m + v.front.wheel_radius_m + v.rear.wheel_radius_m
+        world = (
+            f'<geom name="road" type="plane" size="{_num(2 * box_len)} 2 0.1" pos="0 0 0"\n'
+            f'          rgba="0.5 0.5 0.45 1"/>{chassis}'
         )
-    tyres = "\n".join(tyre)
-    return f"""<mujoco model="porpoise_{v.name}">
-  <!-- Generated by models.mjcf.build_mjcf from {v.source}; do not edit by hand. -->
+    else:
+        kd = v.m / SERVO_TIME_CONSTANT_S
+        kp = v.m / (4.0 * SERVO_TIME_CONSTANT_S**2)
+        servo = (
+            f'dyntype="integrator" gainprm="{_num(kp)}" biastype="affine" '
+            f'biasprm="0 {_num(-kp)} {_num(-kd)}" ctrllimited="false"'
+        )
+        if drive.drive_at_ground:
+            tendons.append(_fixed_tendon("drive_point", {"drive": 1.0, "pitch": v.cg_height_m}))
+            actuators.append(f'<general name="drive" tendon="drive_point" {servo}/>')
+        else:
+            actuators.append(f'<general name="drive" joint="drive" {servo}/>')
+        # MuJoCo refuses a massless body with a joint: the carriage has a negligible mass.
+        world = "\n    ".join(bodies) + (
+            '\n    <body name="carriage" pos="0 0 0">'
+            '\n      <joint name="drive" type="slide" axis="1 0 0"/>'
+            '\n      <inertial pos="0 0 0" mass="1e-3" diaginertia="1e-6 1e-6 1e-6"/>'
+            f"{chassis}\n    </body>"
+        )
+    sensors = "\n    ".join(
+        f'<{s.element} name="{s.name}" {s.target}/>'
+        for s in SENSORS
+        if mode is Mode.DRIVE or not s.drive_only
+    )
+    nl = "\n    "
+    tendon_block = f"<tendon>\n    {nl.join(tendons)}\n  </tendon>" if tendons else ""
+    suffix = "" if mode is Mode.RIG else f"_{mode.value}"
+    return f"""<mujoco model="porpoise_{v.name}{suffix}">
+  <!-- Generated by porpoise.models.build_mjcf from {v.source}; do not edit by hand. -->
   <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>
   <option timestep="{_num(timestep_s)}" integrator="{integrator.value}"
           gravity="0 0 {_num(-gravity_m_s2)}">
@@ -223,38 +381,14 @@ def build_mjcf(
     <geom contype="0" conaffinity="0" group="1"/>
   </default>
   <worldbody>
-    <geom name="road" type="plane" size="{_num(2 * box_len)} 2 0.1" pos="0 0 0"
-          rgba="0.5 0.5 0.45 1"/>
-    <body name="chassis" pos="0 0 {_num(h)}">
-      <joint name="bounce" type="slide" axis="0 0 1"/>
-      <joint name="pitch" type="hinge" axis="0 -1 0"/>
-      <inertial pos="{_num(x_c)} 0 {_num(z_c)}" mass="{_num(mass_c)}"
-                diaginertia="{_num(j_c)} {_num(j_c)} {_num(j_c)}"/>
-      <geom name="chassis_box" type="box" size="{_num(box_len / 2)} 1 0.3"
-            pos="{_num((v.a - v.b) / 2)} 0 0.3" rgba="0.9 0.6 0.1 1"/>{axles}
-    </body>
+    {world}
   </worldbody>
-  <tendon>
-    <fixed name="front_tyre">
-      <joint joint="bounce" coef="1"/>
-      <joint joint="pitch" coef="{_num(v.a)}"/>
-    </fixed>
-    <fixed name="rear_tyre">
-      <joint joint="bounce" coef="1"/>
-      <joint joint="pitch" coef="{_num(-v.b)}"/>
-    </fixed>
-  </tendon>
+  {tendon_block}
   <actuator>
-{tyres}
+    {nl.join(actuators)}
   </actuator>
   <sensor>
-    <jointpos name="bounce_m" joint="bounce"/>
-    <jointpos name="pitch_rad" joint="pitch"/>
-    <jointvel name="bounce_rate_m_s" joint="bounce"/>
-    <jointvel name="pitch_rate_rad_s" joint="pitch"/>
-    <frameangacc name="chassis_angacc_rad_s2" objtype="body" objname="chassis"/>
-    <actuatorfrc name="front_tyre_force_n" actuator="front_tyre"/>
-    <actuatorfrc name="rear_tyre_force_n" actuator="rear_tyre"/>
+    {sensors}
   </sensor>
 </mujoco>
 """
@@ -265,25 +399,37 @@ def build_model(
     timestep_s: float = DEFAULT_TIMESTEP_S,
     integrator: Integrator = DEFAULT_INTEGRATOR,
     gravity_m_s2: float = GRAVITY_M_S2,
+    *,
+    mode: Mode = Mode.RIG,
+    drive: DriveOptions | None = None,
 ) -> mujoco.MjModel:
     """Compiled :class:`mujoco.MjModel` of :func:`build_mjcf` (same parameters)."""
-    return mujoco.MjModel.from_xml_string(build_mjcf(vehicle, timestep_s, integrator, gravity_m_s2))
+    xml = build_mjcf(vehicle, timestep_s, integrator, gravity_m_s2, mode=mode, drive=drive)
+    return mujoco.MjModel.from_xml_string(xml)
 
 
-def tyre_control(vehicle: Vehicle, height_m, rate_m_s):
+def tyre_gains(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray]:
+    """Tyre stiffness k [N/m] and damping c [N s/m], front and rear, read from the compiled
+    actuators ``front_tyre`` and ``rear_tyre`` (bias ``[b0, -k, -c]``): the model is the one
+    source of truth for what the road input must use."""
+    bias = np.array([model.actuator(f"{side}_tyre").biasprm[:3] for side in _SIDES])
+    return -bias[:, 1], -bias[:, 2]
+
+
+def tyre_control(model: mujoco.MjModel, height_m, rate_m_s) -> np.ndarray:
     """Actuator controls that put the road under the tyres, ctrl = k x + c dx/dt [N].
 
     Parameters
     ----------
-    vehicle : Vehicle
+    model : mujoco.MjModel
+        The vehicle (k and c are read from its tyre actuators, :func:`tyre_gains`).
     height_m, rate_m_s : (n, 2) ndarray
         Road height [m] and rate [m/s] under the front (column 0) and rear (column 1) wheel.
 
     Returns
     -------
     (n, 2) ndarray
-        Controls of the actuators ``front_tyre`` and ``rear_tyre`` (model actuator order).
+        Controls of the actuators ``front_tyre`` and ``rear_tyre``.
     """
-    k = np.array([vehicle.k1, vehicle.k2])
-    c = np.array([vehicle.c1, vehicle.c2])
+    k, c = tyre_gains(model)
     return np.asarray(height_m) * k + np.asarray(rate_m_s) * c

@@ -8,11 +8,14 @@
   limited in wavelength (:class:`Amplitudes`: random phase or Gaussian);
   :func:`wavelength_band_m` gives the band a speed range sees in a frequency band,
   :func:`band_variance_m2` the variance of a spectrum over a band.
+- :func:`disc_envelope`, :func:`wheel_path` -> :class:`WheelPath`, :class:`WheelContact`: the
+  geometric filtering of a road by a rigid wheel and where it touches (drive mode).
 - :class:`MeasuredRoad`: a measured profile from a CSV of distance [m], height [m]
   (:func:`read_profile_csv`, :func:`write_profile_csv`, :class:`RoadFileError`).
 """
 
 from .base import Road
+from .envelope import WheelContact, WheelPath, disc_envelope, wheel_path
 from .harmonic import DEFAULT_AMPLITUDE_M, HarmonicRoad
 from .iso8608 import PAPER_GD0_M3, IsoClass, RoadSpectrum
 from .profile import MeasuredRoad, RoadFileError, read_profile_csv, write_profile_csv
@@ -29,8 +32,12 @@ __all__ = [
     "Road",
     "RoadFileError",
     "RoadSpectrum",
+    "WheelContact",
+    "WheelPath",
     "band_variance_m2",
+    "disc_envelope",
     "read_profile_csv",
     "wavelength_band_m",
+    "wheel_path",
     "write_profile_csv",
 ]

@@ -20,13 +20,18 @@ import math
 import sys
 from pathlib import Path
 
-from porpoise.models import load_vehicle
-from porpoise.models.mjcf import DEFAULT_TIMESTEP_S, Integrator, build_mjcf
-from porpoise.models.mjcf_drive import DriveOptions, build_drive_mjcf
+from porpoise.models import (
+    DEFAULT_INTEGRATOR,
+    DEFAULT_TIMESTEP_S,
+    DriveOptions,
+    Integrator,
+    Mode,
+    build_mjcf,
+    load_vehicle,
+)
 from porpoise.postproc.ride_summary import summarize_ride
 from porpoise.roads import DEFAULT_AMPLITUDE_M, HarmonicRoad, MeasuredRoad, RandomRoad
-from porpoise.sim.ride import DEFAULT_OUTPUT_RATE_HZ, Mode, RideConfig, run_ride
-from porpoise.sim.ride_io import write_ride
+from porpoise.sim import DEFAULT_OUTPUT_RATE_HZ, RideConfig, run_ride, write_ride
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -46,7 +51,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=1, help="random road seed")
     p.add_argument("--duration", type=float, default=30.0, help="simulated time [s]")
     p.add_argument("--timestep", type=float, default=DEFAULT_TIMESTEP_S, help="MuJoCo step [s]")
-    p.add_argument("--integrator", choices=[i.name for i in Integrator], default="EULER")
+    p.add_argument(
+        "--integrator", choices=[i.name for i in Integrator], default=DEFAULT_INTEGRATOR.name
+    )
     p.add_argument(
         "--output-rate",
         type=float,
@@ -94,10 +101,7 @@ def main(argv=None) -> int:
     if mode is Mode.RIG and drive != DriveOptions():
         raise SystemExit("--wheel-radius, --horizontal-forces, --drive-at-ground need --mode drive")
     if args.write_mjcf:
-        if mode is Mode.DRIVE:
-            xml = build_drive_mjcf(vehicle, drive, args.timestep, integrator)
-        else:
-            xml = build_mjcf(vehicle, args.timestep, integrator)
+        xml = build_mjcf(vehicle, args.timestep, integrator, mode=mode, drive=drive)
         args.write_mjcf.write_text(xml)
     road, start = _road(args, vehicle.wheelbase_m)
     config = RideConfig(

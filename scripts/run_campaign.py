@@ -23,7 +23,6 @@ from porpoise.sim.executor import SchedulerError, connect_scheduler, default_wor
 from porpoise.sim.store import ResultsStore
 
 
-
 def parse_args(argv=None) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--config", type=Path, help="campaign TOML (default campaigns/paper.toml)")

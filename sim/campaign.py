@@ -8,8 +8,8 @@ A campaign file (``campaigns/paper.toml`` is the embedded default)::
     speeds_m_s = [1.0, 2.0, 3.0]
     output_rate_hz = 100.0              # rate of the stored time series
     timestep_s = 0.001                  # MuJoCo step
-    integrator = "RK4"                  # or "Euler", "implicitfast" (models.mjcf.Integrator)
-    mode = "rig"                        # optional: or "drive" (sim.drive; docs/drive_mode.md)
+    integrator = "RK4"                  # or "Euler", "implicitfast" (porpoise.models.Integrator)
+    mode = "rig"                        # optional: or "drive" (docs/drive_mode.md)
 
     [drive]                             # optional, only with mode = "drive"; all default false
     wheel_radius = false                # rigid-disc contact (geometric filtering)
@@ -51,10 +51,15 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from porpoise.models import Vehicle, VehicleFileError, load_vehicle
-from porpoise.models.linear import slowest_time_constant_s
-from porpoise.models.mjcf import Integrator
-from porpoise.models.mjcf_drive import DriveOptions
+from porpoise.models import (
+    DriveOptions,
+    Integrator,
+    Mode,
+    Vehicle,
+    VehicleFileError,
+    load_vehicle,
+    slowest_time_constant_s,
+)
 from porpoise.roads import HarmonicRoad, IsoClass, RoadSpectrum
 
 __all__ = [
@@ -75,7 +80,6 @@ __all__ = [
 # Bump when a change of the simulation code changes the numbers of an existing case: it is
 # part of every case key, so stored results of the old code are run again.
 CASE_MODEL_VERSION = 1
-
 
 
 class CampaignConfigError(ValueError):
@@ -235,8 +239,8 @@ class Case:
         Transient to discard before the sine fit [s] (harmonic cases).
     spectrum : RoadSpectrum or None, seed : int
         Random road; ``min_wavelength_m``/``max_wavelength_m`` its band limits (0 = default).
-    mode : str
-        "rig" or "drive" (value of :class:`sim.ride.Mode`).
+    integrator : Integrator
+    mode : Mode
     drive : DriveOptions
         Drive-mode switches (enter the key only for drive cases, so rig keys are unchanged).
     """
@@ -247,7 +251,7 @@ class Case:
     duration_s: float
     output_rate_hz: float
     timestep_s: float
-    integrator: str = "RK4"
+    integrator: Integrator = Integrator.RK4
     amplitude_m: float = 0.0
     wavelength_m: float = 0.0
     settle_s: float = 0.0
@@ -256,7 +260,7 @@ class Case:
     min_wavelength_m: float = 0.0
     max_wavelength_m: float = 0.0
     amplitudes: str = "gaussian"
-    mode: str = "rig"
+    mode: Mode = Mode.RIG
     drive: DriveOptions = field(default_factory=DriveOptions)
     step: str = ""
 
@@ -274,7 +278,7 @@ class Case:
             "duration_s": self.duration_s,
             "output_rate_hz": self.output_rate_hz,
             "timestep_s": self.timestep_s,
-            "integrator": self.integrator,
+            "integrator": self.integrator.name,
             "model_version": CASE_MODEL_VERSION,
         }
         if self.kind is CaseKind.HARMONIC:
@@ -292,8 +296,8 @@ class Case:
                 "max_wavelength_m": self.max_wavelength_m,
                 "amplitudes": self.amplitudes,
             }
-        if self.mode != "rig":
-            out |= {"mode": self.mode, "drive": self.drive.to_attrs()}
+        if self.mode is not Mode.RIG:
+            out |= {"mode": self.mode.value, "drive": self.drive.to_attrs()}
         if self.step:
             out["ablation_step"] = self.step
         return out
@@ -308,8 +312,8 @@ class Case:
     def label(self) -> str:
         """Short human-readable name of the case."""
         v = f"{self.vehicle.name} V={self.speed_m_s:g} m/s"
-        if self.mode != "rig":
-            v = f"{v} {self.mode}"
+        if self.mode is not Mode.RIG:
+            v = f"{v} {self.mode.value}"
         if self.step:
             v = f"{v} [{self.step}]"
         if self.kind is CaseKind.HARMONIC:
@@ -357,10 +361,14 @@ class Case:
 #: ``drive_at_ground`` is not a step: a stiff servo at the road pins the ground point and in
 #: effect adds m h^2 to the pitch inertia (docs/drive_mode.md), which no real drive does.
 ABLATION_STEPS = {
-    "rig": ("rig", DriveOptions(), False),
-    "unsprung_mass": ("rig", DriveOptions(), True),
-    "wheel_radius": ("drive", DriveOptions(wheel_radius=True), True),
-    "horizontal_forces": ("drive", DriveOptions(wheel_radius=True, horizontal_forces=True), True),
+    "rig": (Mode.RIG, DriveOptions(), False),
+    "unsprung_mass": (Mode.RIG, DriveOptions(), True),
+    "wheel_radius": (Mode.DRIVE, DriveOptions(wheel_radius=True), True),
+    "horizontal_forces": (
+        Mode.DRIVE,
+        DriveOptions(wheel_radius=True, horizontal_forces=True),
+        True,
+    ),
 }
 
 
@@ -394,8 +402,8 @@ class CampaignConfig:
     speeds_m_s: tuple[float, ...]
     output_rate_hz: float = 100.0
     timestep_s: float = 0.001
-    integrator: str = "RK4"
-    mode: str = "rig"
+    integrator: Integrator = Integrator.RK4
+    mode: Mode = Mode.RIG
     drive: DriveOptions = field(default_factory=DriveOptions)
     harmonic: HarmonicSpec | None = None
     random: RandomSpec | None = None
@@ -424,7 +432,7 @@ class CampaignConfig:
             for step in self.ablation
         }
 
-    def _cases(self, mode: str, drive: DriveOptions, step: str, keep_unsprung: bool):
+    def _cases(self, mode: Mode, drive: DriveOptions, step: str, keep_unsprung: bool):
         out: list[Case] = []
         common = {
             "output_rate_hz": self.output_rate_hz,
@@ -483,8 +491,8 @@ class CampaignConfig:
             "speeds_m_s": list(self.speeds_m_s),
             "output_rate_hz": self.output_rate_hz,
             "timestep_s": self.timestep_s,
-            "integrator": self.integrator,
-            "mode": self.mode,
+            "integrator": self.integrator.name,
+            "mode": self.mode.value,
             "drive": self.drive.to_attrs(),
             "ablation": list(self.ablation),
             "postproc": {
@@ -525,21 +533,22 @@ _RAND = {
 }
 _POST = {"band_lo_hz", "band_hi_hz", "confidence", "welch_segment_s"}
 _DRIVE = ("wheel_radius", "horizontal_forces", "drive_at_ground")
-_MODES = ("rig", "drive")
 
 
-def _parse_drive(src: str, data: dict) -> tuple[str, DriveOptions]:
-    mode = data.get("mode", "rig")
-    if mode not in _MODES:
-        raise _err(src, "mode", mode, "'rig' or 'drive'")
+def _parse_drive(src: str, data: dict) -> tuple[Mode, DriveOptions]:
+    name = data.get("mode", Mode.RIG.value)
+    modes = [m.value for m in Mode]
+    if name not in modes:
+        raise _err(src, "mode", name, " or ".join(repr(m) for m in modes))
+    mode = Mode(name)
     if "drive" not in data:
         return mode, DriveOptions()
     t = data["drive"]
     if not isinstance(t, dict):
         raise _err(src, "drive", t, "a table")
-    if mode != "drive":
+    if mode is not Mode.DRIVE:
         raise CampaignConfigError(
-            f"{src}: [drive] is given but mode = {mode!r}; allowed: [drive] only with "
+            f"{src}: [drive] is given but mode = {name!r}; allowed: [drive] only with "
             "mode = 'drive'"
         )
     _check_keys(src, "drive", t, set(_DRIVE))
@@ -693,7 +702,7 @@ def parse_campaign(data: dict, src: str = "<in memory>") -> CampaignConfig:
     allowed_integrators = [i.name for i in Integrator]
     if not isinstance(integrator, str) or integrator.upper() not in allowed_integrators:
         raise _err(src, "integrator", integrator, ", ".join(allowed_integrators))
-    integrator = integrator.upper()
+    integrator = Integrator[integrator.upper()]
     steps_per_sample = 1.0 / (out_rate * dt)
     if (
         abs(steps_per_sample - round(steps_per_sample)) > 1e-9 * steps_per_sample

@@ -29,9 +29,7 @@ def simulate_case(case: Case) -> dict:
     dict with keys ``attrs`` (dict of scalars and JSON-able values), ``series`` (dict of
     arrays), ``units`` (dict of str), ``wall_s`` (float, wall time of the ride).
     """
-    from porpoise.models.mjcf import Integrator
-
-    from .ride import Mode, RideConfig, run_ride
+    from .ride import RideConfig, run_ride
 
     t0 = time.perf_counter()
     config = RideConfig(
@@ -41,10 +39,10 @@ def simulate_case(case: Case) -> dict:
         duration_s=case.duration_s,
         output_rate_hz=case.output_rate_hz,
         timestep_s=case.timestep_s,
-        integrator=Integrator[case.integrator],
+        integrator=case.integrator,
         stats_start_s=case.settle_s,
         start_distance_m=case.start_distance_m,
-        mode=Mode(case.mode),
+        mode=case.mode,
         drive=case.drive,
     )
     result = run_ride(config)

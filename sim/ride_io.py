@@ -10,6 +10,9 @@ Layout (documented in docs/ride_hdf5.md)::
     /road_m            (n, 2)  float64   attrs: units = "m", columns = "front,rear"
     /tyre_force_n      (n, 2)  float64   attrs: units = "N", columns = "front,rear"
     /in_contact        (n, 2)  bool      attrs: units = "1", columns = "front,rear"
+    drive mode also:   /position_m, /speed_m_s, /drive_force_n, /drive_height_m (n,) and
+                       /surface_m, /contact_x_m, /tyre_fx_n (n, 2); units as
+                       porpoise.sim.DATASET_UNITS
     file attrs: format = "porpoise-ride", format_version = 1, config (JSON of
     RideConfig.to_attrs()), liftoff (JSON of LiftOffStats.to_attrs()), code_version,
     mujoco_version, plus the scalars speed_m_s, duration_s, output_rate_hz, timestep_s,
@@ -26,14 +29,14 @@ import h5py
 import mujoco
 import numpy as np
 
-from .ride import DATASET_UNITS, RideResult
+from .ride import RideResult
 from .version import code_version
 
 __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "RideFile", "code_version", "read_ride", "write_ride"]
 
 FORMAT_NAME = "porpoise-ride"
 FORMAT_VERSION = 1
-_TWO_COLUMNS = ("road_m", "tyre_force_n", "in_contact")
+_TWO_COLUMNS = ("road_m", "tyre_force_n", "in_contact", "surface_m", "contact_x_m", "tyre_fx_n")
 
 
 @dataclass(frozen=True)
@@ -75,9 +78,10 @@ def write_ride(path, result: RideResult) -> Path:
             f.attrs[key] = config[key]
         f.attrs["vehicle_name"] = config["vehicle"]["name"]
         f.attrs["road_kind"] = str(config["road"].get("kind", type(result.config.road).__name__))
+        units = result.units()
         for name, data in result.datasets().items():
             ds = f.create_dataset(name, data=np.asarray(data))
-            ds.attrs["units"] = DATASET_UNITS[name]
+            ds.attrs["units"] = units[name]
             if name in _TWO_COLUMNS:
                 ds.attrs["columns"] = "front,rear"
     return path
@@ -102,8 +106,8 @@ def read_ride(path) -> RideFile:
             raise ValueError(
                 f"{path}: format_version = {version} is not supported; allowed: {FORMAT_VERSION}"
             )
-        datasets = {name: f[name][()] for name in DATASET_UNITS}
-        units = {name: str(f[name].attrs["units"]) for name in DATASET_UNITS}
+        datasets = {name: f[name][()] for name in f}
+        units = {name: str(f[name].attrs["units"]) for name in f}
         return RideFile(
             datasets=datasets,
             units=units,

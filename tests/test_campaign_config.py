@@ -2,6 +2,7 @@
 
 import pytest
 
+from porpoise.models import Integrator, Mode
 from porpoise.sim.campaign import CampaignConfigError, CaseKind, load_campaign, parse_campaign
 
 GOOD = {
@@ -97,7 +98,7 @@ def test_steady_window_must_hold_four_periods():
 def test_integrator_enters_the_case_key():
     rk4 = parse_campaign(GOOD).cases()
     euler = parse_campaign(GOOD | {"integrator": "Euler"}).cases()
-    assert rk4[0].integrator == "RK4" and euler[0].integrator == "EULER"
+    assert rk4[0].integrator is Integrator.RK4 and euler[0].integrator is Integrator.EULER
     assert not {c.key for c in rk4} & {c.key for c in euler}
     with pytest.raises(CampaignConfigError, match="integrator"):
         parse_campaign(GOOD | {"integrator": "leapfrog"})
@@ -107,7 +108,7 @@ def test_drive_mode_keys_enter_the_case_key():
     rig = parse_campaign(GOOD).cases()
     drive = parse_campaign(GOOD | {"mode": "drive"}).cases()
     disc = parse_campaign(GOOD | {"mode": "drive", "drive": {"wheel_radius": True}}).cases()
-    assert rig[0].mode == "rig" and drive[0].mode == "drive" and disc[0].drive.wheel_radius
+    assert rig[0].mode is Mode.RIG and drive[0].mode is Mode.DRIVE and disc[0].drive.wheel_radius
     assert "mode" not in rig[0].to_attrs()  # rig keys as before: stored results stay valid
     assert disc[0].to_attrs()["drive"]["wheel_radius"] is True
     keys = [{c.key for c in cases} for cases in (rig, drive, disc)]
@@ -139,8 +140,8 @@ def test_ablation_steps_expand_per_step_and_validate():
     per_step = cfg.step_cases()
     assert list(per_step) == ["rig", "wheel_radius"]
     assert len(cfg.cases()) == 2 * len(parse_campaign(GOOD).cases())
-    assert {c.mode for c in per_step["rig"]} == {"rig"}
-    assert {c.mode for c in per_step["wheel_radius"]} == {"drive"}
+    assert {c.mode for c in per_step["rig"]} == {Mode.RIG}
+    assert {c.mode for c in per_step["wheel_radius"]} == {Mode.DRIVE}
     assert all(c.drive.wheel_radius for c in per_step["wheel_radius"])
     keys = [c.key for c in cfg.cases()]
     assert len(set(keys)) == len(keys)

@@ -6,13 +6,19 @@ import mujoco
 import numpy as np
 import pytest
 
-from porpoise.models import bundled_vehicle_names, load_vehicle
+from porpoise.models import (
+    DriveOptions,
+    Mode,
+    build_model,
+    bundled_vehicle_names,
+    element_names,
+    load_vehicle,
+)
 from porpoise.models.linear import static_axle_loads, transmittance
-from porpoise.models.mjcf_drive import DRIVE_ELEMENT_NAMES, DriveOptions, build_drive_model
 from porpoise.postproc.steady_state import fit_steady_sine
 from porpoise.roads import HarmonicRoad, RandomRoad
 from porpoise.roads.envelope import disc_envelope, wheel_path
-from porpoise.sim.ride import Mode, RideConfig, run_rides
+from porpoise.sim import RideConfig, run_rides
 
 AMPLITUDE_M = 1e-3
 DURATION_S = 16.0
@@ -46,8 +52,8 @@ def test_point_contact_drive_matches_rig(name):
     rig = _rides(v, DriveOptions(), Mode.RIG)
     drv = _rides(v, DriveOptions())
     # Same equations (the rig's tendons and controls; the x DOF is decoupled and held exactly):
-    # measured equal to 1e-12; the bound is 0.5 %.
-    assert drv == pytest.approx(rig, rel=1e-6)
+    # only the order of the control's products differs, measured 9e-16.
+    assert drv == pytest.approx(rig, rel=1e-12)
 
 
 def _exact_pitch_amplitude(v, f, speed, slope_moment):
@@ -200,7 +206,8 @@ def test_switches_recorded_and_rig_default():
 @pytest.mark.parametrize("at_ground", [False, True])
 def test_element_names(horizontal, at_ground):
     v = load_vehicle("base")
-    m = build_drive_model(v, DriveOptions(horizontal_forces=horizontal, drive_at_ground=at_ground))
+    opts = DriveOptions(horizontal_forces=horizontal, drive_at_ground=at_ground)
+    m = build_model(v, mode=Mode.DRIVE, drive=opts)
     kinds = {
         "body": (mujoco.mjtObj.mjOBJ_BODY, m.nbody),
         "joint": (mujoco.mjtObj.mjOBJ_JOINT, m.njnt),
@@ -211,7 +218,7 @@ def test_element_names(horizontal, at_ground):
     }
     for kind, (obj, n) in kinds.items():
         names = tuple(mujoco.mj_id2name(m, obj, i) for i in range(n))
-        assert names == DRIVE_ELEMENT_NAMES[kind], kind
+        assert names == element_names(Mode.DRIVE, opts)[kind], kind
     tendons = tuple(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_TENDON, i) for i in range(m.ntendon))
     expected = () if horizontal else ("front_tyre", "rear_tyre")
     assert tendons == expected + (("drive_point",) if at_ground else ())

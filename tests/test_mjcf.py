@@ -8,16 +8,23 @@ import numpy as np
 import pytest
 from mujoco import rollout
 
-from porpoise.models import load_vehicle
-from porpoise.models.linear import modes, static_axle_loads
-from porpoise.models.mjcf import (
+from porpoise.models import (
     DEFAULT_TIMESTEP_S,
-    ELEMENT_NAMES,
+    SENSORS,
+    DriveOptions,
     Integrator,
+    Mode,
     axle_inertia_kg_m2,
     build_mjcf,
     build_model,
+    element_names,
+    load_vehicle,
+    modes,
+    static_axle_loads,
+    tyre_gains,
 )
+
+ELEMENT_NAMES = element_names()
 
 _OBJ = {
     "body": mujoco.mjtObj.mjOBJ_BODY,
@@ -151,3 +158,18 @@ def test_free_vibration_frequencies(name):
         f_discrete = 2.0 / dt * math.asin(omega * dt / 2.0) / (2.0 * math.pi)
         assert f_meas == pytest.approx(f_discrete, rel=1e-6)
         assert f_meas == pytest.approx(md.freq_hz[i], rel=(omega * dt) ** 2 / 24 + 1e-6)
+
+
+@pytest.mark.parametrize("mode", list(Mode))
+def test_one_sensor_list_for_every_mode(base, mode):
+    model = build_model(base, mode=mode)
+    names = tuple(model.sensor(i).name for i in range(model.nsensor))
+    assert names == tuple(s.name for s in SENSORS if mode is Mode.DRIVE or not s.drive_only)
+    assert names == element_names(mode)["sensor"]
+    k, c = tyre_gains(model)
+    assert list(k) == [base.k1, base.k2] and list(c) == [base.c1, base.c2]
+
+
+def test_rig_refuses_drive_switches(base):
+    with pytest.raises(ValueError, match="drive"):
+        build_mjcf(base, drive=DriveOptions(wheel_radius=True))

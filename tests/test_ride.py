@@ -7,14 +7,27 @@ import numpy as np
 import pytest
 
 import porpoise.sim.ride as ride_module
-from porpoise.models import bundled_vehicle_names, load_vehicle
-from porpoise.models.linear import axle_transfer_functions, transmittance
-from porpoise.models.mjcf import DEFAULT_TIMESTEP_S, Integrator
-from porpoise.models.nonlinear import simulate_nonlinear
+from porpoise.models import (
+    DEFAULT_TIMESTEP_S,
+    Integrator,
+    axle_transfer_functions,
+    bundled_vehicle_names,
+    load_vehicle,
+    simulate_nonlinear,
+    transmittance,
+)
 from porpoise.postproc.steady_state import fit_steady_sine, settling_time_s
 from porpoise.roads import HarmonicRoad, RandomRoad
-from porpoise.sim.ride import RideConfig, RideDivergedError, run_ride, run_rides
-from porpoise.sim.ride_io import read_ride, write_ride
+from porpoise.sim import (
+    COMMON_DATASETS,
+    DATASET_UNITS,
+    RideConfig,
+    RideDivergedError,
+    read_ride,
+    run_ride,
+    run_rides,
+    write_ride,
+)
 
 STEP_RATE_HZ = 1.0 / DEFAULT_TIMESTEP_S
 
@@ -45,11 +58,14 @@ def test_linear_regime_matches_transmittance(name):
     for (f, V), r in zip(cases, run_rides(configs), strict=True):
         fit = fit_steady_sine(r.t_s, r.pitch_rad, f, settling_time_s(v, f))
         expected = transmittance(v, f, V) * AMPLITUDE_M
-        # The issue's accuracy, 0.5 % and 1 degree, relative to |T| itself. The default
-        # (RK4, 1 ms) errs by < 0.01 % (docs/mjcf_model.md), so the margin is wide.
-        assert abs(fit.amplitude / abs(expected) - 1.0) <= 5e-3, (name, f, V)
+        # Error budget of the default (RK4, 1 ms): the road is held over each step at its
+        # midpoint value, which is sinc(w dt / 2) ~ 1 - (w dt)^2 / 24 of the step's mean
+        # (5.9e-5 at 6 Hz, measured 6.2e-5 there), plus the residual transient and the
+        # integrator near the resonances (measured <= 2.1e-5); phase measured <= 0.0011 deg.
+        hold = (2 * math.pi * f * DEFAULT_TIMESTEP_S) ** 2 / 24
+        assert abs(fit.amplitude / abs(expected) - 1.0) <= 1.5 * hold + 4e-5, (name, f, V)
         phase_err = np.angle(np.exp(1j * (fit.phase_rad - np.angle(expected))))
-        assert abs(phase_err) <= math.radians(1.0), (name, f, V)
+        assert abs(phase_err) <= math.radians(3e-3), (name, f, V)
 
 
 @pytest.mark.parametrize(
@@ -74,9 +90,11 @@ def test_linear_regime_where_front_and_rear_nearly_cancel(name, speed, f):
         )
     )
     fit = fit_steady_sine(r.t_s, r.pitch_rad, f, settle)
-    assert abs(fit.amplitude / abs(expected) - 1.0) <= 5e-3
+    # The per-axle errors of the budget above (<= 4e-5 here) relative to |T|, which is 8-40
+    # times smaller than the axle responses: measured 7.7e-5 and 0.003 degrees at most.
+    assert abs(fit.amplitude / abs(expected) - 1.0) <= 2e-4
     phase_err = np.angle(np.exp(1j * (fit.phase_rad - np.angle(expected))))
-    assert abs(phase_err) <= math.radians(1.0)
+    assert abs(phase_err) <= math.radians(0.01)
 
 
 def test_unsprung_mass_does_not_move_linear_response(base):
@@ -87,15 +105,19 @@ def test_unsprung_mass_does_not_move_linear_response(base):
     )
     road = HarmonicRoad.from_frequency(1.79, 7.0, AMPLITUDE_M)
     light_ride, heavy_ride = run_rides([RideConfig(v, road, 7.0, 20.0) for v in (base, heavy)])
-    # Totals are identical, so the only differences are rounding: far inside 0.1 %.
+    # Totals are identical, so the only differences are rounding (measured 2e-15 of the peak).
     peak = np.max(np.abs(light_ride.pitch_rad))
-    np.testing.assert_allclose(heavy_ride.pitch_rad, light_ride.pitch_rad, rtol=0, atol=1e-3 * peak)
+    np.testing.assert_allclose(
+        heavy_ride.pitch_rad, light_ride.pitch_rad, rtol=0, atol=1e-12 * peak
+    )
 
 
 def test_pitch_acceleration_equals_tyre_moment(base):
     r = run_ride(RideConfig(base, HarmonicRoad.from_frequency(1.79, 12.0, 0.015), 12.0, 5.0))
     moment = base.a * r.tyre_force_n[:, 0] - base.b * r.tyre_force_n[:, 1]
-    np.testing.assert_allclose(r.pitch_acc_rad_s2, moment / base.J, rtol=1e-9, atol=1e-9)
+    # The same arithmetic up to the order of operations: round-off (measured 4e-16 relative).
+    scale = np.max(np.abs(r.pitch_acc_rad_s2))
+    np.testing.assert_allclose(r.pitch_acc_rad_s2, moment / base.J, rtol=0, atol=1e-12 * scale)
     assert np.array_equal(r.in_contact, r.tyre_force_n > 0.0)
 
 
@@ -112,8 +134,14 @@ def test_nonlinear_regime_lift_off_against_scipy_reference(base):
     share = r.liftoff.share_off_ground
     assert share[0] > 0.2 and r.liftoff.longest_flight_s[0] > 0.1
     assert 0.25 < fit.amplitude / linear < 0.45  # "about a third" of the linear prediction
-    assert fit.amplitude == pytest.approx(fit_ref.amplitude, rel=0.05)
-    assert share[0] == pytest.approx(ref.share_off_ground[0], rel=0.05)
+    # Same equations: the amplitudes agree to the integrators' tolerances (measured 4e-7).
+    # The ride counts lift-off in whole steps: each flight's length is off by the difference
+    # of two edge errors uniform on [0, dt), standard deviation dt / sqrt(6), independent
+    # between flights; 3 sigma of their sum over the window (measured 5e-5 of 0.39).
+    assert fit.amplitude == pytest.approx(fit_ref.amplitude, rel=1e-5)
+    window_s = 25.0 - 10.0
+    sigma = DEFAULT_TIMESTEP_S * math.sqrt(r.liftoff.n_liftoffs[0] / 6.0) / window_s
+    assert abs(share[0] - ref.share_off_ground[0]) <= 3.0 * sigma
     assert r.liftoff.min_tyre_force_n[0] == 0.0
 
 
@@ -193,3 +221,38 @@ def test_hdf5_round_trip(base, tmp_path):
     assert back.units["tyre_force_n"] == "N" and back.units["pitch_acc_rad_s2"] == "rad/s^2"
     assert back.config == r.config.to_attrs()
     assert back.liftoff == r.liftoff.to_attrs()
+
+
+def test_drive_ride_file_carries_units_of_every_dataset(base, tmp_path):
+    # Issue 8: a drive-mode ride crashed the writer (KeyError: 'position_m').
+    from porpoise.models import DriveOptions, Mode
+
+    opts = DriveOptions(wheel_radius=True, horizontal_forces=True)
+    road = HarmonicRoad.from_frequency(1.79, 12.0, 0.015)
+    r = run_ride(RideConfig(base, road, 12.0, 1.0, mode=Mode.DRIVE, drive=opts))
+    back = read_ride(write_ride(tmp_path / "drive.h5", r))
+    assert set(back.datasets) == set(r.datasets()) > set(COMMON_DATASETS)
+    assert back.units == {name: DATASET_UNITS[name] for name in r.datasets()}
+    for key, value in r.datasets().items():
+        assert np.array_equal(back.datasets[key], value), key
+    assert back.config["integrator"] == "RK4" and back.config["mode"] == "DRIVE"
+
+
+def test_road_input_reads_tyre_gains_from_the_model(base):
+    # The compiled model is the one source of truth for k and c: change them in the model
+    # and the road control follows.
+    from porpoise.sim.road_input import RigInput
+
+    road = HarmonicRoad.from_frequency(1.5, 6.0, 0.01)
+    inp = RigInput(RideConfig(base, road, 6.0, 1.0))
+    t = np.linspace(0.0, 1.0, 7)
+    h, rate = inp.config.wheel_inputs(t)
+    before = inp.controls(t)
+    np.testing.assert_allclose(before[:, 0], base.k1 * h[:, 0] + base.c1 * rate[:, 0], rtol=1e-15)
+    act = inp.model.actuator("front_tyre")
+    act.biasprm[1], act.biasprm[2] = -2.0 * base.k1, -3.0 * base.c1
+    after = inp.controls(t)
+    np.testing.assert_allclose(
+        after[:, 0], 2.0 * base.k1 * h[:, 0] + 3.0 * base.c1 * rate[:, 0], rtol=1e-15
+    )
+    assert np.array_equal(after[:, 1], before[:, 1])
