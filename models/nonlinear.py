@@ -50,6 +50,9 @@ class NonlinearRide:
     longest_flight_s : (2,) ndarray
         Longest flight in that window [s].
     stats_start_s : float
+    final_state : (4,) ndarray
+        (z [m], phi [rad], z' [m/s], phi' [rad/s]) at ``duration_s``, about the static
+        equilibrium: where a continuing ride starts (``initial_state``).
     """
 
     t_s: np.ndarray
@@ -63,6 +66,7 @@ class NonlinearRide:
     share_off_ground: np.ndarray
     longest_flight_s: np.ndarray
     stats_start_s: float
+    final_state: np.ndarray
 
 
 def simulate_nonlinear(
@@ -75,6 +79,8 @@ def simulate_nonlinear(
     rtol: float = 1e-9,
     max_step_s: float = 1e-2,
     gravity_m_s2: float = GRAVITY_M_S2,
+    start_distance_m: float = 0.0,
+    initial_state=None,
 ) -> NonlinearRide:
     """Ride of the unilateral 2-DOF model from static equilibrium over ``road`` at ``speed_m_s``.
 
@@ -89,6 +95,12 @@ def simulate_nonlinear(
         Start of the window of the flight statistics [s].
     rtol, max_step_s : float
         Integrator tolerance and largest step [s].
+    gravity_m_s2 : float
+    start_distance_m : float
+        Distance of the front wheel along the road at t = 0 [m] (the rear is a + b behind).
+    initial_state : (4,) array_like, optional
+        (z, phi, z', phi') at t = 0 [m, rad, m/s, rad/s]; default at rest in the static
+        equilibrium (0, 0, 0, 0), which sits on the road only where it is at height 0.
     """
     for name, value in (
         ("speed_m_s", speed_m_s),
@@ -105,9 +117,10 @@ def simulate_nonlinear(
     c = np.array([v.c1, v.c2])
     arm = np.array([v.a, -v.b])
     wb = v.wheelbase_m
+    t_shift = start_distance_m / speed_m_s
 
     def raw_force(t, y):
-        h, r = road.wheel_inputs(np.atleast_1d(t), speed_m_s, wb)
+        h, r = road.wheel_inputs(np.atleast_1d(t) + t_shift, speed_m_s, wb)
         length = y[0] + arm * y[1]
         rate = y[2] + arm * y[3]
         return f_static + k * (h[0] - length) + c * (r[0] - rate)
@@ -128,7 +141,13 @@ def simulate_nonlinear(
     n_out = int(math.ceil(duration_s * output_rate_hz - 1e-9))
     t_out = np.arange(n_out) / output_rate_hz
     y_out = np.empty((n_out, 4))
-    t0, y0 = 0.0, np.zeros(4)
+    t0 = 0.0
+    y0 = np.zeros(4) if initial_state is None else np.array(initial_state, dtype=float)
+    if y0.shape != (4,) or not np.all(np.isfinite(y0)):
+        raise ValueError(
+            f"initial_state = {initial_state!r} is not allowed; allowed: 4 finite numbers "
+            "(z [m], phi [rad], z' [m/s], phi' [rad/s])"
+        )
     flights: list[list[float]] = [[], []]  # alternating lift-off / landing times per tyre
     off = raw_force(0.0, y0) <= 0.0
     for i in range(2):
@@ -174,7 +193,7 @@ def simulate_nonlinear(
                 share[i] += (hi - lo) / span
                 longest[i] = max(longest[i], hi - lo)
     forces = np.array([np.maximum(raw_force(t, y), 0.0) for t, y in zip(t_out, y_out, strict=True)])
-    road_m, _ = road.wheel_inputs(t_out, speed_m_s, wb)
+    road_m, _ = road.wheel_inputs(t_out + t_shift, speed_m_s, wb)
     return NonlinearRide(
         t_s=t_out,
         bounce_m=y_out[:, 0],
@@ -187,4 +206,5 @@ def simulate_nonlinear(
         share_off_ground=share,
         longest_flight_s=longest,
         stats_start_s=float(stats_start_s),
+        final_state=np.array(y0, dtype=float),
     )

@@ -10,6 +10,9 @@
   :func:`band_variance_m2` the variance of a spectrum over a band.
 - :func:`disc_envelope`, :func:`wheel_path` -> :class:`WheelPath`, :class:`WheelContact`: the
   geometric filtering of a road by a rigid wheel and where it touches (drive mode).
+- How a ride meets its road: :class:`Start` and :func:`started_road`, :class:`RampedRoad`
+  (faded in over a half-cosine ramp), :class:`SplicedRoad` and :func:`sweep_continuation`
+  (a phase-continuous frequency sweep).
 - :class:`MeasuredRoad`: a measured profile from a CSV of distance [m], height [m]
   (:func:`read_profile_csv`, :func:`write_profile_csv`, :class:`RoadFileError`).
 """
@@ -20,6 +23,7 @@ from .harmonic import DEFAULT_AMPLITUDE_M, HarmonicRoad
 from .iso8608 import PAPER_GD0_M3, IsoClass, RoadSpectrum
 from .profile import MeasuredRoad, RoadFileError, read_profile_csv, write_profile_csv
 from .random_road import Amplitudes, RandomRoad, band_variance_m2, wavelength_band_m
+from .transitions import RampedRoad, SplicedRoad, Start, started_road, sweep_continuation
 
 __all__ = [
     "DEFAULT_AMPLITUDE_M",
@@ -28,15 +32,20 @@ __all__ = [
     "HarmonicRoad",
     "IsoClass",
     "MeasuredRoad",
+    "RampedRoad",
     "RandomRoad",
     "Road",
     "RoadFileError",
     "RoadSpectrum",
+    "SplicedRoad",
+    "Start",
     "WheelContact",
     "WheelPath",
     "band_variance_m2",
     "disc_envelope",
     "read_profile_csv",
+    "started_road",
+    "sweep_continuation",
     "wavelength_band_m",
     "wheel_path",
     "write_profile_csv",

@@ -18,14 +18,16 @@ DEFAULT_AMPLITUDE_M = 0.015
 class HarmonicRoad(Road):
     """A sine road of amplitude ``amplitude_m`` [m] and wavelength ``wavelength_m`` [m].
 
-    h(s) = A sin(2 pi s / lambda) for s >= ``start_m`` and 0 before it (a flat run-in, so a
-    wheel that has not reached the start sees a flat road: the rear wheel starts (a+b) behind
-    the front one). The default start 0 m makes x1(t) = A sin(w t), x2(t) = x1(t - (a+b)/V).
+    h(s) = A sin(2 pi (s - s0) / lambda + phase) for s >= s0 = ``start_m`` and 0 before it (a
+    flat run-in, so a wheel that has not reached the start sees a flat road: the rear wheel
+    starts (a+b) behind the front one). The defaults (s0 = 0, phase 0) make
+    x1(t) = A sin(w t), x2(t) = x1(t - (a+b)/V).
     """
 
     wavelength_m: float
     amplitude_m: float = DEFAULT_AMPLITUDE_M
     start_m: float = 0.0
+    phase_rad: float = 0.0
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.wavelength_m) and self.wavelength_m > 0.0):
@@ -36,6 +38,8 @@ class HarmonicRoad(Road):
             raise ValueError(f"amplitude_m = {self.amplitude_m!r} is out of range; allowed: >= 0 m")
         if not math.isfinite(self.start_m):
             raise ValueError(f"start_m = {self.start_m!r} is out of range; allowed: finite")
+        if not math.isfinite(self.phase_rad):
+            raise ValueError(f"phase_rad = {self.phase_rad!r} is out of range; allowed: finite")
 
     @classmethod
     def from_frequency(
@@ -52,17 +56,22 @@ class HarmonicRoad(Road):
         """Temporal frequency V / lambda [Hz] a wheel sees at speed V."""
         return speed_m_s / self.wavelength_m
 
+    def phase_at(self, distance_m: float) -> float:
+        """Phase 2 pi (s - s0) / lambda + phase [rad] at distance s, wrapped to [0, 2 pi)."""
+        k = 2.0 * math.pi / self.wavelength_m
+        return float((k * (distance_m - self.start_m) + self.phase_rad) % (2.0 * math.pi))
+
     def height_m(self, distance_m):
         s = np.asarray(distance_m, dtype=float)
         k = 2.0 * np.pi / self.wavelength_m
-        return np.where(s >= self.start_m, self.amplitude_m * np.sin(k * (s - self.start_m)), 0.0)
+        arg = k * (s - self.start_m) + self.phase_rad
+        return np.where(s >= self.start_m, self.amplitude_m * np.sin(arg), 0.0)
 
     def slope(self, distance_m):
         s = np.asarray(distance_m, dtype=float)
         k = 2.0 * np.pi / self.wavelength_m
-        return np.where(
-            s >= self.start_m, self.amplitude_m * k * np.cos(k * (s - self.start_m)), 0.0
-        )
+        arg = k * (s - self.start_m) + self.phase_rad
+        return np.where(s >= self.start_m, self.amplitude_m * k * np.cos(arg), 0.0)
 
     def to_attrs(self) -> dict:
         return {
@@ -70,4 +79,5 @@ class HarmonicRoad(Road):
             "wavelength_m": self.wavelength_m,
             "amplitude_m": self.amplitude_m,
             "start_m": self.start_m,
+            "phase_rad": self.phase_rad,
         }

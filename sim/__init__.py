@@ -13,6 +13,7 @@
 """
 
 from .campaign import (
+    Branch,
     CampaignConfig,
     CampaignConfigError,
     Case,
@@ -20,13 +21,14 @@ from .campaign import (
     HarmonicSpec,
     PostprocSpec,
     RandomSpec,
+    Sweep,
     bundled_campaign_names,
     campaign_path,
     default_campaign_path,
     load_campaign,
     parse_campaign,
 )
-from .campaign_run import CampaignRun, run_campaign, simulate_case
+from .campaign_run import CampaignRun, run_campaign, simulate_case, simulate_task
 from .divergence import RideDivergedError
 from .executor import SchedulerError, connect_scheduler, default_workers
 from .liftoff import LiftOffStats
@@ -45,6 +47,8 @@ from .version import code_version
 
 __all__ = [
     "COMMON_DATASETS",
+    "Branch",
+    "Sweep",
     "DATASET_UNITS",
     "DEFAULT_OUTPUT_RATE_HZ",
     "CampaignConfig",
@@ -75,5 +79,6 @@ __all__ = [
     "run_ride",
     "run_rides",
     "simulate_case",
+    "simulate_task",
     "write_ride",
 ]

@@ -21,6 +21,12 @@ A campaign file (``campaigns/paper.toml`` is the embedded default)::
     frequencies_hz = [0.5, 1.0, 1.5]    # or wavelengths_m = [...], not both
     settle_s = 0.0                      # 0 = automatic from the vehicle's slowest decay
     steady_s = 10.0                     # record kept after the transient, for the sine fit
+    start = "abrupt"                    # or "ramp": road faded in over ramp_s (roads.Start)
+    ramp_s = 20.0                       # ramp duration [s], with start = "ramp"
+    sweep = "none"                      # or "up", "down", "up-down": frequency sweeps, each
+                                        #   case starting from the previous one's final state
+    singles = true                      # independent rides per frequency as well (default:
+                                        #   true without sweep, false with); or a list of Hz
 
     [random]                            # optional: random roads
     gd_omega0_m3 = 1.55e-4              # or gd_n0_m3 = ..., or iso_class = "D"
@@ -49,6 +55,7 @@ import json
 import math
 import tomllib
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 from porpoise.models import (
@@ -60,10 +67,19 @@ from porpoise.models import (
     load_vehicle,
     slowest_time_constant_s,
 )
-from porpoise.roads import HarmonicRoad, IsoClass, RoadSpectrum
+from porpoise.roads import (
+    HarmonicRoad,
+    IsoClass,
+    RoadSpectrum,
+    Start,
+    started_road,
+    sweep_continuation,
+)
 
 __all__ = [
     "CASE_MODEL_VERSION",
+    "Branch",
+    "Sweep",
     "Case",
     "CaseKind",
     "CampaignConfig",
@@ -89,6 +105,33 @@ class CampaignConfigError(ValueError):
 class CaseKind(enum.Enum):
     HARMONIC = "harmonic"
     RANDOM = "random"
+
+
+class Sweep(enum.Enum):
+    """Frequency sweeps of a harmonic campaign, at each speed (value = the campaign key)."""
+
+    NONE = "none"
+    UP = "up"
+    DOWN = "down"
+    UP_DOWN = "up-down"
+
+    @property
+    def branches(self) -> tuple[Branch, ...]:
+        """The sweep branches this choice runs."""
+        return {
+            Sweep.NONE: (),
+            Sweep.UP: (Branch.UP,),
+            Sweep.DOWN: (Branch.DOWN,),
+            Sweep.UP_DOWN: (Branch.UP, Branch.DOWN),
+        }[self]
+
+
+class Branch(enum.Enum):
+    """How a harmonic case started: on its own, or continuing an up or a down sweep."""
+
+    SINGLE = "single"
+    UP = "up"
+    DOWN = "down"
 
 
 def bundled_campaign_dir() -> Path:
@@ -173,6 +216,12 @@ class HarmonicSpec:
 
     ``settle_s`` = 0 picks the transient length from the vehicle and speed: the rear wheel's
     delay (a + b)/V plus 7 time constants of the slowest-decaying mode (e^-7 < 0.1 %).
+
+    ``start`` is how an independent ride (and the first ride of a sweep) enters the road;
+    ``sweep`` adds, per speed, chains of rides over the frequencies in ascending (up) and/or
+    descending (down) order, each starting from the previous ride's final state on a
+    phase-continuous road (:func:`porpoise.roads.sweep_continuation`). ``singles`` are the
+    frequencies [Hz] (or, with wavelengths, all of them) also run as independent rides.
     """
 
     amplitude_m: float = 0.015
@@ -180,12 +229,22 @@ class HarmonicSpec:
     wavelengths_m: tuple[float, ...] = ()
     settle_s: float = 0.0
     steady_s: float = 10.0
+    start: Start = Start.ABRUPT
+    ramp_s: float = 20.0
+    sweep: Sweep = Sweep.NONE
+    singles: tuple[float, ...] | None = None
 
     def __post_init__(self) -> None:
         if bool(self.frequencies_hz) == bool(self.wavelengths_m):
             raise CampaignConfigError(
                 "harmonic: give exactly one of frequencies_hz and wavelengths_m"
             )
+
+    def single_inputs(self, inputs: tuple[float, ...]) -> tuple[float, ...]:
+        """Of the frequencies or wavelengths ``inputs``, those run as independent rides."""
+        if self.singles is None:
+            return inputs if self.sweep is Sweep.NONE else ()
+        return tuple(x for x in inputs if x in self.singles)
 
 
 @dataclass(frozen=True)
@@ -243,6 +302,13 @@ class Case:
     mode : Mode
     drive : DriveOptions
         Drive-mode switches (enter the key only for drive cases, so rig keys are unchanged).
+    start : Start, ramp_s : float
+        How the ride (or, in a sweep, its chain) enters the road; ramp duration [s].
+    branch : Branch
+        ``SINGLE`` (an independent ride) or the sweep this case continues.
+    previous : Case or None
+        In a sweep, the case whose final state and road this one continues (None for an
+        independent ride and for the first case of a chain).
     """
 
     kind: CaseKind
@@ -263,6 +329,10 @@ class Case:
     mode: Mode = Mode.RIG
     drive: DriveOptions = field(default_factory=DriveOptions)
     step: str = ""
+    start: Start = Start.ABRUPT
+    ramp_s: float = 0.0
+    branch: Branch = Branch.SINGLE
+    previous: Case | None = field(default=None, repr=False)
 
     @property
     def input_frequency_hz(self) -> float:
@@ -286,7 +356,13 @@ class Case:
                 "amplitude_m": self.amplitude_m,
                 "wavelength_m": self.wavelength_m,
                 "settle_s": self.settle_s,
+                "start": self.start.value,
+                "branch": self.branch.value,
             }
+            if self.start is Start.RAMP:
+                out["ramp_s"] = self.ramp_s
+            if self.previous is not None:
+                out["previous"] = self.previous.key
         else:
             out |= {
                 "gd_n0_m3": self.spectrum.gd_n0_m3,
@@ -302,9 +378,10 @@ class Case:
             out["ablation_step"] = self.step
         return out
 
-    @property
+    @cached_property
     def key(self) -> str:
-        """sha256 (first 16 hex digits) of :meth:`to_attrs` in canonical JSON."""
+        """sha256 (first 16 hex digits) of :meth:`to_attrs` in canonical JSON (a sweep's case
+        includes its predecessor's key, so it changes whenever anything before it does)."""
         text = json.dumps(self.to_attrs(), sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -317,7 +394,8 @@ class Case:
         if self.step:
             v = f"{v} [{self.step}]"
         if self.kind is CaseKind.HARMONIC:
-            return f"{v} harmonic f={self.input_frequency_hz:.4g} Hz A={self.amplitude_m:g} m"
+            how = self.start.value if self.branch is Branch.SINGLE else f"sweep {self.branch.value}"
+            return f"{v} harmonic f={self.input_frequency_hz:.4g} Hz A={self.amplitude_m:g} m {how}"
         return f"{v} random seed={self.seed}"
 
     def road(self):
@@ -329,7 +407,15 @@ class Case:
         alias: 40 Hz at 100 Hz) to V / 0.3 Hz (below the 0.5 Hz band's lower edge, 0.45 Hz).
         """
         if self.kind is CaseKind.HARMONIC:
-            return HarmonicRoad(wavelength_m=self.wavelength_m, amplitude_m=self.amplitude_m)
+            if self.previous is not None:  # the sweep goes on where the previous case ended
+                return sweep_continuation(
+                    self.previous.road(),
+                    self.wavelength_m,
+                    at_m=self.start_distance_m,
+                    keep_m=self.vehicle.wheelbase_m + 1.0,
+                )
+            road = HarmonicRoad(wavelength_m=self.wavelength_m, amplitude_m=self.amplitude_m)
+            return started_road(road, self.start, self.ramp_s, self.speed_m_s)
         from porpoise.roads import RandomRoad
 
         lam_min = self.min_wavelength_m or self.speed_m_s / (0.4 * self.output_rate_hz)
@@ -352,7 +438,11 @@ class Case:
 
     @property
     def start_distance_m(self) -> float:
-        """Front wheel's distance along the road at t = 0 [m]: a + b on random roads."""
+        """Front wheel's distance along the road at t = 0 [m]: a + b on random roads; in a
+        sweep, where the previous case ended."""
+        if self.previous is not None:
+            p = self.previous
+            return p.start_distance_m + p.speed_m_s * p.duration_s
         return self.vehicle.wheelbase_m if self.kind is CaseKind.RANDOM else 0.0
 
 
@@ -444,24 +534,9 @@ class CampaignConfig:
         }
         for vehicle in self.vehicles:
             vehicle = vehicle if keep_unsprung else _without_unsprung(vehicle)
-            h = self.harmonic
-            if h is not None:
+            if self.harmonic is not None:
                 for v in self.speeds_m_s:
-                    settle = h.settle_s if h.settle_s > 0.0 else _settle_s(vehicle, v)
-                    lambdas = h.wavelengths_m or tuple(v / f for f in h.frequencies_hz)
-                    for lam in lambdas:
-                        out.append(
-                            Case(
-                                CaseKind.HARMONIC,
-                                vehicle,
-                                v,
-                                settle + h.steady_s,
-                                amplitude_m=h.amplitude_m,
-                                wavelength_m=lam,
-                                settle_s=settle,
-                                **common,
-                            )
-                        )
+                    out += self._harmonic_cases(vehicle, v, common)
             r = self.random
             if r is not None:
                 for v in self.speeds_m_s:
@@ -480,6 +555,51 @@ class CampaignConfig:
                                 **common,
                             )
                         )
+        return out
+
+    def _harmonic_cases(self, vehicle: Vehicle, speed_m_s: float, common: dict) -> list[Case]:
+        """At one speed: the independent rides, then the up and down sweep chains."""
+        h = self.harmonic
+        settle = h.settle_s if h.settle_s > 0.0 else _settle_s(vehicle, speed_m_s)
+        # A ramped start needs its ramp on top of the transient before anything is fitted.
+        first_settle = settle + (h.ramp_s if h.start is Start.RAMP else 0.0)
+        lambdas = h.wavelengths_m or tuple(speed_m_s / f for f in h.frequencies_hz)
+        singles = h.single_inputs(h.wavelengths_m or h.frequencies_hz)
+        common = common | {"amplitude_m": h.amplitude_m, "start": h.start}
+        if h.start is Start.RAMP:
+            common["ramp_s"] = h.ramp_s
+        out = []
+        for lam, x in zip(lambdas, h.wavelengths_m or h.frequencies_hz, strict=True):
+            if x in singles:
+                out.append(
+                    Case(
+                        CaseKind.HARMONIC,
+                        vehicle,
+                        speed_m_s,
+                        first_settle + h.steady_s,
+                        wavelength_m=lam,
+                        settle_s=first_settle,
+                        **common,
+                    )
+                )
+        for branch in h.sweep.branches:
+            # Up: rising frequency, falling wavelength.
+            order = sorted(lambdas, reverse=branch is Branch.UP)
+            previous = None
+            for lam in order:
+                s = settle if previous is not None else first_settle
+                previous = Case(
+                    CaseKind.HARMONIC,
+                    vehicle,
+                    speed_m_s,
+                    s + h.steady_s,
+                    wavelength_m=lam,
+                    settle_s=s,
+                    branch=branch,
+                    previous=previous,
+                    **common,
+                )
+                out.append(previous)
         return out
 
     def to_attrs(self) -> dict:
@@ -519,7 +639,17 @@ _TOP = {
     "random",
     "postproc",
 }
-_HARM = {"amplitude_m", "frequencies_hz", "wavelengths_m", "settle_s", "steady_s"}
+_HARM = {
+    "amplitude_m",
+    "frequencies_hz",
+    "wavelengths_m",
+    "settle_s",
+    "steady_s",
+    "start",
+    "ramp_s",
+    "sweep",
+    "singles",
+}
 _RAND = {
     "gd_omega0_m3",
     "gd_n0_m3",
@@ -580,7 +710,53 @@ def _parse_harmonic(src: str, t: dict) -> HarmonicSpec:
         kw["steady_s"] = _num(
             src, "harmonic.steady_s", t["steady_s"], lo=0.0, lo_open=True, allowed="> 0 s"
         )
-    return HarmonicSpec(**kw)
+    for key, enum_type in (("start", Start), ("sweep", Sweep)):
+        if key in t:
+            names = [e.value for e in enum_type]
+            if t[key] not in names:
+                raise _err(src, f"harmonic.{key}", t[key], " or ".join(repr(n) for n in names))
+            kw[key] = enum_type(t[key])
+    if "ramp_s" in t:
+        if kw.get("start") is not Start.RAMP:
+            raise CampaignConfigError(
+                f"{src}: harmonic.ramp_s = {t['ramp_s']!r} is given but start is not 'ramp'; "
+                "allowed: ramp_s only with start = 'ramp'"
+            )
+        kw["ramp_s"] = _num(
+            src, "harmonic.ramp_s", t["ramp_s"], lo=0.0, lo_open=True, allowed="> 0 s"
+        )
+    if "singles" in t:
+        kw["singles"] = _parse_singles(src, t["singles"], kw)
+    spec = HarmonicSpec(**kw)
+    if spec.sweep is Sweep.NONE and not spec.single_inputs(
+        spec.wavelengths_m or spec.frequencies_hz
+    ):
+        raise CampaignConfigError(
+            f"{src}: harmonic.singles = {t.get('singles')!r} with sweep = 'none' runs nothing; "
+            "allowed: singles = true, a list of the frequencies, or a sweep"
+        )
+    return spec
+
+
+def _parse_singles(src: str, value, kw: dict) -> tuple[float, ...]:
+    """``singles = true | false | [Hz, ...]`` as the frequencies or wavelengths to run."""
+    inputs = kw.get("wavelengths_m") or kw.get("frequencies_hz") or ()
+    if isinstance(value, bool):
+        return inputs if value else ()
+    listed = kw.get("frequencies_hz", ())
+    if (
+        not listed
+        or not isinstance(value, list)
+        or not all(isinstance(x, int | float) and not isinstance(x, bool) for x in value)
+        or not set(value) <= set(listed)
+    ):
+        raise _err(
+            src,
+            "harmonic.singles",
+            value,
+            "true, false, or a list of values of harmonic.frequencies_hz",
+        )
+    return tuple(float(x) for x in value)
 
 
 def _parse_random(src: str, t: dict) -> RandomSpec:

@@ -1,8 +1,12 @@
 """Running a campaign's rides into its results store, resumably, with progress and timing.
 
 Post-processing (amplitude fits, band RMS, the report) is done afterwards by
-:mod:`postproc` from the stored records, so changing post-processing options never re-runs a
-ride; a ride runs again only when something that determines it changes (its key).
+:mod:`porpoise.postproc` from the stored records, so changing post-processing options never
+re-runs a ride; a ride runs again only when something that determines it changes (its key).
+
+A frequency sweep is a chain: each case starts from the final state of the case before it
+(stored with every case as ``final_state``), so it is submitted when that one is stored. A
+killed sweep resumes where it stopped: the next case starts from the stored state.
 """
 
 from __future__ import annotations
@@ -15,21 +19,38 @@ from .campaign import CampaignConfig, Case
 from .executor import CaseFailure, run_cases
 from .store import ResultsStore, code_version
 
-__all__ = ["CampaignRun", "run_campaign", "simulate_case"]
+__all__ = ["CampaignRun", "run_campaign", "simulate_case", "simulate_task"]
 
 # Fold finished case files into results.h5 at most this often [s] (and at the end).
 _CONSOLIDATE_EVERY_S = 15.0
 
 
-def simulate_case(case: Case) -> dict:
+def simulate_task(task: tuple) -> dict:
+    """:func:`simulate_case` of a ``(case, initial_state)`` task (what the executor runs)."""
+    return simulate_case(*task)
+
+
+def simulate_case(case: Case, initial_state=None) -> dict:
     """Run one case's ride; return what the store keeps of it.
+
+    Parameters
+    ----------
+    case : Case
+    initial_state : ndarray, optional
+        For a sweep case, the ``final_state`` of the case before it (required then).
 
     Returns
     -------
     dict with keys ``attrs`` (dict of scalars and JSON-able values), ``series`` (dict of
-    arrays), ``units`` (dict of str), ``wall_s`` (float, wall time of the ride).
+    arrays, including ``final_state``), ``units`` (dict of str), ``wall_s`` (float, wall
+    time of the ride).
     """
-    from .ride import RideConfig, run_ride
+    if (case.previous is None) != (initial_state is None):
+        raise ValueError(
+            f"{case.label}: initial_state is required exactly for a case that continues a "
+            "sweep (case.previous set)"
+        )
+    from .ride import RideConfig, run_rides
 
     t0 = time.perf_counter()
     config = RideConfig(
@@ -45,7 +66,7 @@ def simulate_case(case: Case) -> dict:
         mode=case.mode,
         drive=case.drive,
     )
-    result = run_ride(config)
+    result = run_rides([config], nthread=1, initial_states=[initial_state])[0]
     wall = time.perf_counter() - t0
     attrs = {
         "label": case.label,
@@ -61,8 +82,41 @@ def simulate_case(case: Case) -> dict:
         "seed": case.seed,
         "vehicle": case.vehicle.name,
         "liftoff": result.liftoff.to_attrs(),
+        "start": case.start.value,
+        "branch": case.branch.value,
+        "final_state_layout": state_layout(config),
     }
-    return {"attrs": attrs, "series": result.datasets(), "units": result.units(), "wall_s": wall}
+    series = result.datasets() | {"final_state": result.final_state}
+    units = result.units() | {"final_state": "mixed (final_state_layout)"}
+    return {"attrs": attrs, "series": series, "units": units, "wall_s": wall}
+
+
+def state_layout(config) -> list[str]:
+    """What each entry of a ride's ``final_state`` is, with its unit (MuJoCo's
+    mjSTATE_FULLPHYSICS: time, qpos, qvel, act, mocap pos and quat, ...)."""
+    import mujoco
+
+    from .road_input import road_input
+
+    m = road_input(config).model
+    unit = {
+        int(mujoco.mjtJoint.mjJNT_SLIDE): ("m", "m/s"),
+        int(mujoco.mjtJoint.mjJNT_HINGE): ("rad", "rad/s"),
+    }
+    names = ["time [s]"]
+    names += [f"qpos {m.joint(j).name} [{unit[int(m.jnt_type[j])][0]}]" for j in range(m.njnt)]
+    names += [f"qvel {m.joint(j).name} [{unit[int(m.jnt_type[j])][1]}]" for j in range(m.njnt)]
+    # The only activation is the drive servo's target position (porpoise.models.mjcf).
+    names += [f"act {m.actuator(a).name} [m]" for a in range(m.nu) if m.actuator_actadr[a] >= 0]
+    for b in range(m.nbody):
+        if m.body_mocapid[b] >= 0:
+            names += [f"mocap_pos {m.body(b).name} {x} [m]" for x in "xyz"]
+    for b in range(m.nbody):
+        if m.body_mocapid[b] >= 0:
+            names += [f"mocap_quat {m.body(b).name} {x} [1]" for x in "wxyz"]
+    n = mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+    names += [f"other {i} [-]" for i in range(len(names), n)]
+    return names[:n]
 
 
 @dataclass
@@ -100,17 +154,27 @@ def run_campaign(
     workers: int = 1,
     client=None,
     progress: bool = True,
-    fn=simulate_case,
+    fn=simulate_task,
 ) -> CampaignRun:
     """Run every case of ``config`` that ``store`` does not hold yet.
 
     Finished cases are written to the store one by one as they arrive, so killing the run
-    loses only the cases in flight; rerunning skips everything already stored.
+    loses only the cases in flight; rerunning skips everything already stored. A sweep case
+    runs when the case before it is stored, from its final state; if that one failed, it is
+    reported as failed too (not run).
     """
     cases = config.cases()
     keys = [c.key for c in cases]
     finished = store.finished_keys()
     todo = [c for c, k in zip(cases, keys, strict=True) if k not in finished]
+    todo_keys = {c.key for c in todo}
+    successor = {c.previous.key: c for c in todo if c.previous is not None}
+    ready = []
+    for c in todo:
+        if c.previous is None:
+            ready.append((c, None))
+        elif c.previous.key not in todo_keys:  # stored: resume the chain from its state
+            ready.append((c, store.read_series(c.previous.key, "final_state")))
     run = CampaignRun(n_cases=len(cases), n_skipped=len(cases) - len(todo))
     t0 = time.perf_counter()
     bar = None
@@ -127,10 +191,13 @@ def run_campaign(
         )
     last_consolidate = [time.perf_counter()]
     keep = set(keys)
+    tasks = list(ready)  # grows as sweep cases are released, in the executor's numbering
+    done: set[str] = set()
 
-    def on_done(i: int, out: dict) -> None:
-        case = todo[i]
+    def on_done(i: int, out: dict) -> list:
+        case = tasks[i][0]
         store.write_case(case.key, out["attrs"], out["series"], out["units"])
+        done.add(case.key)
         run.n_run += 1
         run.case_wall_s.append(out["wall_s"])
         if bar is not None:
@@ -138,13 +205,22 @@ def run_campaign(
         if time.perf_counter() - last_consolidate[0] > _CONSOLIDATE_EVERY_S:
             store.consolidate(config.to_attrs(), keep_keys=keep)
             last_consolidate[0] = time.perf_counter()
+        nxt = successor.get(case.key)
+        if nxt is None:
+            return []
+        tasks.append((nxt, out["series"]["final_state"]))
+        return [tasks[-1]]
 
     try:
-        failures: list[CaseFailure] = run_cases(fn, todo, on_done, workers=workers, client=client)
+        failures: list[CaseFailure] = run_cases(fn, ready, on_done, workers=workers, client=client)
     finally:
         if bar is not None:
             bar.close()
         store.consolidate(config.to_attrs(), keep_keys=keep)
-    run.failures = [(todo[f.index], f.error) for f in failures]
+    run.failures = [(tasks[f.index][0], f.error) for f in failures]
+    failed = {c.key for c, _ in run.failures}
+    for c in todo:  # sweep cases behind a failed one never ran
+        if c.key not in done and c.key not in failed:
+            run.failures.append((c, "not run: the sweep case before it failed"))
     run.wall_s = time.perf_counter() - t0
     return run

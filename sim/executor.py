@@ -1,14 +1,18 @@
 """Running many cases: serially, on local worker processes, or on a Dask distributed cluster.
 
 The three paths run the same picklable top-level function on the same case objects, so they
-give the same numbers bit for bit (tests/test_campaign.py checks local against Dask).
+give the same numbers bit for bit (tests/test_campaign_run.py checks local against Dask).
+A finished task may release new ones (``on_done`` returns them): a frequency sweep is a chain
+whose next case starts from the previous case's final state, so chains run one case at a
+time while different chains run in parallel.
 """
 
 from __future__ import annotations
 
 import multiprocessing
 import os
-from collections.abc import Callable, Iterable
+from collections import deque
+from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 
@@ -50,21 +54,37 @@ def _worker_context(fn):
     return ctx
 
 
-def _hand_over(fut, index: int, on_done, failures: list) -> None:
+class _Queue:
+    """Tasks waiting to run, numbered in the order they were given or released."""
+
+    def __init__(self, tasks):
+        self.tasks: list = []
+        self.waiting: deque = deque()
+        self.add(tasks)
+
+    def add(self, tasks) -> None:
+        for task in tasks or ():
+            self.waiting.append((len(self.tasks), task))
+            self.tasks.append(task)
+
+    def next(self):
+        return self.waiting.popleft() if self.waiting else None
+
+
+def _hand_over(fut, index: int, on_done, failures: list, queue: _Queue) -> None:
     try:
         result = fut.result()
     except Exception as exc:  # noqa: BLE001 - reported per case, the run goes on
         failures.append(CaseFailure(index, f"{type(exc).__name__}: {exc}"))
         return
-    on_done(index, result)
+    queue.add(on_done(index, result))
 
 
-def _run_on_client(fn, cases, on_done, client, max_in_flight) -> list[CaseFailure]:
+def _run_on_client(fn, queue: _Queue, on_done, client, max_in_flight) -> list[CaseFailure]:
     from distributed import as_completed
 
     failures: list[CaseFailure] = []
     limit = max_in_flight or 4 * max(1, sum(client.nthreads().values()))
-    todo = iter(enumerate(cases))
     index = {}
 
     def submit(item):
@@ -72,16 +92,17 @@ def _run_on_client(fn, cases, on_done, client, max_in_flight) -> list[CaseFailur
         index[fut.key] = item[0]
         return fut
 
-    first = [submit(item) for _, item in zip(range(limit), todo, strict=False)]
+    first = []
+    while len(first) < limit and (item := queue.next()) is not None:
+        first.append(submit(item))
     if not first:
         return failures
     # as_completed takes the futures' own client (there may be no default client).
     pending = as_completed(first, loop=client.loop)
     for fut in pending:
-        _hand_over(fut, index.pop(fut.key), on_done, failures)
-        nxt = next(todo, None)
-        if nxt is not None:
-            pending.add(submit(nxt))
+        _hand_over(fut, index.pop(fut.key), on_done, failures, queue)
+        while pending.count() < limit and (item := queue.next()) is not None:
+            pending.add(submit(item))
     return failures
 
 
@@ -108,7 +129,7 @@ def connect_scheduler(address: str, timeout_s: float = 10.0):
 def run_cases(
     fn: Callable,
     cases: list,
-    on_done: Callable[[int, object], None],
+    on_done: Callable[[int, object], list | None],
     *,
     workers: int = 1,
     client=None,
@@ -124,7 +145,9 @@ def run_cases(
     fn : callable
         A top-level (picklable) function of one case.
     cases : list
-    on_done : callable(int, result)
+    on_done : callable(int, result) -> list or None
+        Stores a result; the tasks it returns are run too (numbered on from ``len(cases)``
+        in the order released: the next case of a sweep chain).
     workers : int
         Local worker processes (1 runs in this process); ignored with ``client``.
     client : distributed.Client, optional
@@ -136,39 +159,37 @@ def run_cases(
     Returns
     -------
     list of CaseFailure
-        The cases that raised; every other case was handed to ``on_done``.
+        The tasks that raised (by number); every other task was handed to ``on_done``.
     """
     if workers < 1:
         raise ValueError(f"workers = {workers!r} is out of range; allowed: >= 1")
     failures: list[CaseFailure] = []
+    queue = _Queue(cases)
     if client is None and workers == 1:
-        for i, case in enumerate(cases):
+        while (item := queue.next()) is not None:
+            i, case = item
             try:
                 result = fn(case)
             except Exception as exc:  # noqa: BLE001 - reported per case, run goes on
                 failures.append(CaseFailure(i, f"{type(exc).__name__}: {exc}"))
                 continue
-            on_done(i, result)
+            queue.add(on_done(i, result))
         return failures
 
     if client is not None:
-        return _run_on_client(fn, cases, on_done, client, max_in_flight)
+        return _run_on_client(fn, queue, on_done, client, max_in_flight)
     limit = max_in_flight or 4 * workers
-    todo: Iterable[tuple[int, object]] = iter(enumerate(cases))
     in_flight: dict = {}
     with ProcessPoolExecutor(workers, mp_context=_worker_context(fn)) as pool:
         try:
             while True:
-                while len(in_flight) < limit:
-                    nxt = next(todo, None)
-                    if nxt is None:
-                        break
-                    in_flight[pool.submit(fn, nxt[1])] = nxt[0]
+                while len(in_flight) < limit and (item := queue.next()) is not None:
+                    in_flight[pool.submit(fn, item[1])] = item[0]
                 if not in_flight:
                     break
                 done, _ = wait(list(in_flight), return_when=FIRST_COMPLETED)
                 for fut in done:
-                    _hand_over(fut, in_flight.pop(fut), on_done, failures)
+                    _hand_over(fut, in_flight.pop(fut), on_done, failures, queue)
         finally:
             for fut in in_flight:
                 fut.cancel()

@@ -235,6 +235,10 @@ class RideResult:
     in_contact : (n, 2) ndarray of bool
         Tyre force > 0.
     liftoff : LiftOffStats
+    final_state : (n_state,) ndarray
+        MuJoCo's ``mjSTATE_FULLPHYSICS`` state after the last step (time, qpos, qvel, act,
+        ...): where a continuing ride (a frequency sweep) starts, ``run_rides(...,
+        initial_states=...)``.
     extra : dict of str to ndarray
         Drive mode only (units in :data:`DATASET_UNITS`): position_m, speed_m_s (n,) of the
         carriage; drive_force_n (n,) the servo force that holds the speed; drive_height_m (n,)
@@ -254,6 +258,7 @@ class RideResult:
     tyre_force_n: np.ndarray
     in_contact: np.ndarray
     liftoff: LiftOffStats = field(repr=False)
+    final_state: np.ndarray = field(default=None, repr=False)
     extra: dict = field(default_factory=dict, repr=False)
 
     def datasets(self) -> dict[str, np.ndarray]:
@@ -291,7 +296,7 @@ def run_ride(config: RideConfig) -> RideResult:
     return run_rides([config], nthread=1)[0]
 
 
-def run_rides(configs, nthread: int | None = None) -> list[RideResult]:
+def run_rides(configs, nthread: int | None = None, initial_states=None) -> list[RideResult]:
     """Simulate several rides in one batched rollout.
 
     Parameters
@@ -301,6 +306,9 @@ def run_rides(configs, nthread: int | None = None) -> list[RideResult]:
         mode and drive options (vehicles, roads and speeds may differ).
     nthread : int, optional
         Threads of the rollout; default min(len(configs), os.cpu_count()).
+    initial_states : sequence of (ndarray or None), optional
+        Per ride, a ``final_state`` of an earlier ride of the same model to continue from
+        (its time is reset to 0, the ride's own clock); None starts at rest on the road.
 
     Returns
     -------
@@ -323,7 +331,7 @@ def run_rides(configs, nthread: int | None = None) -> list[RideResult]:
     inputs = [road_input(c) for c in configs]
     models = [i.model for i in inputs]
     m0 = models[0]
-    state0 = np.array([i.initial_state() for i in inputs])
+    state0 = _initial_states(inputs, initial_states)
     datas = [mujoco.MjData(m0) for _ in range(nthread)]
     tyre_cols = [m0.sensor_adr[m0.sensor(f"{s}_tyre_force_n").id] for s in ("front", "rear")]
     qadr = [m0.joint(j).qposadr[0] for j in ("bounce", "pitch")]
@@ -358,12 +366,36 @@ def run_rides(configs, nthread: int | None = None) -> list[RideResult]:
         state0 = np.ascontiguousarray(state[:, -1, :])
     t_out = np.arange(n_out) * (dec * dt)
     return [
-        _result(inp, recorded[b], t_out, counters[b].result(start_step * dt))
+        _result(inp, recorded[b], t_out, counters[b].result(start_step * dt), state0[b])
         for b, inp in enumerate(inputs)
     ]
 
 
-def _result(inp, recorded: np.ndarray, t_out: np.ndarray, liftoff: LiftOffStats) -> RideResult:
+def _initial_states(inputs, given) -> np.ndarray:
+    """Start states (nb, n_state): at rest on the road, or the given states at time 0."""
+    given = [None] * len(inputs) if given is None else list(given)
+    if len(given) != len(inputs):
+        raise ValueError(
+            f"initial_states has {len(given)} entries; allowed: one per config ({len(inputs)})"
+        )
+    out = []
+    for inp, state in zip(inputs, given, strict=True):
+        if state is None:
+            out.append(inp.initial_state())
+            continue
+        state = np.array(state, dtype=float)
+        n = mujoco.mj_stateSize(inp.model, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        if state.shape != (n,) or not np.all(np.isfinite(state)):
+            raise ValueError(
+                f"initial_states: a state of shape {state.shape} is not allowed; allowed: a "
+                f"finite mjSTATE_FULLPHYSICS vector of {n} values of the same model"
+            )
+        state[0] = 0.0  # the ride's own clock: controls are indexed from t = 0
+        out.append(state)
+    return np.array(out)
+
+
+def _result(inp, recorded, t_out, liftoff: LiftOffStats, final_state) -> RideResult:
     """One ride's series from its recorded sensor rows (n_out, nsensordata)."""
     m = inp.model
     series = {
@@ -390,5 +422,6 @@ def _result(inp, recorded: np.ndarray, t_out: np.ndarray, liftoff: LiftOffStats)
         tyre_force_n=series["tyre_force_n"],
         in_contact=series["tyre_force_n"] > 0.0,
         liftoff=liftoff,
+        final_state=np.array(final_state),
         extra=inp.extra(series, t_out),
     )

@@ -117,6 +117,15 @@ class ResultsStore:
         """Every case whose result is safely on disk."""
         return self.consolidated_keys() | self.pending_keys()
 
+    def read_series(self, key: str, name: str) -> np.ndarray:
+        """One stored dataset of a finished case (from its case file or ``results.h5``)."""
+        shard = self.case_dir / f"{key}.h5"
+        if shard.exists():
+            with h5py.File(shard, "r") as f:
+                return f["case"][name][()]
+        with h5py.File(self.path, "r") as f:
+            return f["cases"][key][name][()]
+
     # -- writing ------------------------------------------------------------------------
     def write_case(self, key: str, attrs: dict, series: dict, units: dict) -> None:
         """Store one finished case atomically (a kill leaves all of it or none)."""

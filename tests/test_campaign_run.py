@@ -34,6 +34,14 @@ TINY = {
 }
 
 
+SWEEP = TINY | {
+    "name": "sweep",
+    "speeds_m_s": [6.0, 12.0],
+    "harmonic": TINY["harmonic"] | {"frequencies_hz": [1.5, 1.8, 2.1], "sweep": "up-down"},
+}
+SWEEP.pop("random")
+
+
 def _series(path):
     out = {}
     with h5py.File(path, "r") as f:
@@ -91,11 +99,22 @@ def test_dask_cluster_gives_identical_results(tmp_path):
         client = connect_scheduler(cluster.scheduler_address)
         try:
             run = run_campaign(cfg, ResultsStore(tmp_path / "dask"), client=client, progress=False)
+            # Sweep chains: each case released when the one before it is stored.
+            sweep = parse_campaign(SWEEP)
+            swept = run_campaign(
+                sweep, ResultsStore(tmp_path / "dask_sweep"), client=client, progress=False
+            )
         finally:
             client.close()
     assert run.n_run == 3 and not run.failures
     _assert_identical(
         _series(tmp_path / "local" / "results.h5"), _series(tmp_path / "dask" / "results.h5")
+    )
+    assert swept.n_run == 12 and not swept.failures
+    run_campaign(sweep, ResultsStore(tmp_path / "local_sweep"), workers=1, progress=False)
+    _assert_identical(
+        _series(tmp_path / "local_sweep" / "results.h5"),
+        _series(tmp_path / "dask_sweep" / "results.h5"),
     )
 
 
