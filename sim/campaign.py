@@ -77,7 +77,6 @@ __all__ = [
 CASE_MODEL_VERSION = 1
 
 
-
 class CampaignConfigError(ValueError):
     """A campaign file with a missing, unknown or impossible entry."""
 
