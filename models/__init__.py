@@ -6,7 +6,10 @@ transmittance of the paper (:mod:`models.linear`).
 - :func:`load_vehicle`, :class:`Vehicle`, :class:`Axle`, :func:`bundled_vehicle_names`
 - :mod:`models.linear`: :func:`~models.linear.transmittance` T(jw) = phi/x1 (eq. 5), the
   single-axle transfer functions (eqs. 1-2), bounce response, natural modes, static axle
-  loads, coupling coefficient s (eq. 7).
+  loads, coupling coefficient s (eq. 7); re-exported here: :func:`transmittance`,
+  :func:`tyre_force_transmittance`, :func:`modes` -> :class:`Modes`,
+  :func:`static_axle_loads` -> :class:`AxleLoads`, :func:`coupling_coefficient`,
+  :func:`slowest_time_constant_s`.
 - :mod:`models.mjcf`: the MuJoCo vehicle, :func:`build_mjcf` (MJCF text) and
   :func:`build_model` (``mujoco.MjModel``): rigid body on unilateral Kelvin-Voigt tyres
   (tendon + affine actuator), exact mass and inertia with unsprung axles;
@@ -16,6 +19,16 @@ transmittance of the paper (:mod:`models.linear`).
 """
 
 from . import linear, mjcf, nonlinear
+from .linear import (
+    AxleLoads,
+    Modes,
+    coupling_coefficient,
+    modes,
+    slowest_time_constant_s,
+    static_axle_loads,
+    transmittance,
+    tyre_force_transmittance,
+)
 from .mjcf import Integrator, build_mjcf, build_model
 from .nonlinear import NonlinearRide, simulate_nonlinear
 from .vehicle import (
@@ -42,4 +55,12 @@ __all__ = [
     "mjcf",
     "nonlinear",
     "simulate_nonlinear",
+    "AxleLoads",
+    "Modes",
+    "coupling_coefficient",
+    "modes",
+    "slowest_time_constant_s",
+    "static_axle_loads",
+    "transmittance",
+    "tyre_force_transmittance",
 ]

@@ -8,14 +8,24 @@
 - :func:`load_campaign` -> :class:`CampaignConfig` (TOML, validated) -> :class:`Case` list,
   each keyed by a hash of what determines it; :func:`run_campaign` runs them into a
   crash-safe :class:`ResultsStore` on local workers or a Dask cluster
-  (:func:`connect_scheduler`).
+  (:func:`connect_scheduler`). :class:`PostprocSpec`: the campaign's post-processing
+  options; :data:`DEFAULT_OUTPUT_RATE_HZ`: the rides' default output rate;
+  :func:`code_version`: the version recorded with every result.
 """
 
-from .campaign import CampaignConfig, CampaignConfigError, Case, CaseKind, load_campaign
+from .campaign import (
+    CampaignConfig,
+    CampaignConfigError,
+    Case,
+    CaseKind,
+    PostprocSpec,
+    load_campaign,
+)
 from .campaign_run import CampaignRun, run_campaign
 from .executor import SchedulerError, connect_scheduler
 from .ride import (
     DATASET_UNITS,
+    DEFAULT_OUTPUT_RATE_HZ,
     LiftOffStats,
     RideConfig,
     RideDivergedError,
@@ -25,6 +35,7 @@ from .ride import (
 )
 from .ride_io import RideFile, read_ride, write_ride
 from .store import ResultsStore
+from .version import code_version
 
 __all__ = [
     "DATASET_UNITS",
@@ -47,4 +58,7 @@ __all__ = [
     "run_ride",
     "run_rides",
     "write_ride",
+    "DEFAULT_OUTPUT_RATE_HZ",
+    "PostprocSpec",
+    "code_version",
 ]

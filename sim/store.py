@@ -117,6 +117,39 @@ class ResultsStore:
         """Every case whose result is safely on disk."""
         return self.consolidated_keys() | self.pending_keys()
 
+    # -- reading ------------------------------------------------------------------------
+    def read_cases(self, keys, names=None):
+        """Yield ``(attrs, series)`` of each case of ``keys``, in that order, from ``results.h5``.
+
+        Parameters
+        ----------
+        keys : iterable of str
+            Case keys (:attr:`sim.campaign.Case.key`).
+        names : sequence of str, optional
+            The series to read (default all of the case's datasets).
+
+        Yields
+        ------
+        attrs : dict
+            The case group's attributes as stored (nested values are JSON strings).
+        series : dict of str -> ndarray
+
+        Raises
+        ------
+        KeyError
+            If a case is not in ``results.h5`` (not run, or not consolidated yet).
+        """
+        with h5py.File(self.path, "r") as f:
+            cases = f["cases"] if "cases" in f else {}
+            for key in keys:
+                if key not in cases:
+                    raise KeyError(f"case {key} is not in {self.path}; run the campaign first")
+                g = cases[key]
+                wanted = (
+                    [n for n in g if isinstance(g[n], h5py.Dataset)] if names is None else names
+                )
+                yield dict(g.attrs), {n: g[n][()] for n in wanted}
+
     # -- writing ------------------------------------------------------------------------
     def write_case(self, key: str, attrs: dict, series: dict, units: dict) -> None:
         """Store one finished case atomically (a kill leaves all of it or none)."""
