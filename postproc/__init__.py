@@ -1,65 +1,24 @@
-"""What it means: amplitude fits, PSDs, third-octave RMS, lift-off, comparison, reports.
+"""What it means: analysis, figures, and the studies and reports built from them.
 
-- :mod:`postproc.steady_state`: :func:`fit_steady_sine` (steady-state amplitude and phase at
-  a known frequency after the transient) -> :class:`SineFit`; :func:`settling_time_s`.
-- :mod:`postproc.third_octave`: IEC 61260-1 base-10 bands :class:`ThirdOctaveBands`;
-  band RMS from a PSD grid, a PSD function or a time series.
-- :mod:`postproc.linear_prediction`: the linear model's pitch angle/acceleration PSDs on a
-  road spectrum, their band RMS, gain and PSD maps, peak tables.
-- :mod:`postproc.confidence`: chi-square confidence of band RMS from a finite record.
-- :mod:`postproc.liftoff`: the linear model's predicted lift-off onset.
-- :mod:`postproc.ride_summary`: the one-line summary of a ride.
-- :mod:`postproc.linear_study`, :mod:`postproc.linear_figures`: the paper's section-3 study.
-- :mod:`postproc.campaign_analysis` (:func:`analyse_store` -> :class:`CampaignAnalysis`),
-  :mod:`postproc.metrics`, :mod:`postproc.campaign_figures`, :mod:`postproc.report`,
-  :mod:`postproc.campaign_report`: the cross-validation of a campaign and its report.
+Three rooms, each with its face (its ``__init__``), data flowing one way:
+
+- :mod:`porpoise.postproc.analysis` -- data in, data objects out: steady-state fits,
+  third-octave band RMS, confidence, the linear model's predictions and lift-off onset, the
+  cross-validation of a campaign, metrics, the ablation ladder, elasticities. Imports only
+  :mod:`porpoise.models` and :mod:`porpoise.roads`. Its whole face is re-exported here.
+- :mod:`porpoise.postproc.figures` -- analysis data objects in, matplotlib
+  :class:`~matplotlib.figure.Figure` out, with the numbers drawn as CSV tables
+  (:class:`~porpoise.postproc.figures.DataFigure`); no pyplot, no backend selection.
+- :mod:`porpoise.postproc.studies` -- the orchestration: the campaign report (reads the
+  results store, writes derived results, ``summary.csv``, figures and ``report.html``), the
+  linear study, the sensitivity study with its MuJoCo check. The only room that imports
+  :mod:`porpoise.sim`.
+
+``import porpoise.postproc`` imports neither matplotlib nor :mod:`porpoise.sim`; import the
+figures and studies rooms by name. tests/test_postproc_layout.py enforces the rooms' imports.
 """
 
-from .confidence import BandConfidence, band_dof, band_rms_confidence
-from .liftoff import linear_force_ratio, linear_onset_amplitude_m
-from .linear_prediction import (
-    BandPrediction,
-    FrequencySpeedMap,
-    PeakTable,
-    amplitude_map,
-    peak_table,
-    pitch_acceleration_psd,
-    pitch_psd,
-    pitch_psd_map,
-    predict_band_rms,
-)
-from .ride_summary import RideSummary, summarize_ride
-from .steady_state import SineFit, SteadyStateError, fit_steady_sine, settling_time_s
-from .third_octave import (
-    ThirdOctaveBands,
-    band_rms_from_function,
-    band_rms_from_psd,
-    band_rms_from_signal,
-)
+from . import analysis
+from .analysis import *  # noqa: F403 - the analysis face is this package's face
 
-__all__ = [
-    "BandConfidence",
-    "BandPrediction",
-    "FrequencySpeedMap",
-    "PeakTable",
-    "RideSummary",
-    "SineFit",
-    "SteadyStateError",
-    "ThirdOctaveBands",
-    "amplitude_map",
-    "band_dof",
-    "band_rms_confidence",
-    "band_rms_from_function",
-    "band_rms_from_psd",
-    "band_rms_from_signal",
-    "fit_steady_sine",
-    "linear_force_ratio",
-    "linear_onset_amplitude_m",
-    "peak_table",
-    "pitch_acceleration_psd",
-    "pitch_psd",
-    "pitch_psd_map",
-    "predict_band_rms",
-    "settling_time_s",
-    "summarize_ride",
-]
+__all__ = list(analysis.__all__)

@@ -13,7 +13,7 @@ import argparse
 import sys
 
 from porpoise.models import bundled_vehicle_names, load_vehicle
-from porpoise.postproc.linear_study import StudyGrid, format_table, run_linear_study
+from porpoise.postproc.studies import StudyGrid, format_table, run_linear_study
 
 
 def main(argv: list[str] | None = None) -> int:

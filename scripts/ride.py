@@ -23,7 +23,7 @@ from pathlib import Path
 from porpoise.models import load_vehicle
 from porpoise.models.mjcf import DEFAULT_TIMESTEP_S, Integrator, build_mjcf
 from porpoise.models.mjcf_drive import DriveOptions, build_drive_mjcf
-from porpoise.postproc.ride_summary import summarize_ride
+from porpoise.postproc import summarize_ride
 from porpoise.roads import DEFAULT_AMPLITUDE_M, HarmonicRoad, MeasuredRoad, RandomRoad
 from porpoise.sim.ride import DEFAULT_OUTPUT_RATE_HZ, Mode, RideConfig, run_ride
 from porpoise.sim.ride_io import write_ride

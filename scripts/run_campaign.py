@@ -16,12 +16,11 @@ import sys
 import time
 from pathlib import Path
 
-from porpoise.postproc.campaign_report import format_summary, report_campaign
+from porpoise.postproc.studies import format_summary, report_campaign
 from porpoise.sim.campaign import CampaignConfigError, load_campaign
 from porpoise.sim.campaign_run import run_campaign
 from porpoise.sim.executor import SchedulerError, connect_scheduler, default_workers
 from porpoise.sim.store import ResultsStore
-
 
 
 def parse_args(argv=None) -> argparse.Namespace:

@@ -13,7 +13,7 @@ import argparse
 import sys
 
 from porpoise.models import load_vehicle
-from porpoise.postproc.sensitivity_study import format_simulation, run_sensitivity_study
+from porpoise.postproc.studies import format_simulation, run_sensitivity_study
 
 
 def main(argv: list[str] | None = None) -> int:

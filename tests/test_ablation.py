@@ -8,9 +8,8 @@ import h5py
 import numpy as np
 import pytest
 
-from porpoise.postproc.ablation import build_ladder, ladder_sentences
-from porpoise.postproc.campaign_analysis import CampaignAnalysis, HarmonicTable
-from porpoise.postproc.campaign_report import report_campaign
+from porpoise.postproc import CampaignAnalysis, HarmonicTable, build_ladder, ladder_sentences
+from porpoise.postproc.studies import report_campaign
 from porpoise.sim.campaign import parse_campaign
 from porpoise.sim.campaign_run import run_campaign
 from porpoise.sim.store import ResultsStore
@@ -38,7 +37,7 @@ def _table(sim_amp, lifted_share):
 
 
 def _analysis(sim_amp, share):
-    return CampaignAnalysis(campaign={}, vehicles={}, harmonic=_table(sim_amp, share))
+    return CampaignAnalysis(vehicles={}, harmonic=_table(sim_amp, share))
 
 
 def test_contributions_sum_to_total_and_shares_to_one():

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from porpoise.postproc.confidence import band_rms_confidence, record_length_for_rms_error_s
+from porpoise.postproc import band_rms_confidence, record_length_for_rms_error_s
 
 
 def test_coverage_of_chi_square_interval():

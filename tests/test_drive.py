@@ -9,7 +9,7 @@ import pytest
 from porpoise.models import bundled_vehicle_names, load_vehicle
 from porpoise.models.linear import static_axle_loads, transmittance
 from porpoise.models.mjcf_drive import DRIVE_ELEMENT_NAMES, DriveOptions, build_drive_model
-from porpoise.postproc.steady_state import fit_steady_sine
+from porpoise.postproc import fit_steady_sine
 from porpoise.roads import HarmonicRoad, RandomRoad
 from porpoise.roads.envelope import disc_envelope, wheel_path
 from porpoise.sim.ride import Mode, RideConfig, run_rides

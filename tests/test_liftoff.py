@@ -5,7 +5,7 @@ import pytest
 
 from porpoise.models import load_vehicle
 from porpoise.models.linear import bounce_transmittance, transmittance, tyre_force_transmittance
-from porpoise.postproc.liftoff import linear_force_ratio, linear_onset_amplitude_m
+from porpoise.postproc import linear_force_ratio, linear_onset_amplitude_m
 
 
 @pytest.mark.parametrize("name", ["base", "v1", "v4"])

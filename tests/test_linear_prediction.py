@@ -6,7 +6,8 @@ from scipy.integrate import quad
 
 from porpoise.models import load_vehicle
 from porpoise.models.linear import modes, transmittance
-from porpoise.postproc.linear_prediction import (
+from porpoise.postproc import (
+    ThirdOctaveBands,
     amplitude_map,
     peak_table,
     pitch_acceleration_psd,
@@ -14,7 +15,6 @@ from porpoise.postproc.linear_prediction import (
     pitch_psd_map,
     predict_band_rms,
 )
-from porpoise.postproc.third_octave import ThirdOctaveBands
 from porpoise.roads import RoadSpectrum
 
 ROAD = RoadSpectrum.paper()

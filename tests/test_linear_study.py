@@ -8,8 +8,8 @@ import pytest
 
 from porpoise.models import load_vehicle
 from porpoise.models.linear import transmittance
-from porpoise.postproc.linear_prediction import peak_table, pitch_psd, predict_band_rms
-from porpoise.postproc.linear_study import StudyGrid, run_linear_study
+from porpoise.postproc import peak_table, pitch_psd, predict_band_rms
+from porpoise.postproc.studies import StudyGrid, run_linear_study
 from porpoise.roads import RoadSpectrum
 
 SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "linear_study.py"

@@ -11,7 +11,7 @@ from porpoise.models import bundled_vehicle_names, load_vehicle
 from porpoise.models.linear import axle_transfer_functions, transmittance
 from porpoise.models.mjcf import DEFAULT_TIMESTEP_S, Integrator
 from porpoise.models.nonlinear import simulate_nonlinear
-from porpoise.postproc.steady_state import fit_steady_sine, settling_time_s
+from porpoise.postproc import fit_steady_sine, settling_time_s
 from porpoise.roads import HarmonicRoad, RandomRoad
 from porpoise.sim.ride import RideConfig, RideDivergedError, run_ride, run_rides
 from porpoise.sim.ride_io import read_ride, write_ride

@@ -11,17 +11,17 @@ import pytest
 
 from porpoise.models import load_vehicle
 from porpoise.models.linear import coupling_coefficient
-from porpoise.postproc.sensitivity import (
+from porpoise.postproc import (
     Elasticities,
     Parameter,
+    ThirdOctaveBands,
     coupling_family,
     coupling_scale,
     elasticities,
     perturbed,
     speed_elasticity,
 )
-from porpoise.postproc.sensitivity_sim import simulated_elasticity
-from porpoise.postproc.third_octave import ThirdOctaveBands
+from porpoise.postproc.studies import simulated_elasticity
 from porpoise.roads.iso8608 import RoadSpectrum
 
 P = Parameter

@@ -8,7 +8,7 @@ import pytest
 
 from porpoise.models import load_vehicle
 from porpoise.models.linear import slowest_time_constant_s
-from porpoise.postproc.steady_state import SteadyStateError, fit_steady_sine, settling_time_s
+from porpoise.postproc import SteadyStateError, fit_steady_sine, settling_time_s
 
 F_HZ = 1.3
 TAU_S = 1.5

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from porpoise.postproc.third_octave import (
+from porpoise.postproc import (
     ThirdOctaveBands,
     band_rms_from_function,
     band_rms_from_psd,

@@ -2,7 +2,7 @@
 
 The paper's linear model rests on stated simplifications; its Adams check relaxed them all at
 once. The ablation relaxes them one at a time, on the same roads, speeds and seeds, as a
-ladder of steps (``sim.campaign.ABLATION_STEPS``)::
+ladder of steps (``porpoise.sim.campaign.ABLATION_STEPS``)::
 
     linear model -> rig with lift-off -> + unsprung mass -> + wheel radius (drive mode)
                  -> + horizontal forces (drive mode, exact geometry, drive force at the road)
@@ -16,13 +16,11 @@ angle and acceleration (random roads, Figs. 7-8).
 
 from __future__ import annotations
 
-import csv
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from porpoise.postproc.campaign_analysis import CampaignAnalysis
+from .cross_validation import CampaignAnalysis
 
 __all__ = [
     "STEP_LABELS",
@@ -130,6 +128,16 @@ class RandomLadder:
 
 @dataclass(frozen=True)
 class AblationLadder:
+    """The whole ladder: harmonic cases in one table, random cases one by one.
+
+    Attributes
+    ----------
+    steps : tuple of str
+        "linear" then the simulated steps, in ladder order.
+    harmonic : HarmonicLadder or None
+    random : list of RandomLadder
+    """
+
     steps: tuple[str, ...]
     harmonic: HarmonicLadder | None
     random: list
@@ -247,65 +255,3 @@ def ladder_sentences(ladder: AblationLadder, top: int = 3) -> list[str]:
                 f"{parts}."
             )
     return out
-
-
-def write_ladder_csv(ladder: AblationLadder, out_dir: Path) -> list[Path]:
-    """The ladder as CSV: harmonic amplitudes per step, random band RMS per step."""
-    out_dir = Path(out_dir)
-    files = []
-    h = ladder.harmonic
-    if h is not None:
-        p = out_dir / "ablation_harmonic.csv"
-        with open(p, "w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(
-                [
-                    "vehicle",
-                    "speed_m_s",
-                    "freq_hz",
-                    *[f"amplitude_rad_{s}" for s in ladder.steps],
-                    *[f"share_{s}" for s in ladder.steps[1:]],
-                ]
-            )
-            for i in range(len(h.vehicle)):
-                w.writerow(
-                    [
-                        h.vehicle[i],
-                        f"{h.speed_m_s[i]:g}",
-                        f"{h.freq_hz[i]:.6g}",
-                        *[f"{x:.9g}" for x in h.amplitude_rad[i]],
-                        *[f"{x:.6g}" for x in h.share[i]],
-                    ]
-                )
-        files.append(p)
-    if ladder.random:
-        p = out_dir / "ablation_random.csv"
-        with open(p, "w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(
-                ["vehicle", "speed_m_s", "seed", "step", "quantity", *ladder.random[0].band_labels]
-            )
-            for r in ladder.random:
-                for k, step in enumerate(r.steps):
-                    w.writerow(
-                        [
-                            r.vehicle,
-                            f"{r.speed_m_s:g}",
-                            r.seed,
-                            step,
-                            "pitch_rms_rad",
-                            *[f"{x:.9g}" for x in r.pitch_rms_rad[k]],
-                        ]
-                    )
-                    w.writerow(
-                        [
-                            r.vehicle,
-                            f"{r.speed_m_s:g}",
-                            r.seed,
-                            step,
-                            "acc_rms_rad_s2",
-                            *[f"{x:.9g}" for x in r.acc_rms_rad_s2[k]],
-                        ]
-                    )
-        files.append(p)
-    return files

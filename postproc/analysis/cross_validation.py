@@ -1,40 +1,75 @@
-"""Cross-validation of a campaign: each stored ride against the linear model.
+"""Cross-validation of a campaign: each ride against the linear model.
 
-Reads the results store (``results.h5``, plain h5py) and returns a :class:`CampaignAnalysis`
-data object; figures and the report consume it.
+Takes the arrays of each stored ride with typed descriptions of what it was (vehicle, road,
+speed, what the ride recorded of its tyres) and returns data objects; figures and the report
+consume them. Reading the results store is :mod:`postproc.studies`' job.
 
-Harmonic cases (Fig. 6): the steady-state pitch amplitude and phase at the input frequency
-(:func:`postproc.steady_state.fit_steady_sine` after the case's settle time) against
-|T(jw)| A and arg T(jw); with lift-off flags and the linear model's predicted onset.
-Random cases (Figs. 7-8, 3): third-octave band RMS of pitch angle and acceleration with
-chi-square confidence intervals, against the linear model's band RMS on the same road
-spectrum and speed; Welch PSD of pitch against |T|^2 G(f).
+Harmonic cases (Fig. 6, :func:`compare_harmonic`): the steady-state pitch amplitude and phase
+at the input frequency (:func:`~postproc.analysis.steady_state.fit_steady_sine` after the
+case's settle time) against |T(jw)| A and arg T(jw); with lift-off flags and the linear
+model's predicted onset.
+Random cases (Figs. 7-8, 3, :func:`compare_random`): third-octave band RMS of pitch angle and
+acceleration with chi-square confidence intervals, against the linear model's band RMS on the
+same road spectrum and speed; Welch PSD of pitch against |T|^2 G(f).
 """
 
 from __future__ import annotations
 
-import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
-import h5py
 import numpy as np
+from scipy.signal import welch
 
-from porpoise.models import Vehicle
-from porpoise.models.linear import static_axle_loads, transmittance
-from porpoise.postproc.confidence import band_dof, band_rms_confidence, record_length_for_rms_error_s
-from porpoise.postproc.liftoff import linear_force_ratio
-from porpoise.postproc.linear_prediction import pitch_acceleration_psd, pitch_psd
-from porpoise.postproc.steady_state import SteadyStateError, fit_steady_sine
-from porpoise.postproc.third_octave import ThirdOctaveBands, band_rms_from_function, band_rms_from_signal
-from porpoise.roads import RoadSpectrum
+from porpoise.models import Vehicle, static_axle_loads, transmittance
+from porpoise.roads import HarmonicRoad, RandomRoad
 
-__all__ = ["CampaignAnalysis", "HarmonicTable", "RandomCase", "analyse_store"]
+from .confidence import band_dof, band_rms_confidence, record_length_for_rms_error_s
+from .liftoff import linear_force_ratio
+from .linear_prediction import pitch_acceleration_psd, pitch_psd
+from .steady_state import SteadyStateError, fit_steady_sine, settling_time_s
+from .third_octave import ThirdOctaveBands, band_rms_from_function, band_rms_from_signal
+
+__all__ = [
+    "AMPLITUDE_RTOL",
+    "CampaignAnalysis",
+    "HarmonicTable",
+    "LiftOffRecord",
+    "PeakShift",
+    "RandomCase",
+    "compare_harmonic",
+    "compare_random",
+]
 
 # A case counts as "lifted" when a tyre was off the ground for more than this share of the
 # steady window (one step in 10^4 is numerical noise at a contact-threshold crossing).
 _LIFTED_SHARE = 1e-4
 # Accuracy the MuJoCo issue asks of the linear regime: amplitude within 0.5 %.
 AMPLITUDE_RTOL = 0.005
+
+
+@dataclass(frozen=True)
+class LiftOffRecord:
+    """What a ride recorded of its tyres' contact after the settle time.
+
+    Attributes
+    ----------
+    share_off_ground : (2,) ndarray
+        Share of time each tyre (front, rear) had zero force [1].
+    longest_flight_s : (2,) ndarray
+        Longest time off the ground per tyre [s].
+    min_tyre_force_n : (2,) ndarray
+        Minimum tyre force per tyre [N] (0 once it left the road).
+    """
+
+    share_off_ground: np.ndarray
+    longest_flight_s: np.ndarray
+    min_tyre_force_n: np.ndarray
+
+    def min_force_ratio(self, vehicle: Vehicle) -> np.ndarray:
+        """(2,) minimum tyre force over the tyre's static load (0 = lift-off, 1 = never
+        unloaded)."""
+        loads = static_axle_loads(vehicle)
+        return self.min_tyre_force_n / np.array([loads.front_n, loads.rear_n])
 
 
 @dataclass(frozen=True)
@@ -100,6 +135,18 @@ class HarmonicTable:
 
     def __len__(self) -> int:
         return len(self.key)
+
+    @classmethod
+    def concatenate(cls, tables) -> HarmonicTable:
+        """One table of the rows of ``tables`` (a sequence of HarmonicTable), in order."""
+        tables = list(tables)
+        if not tables:
+            raise ValueError("tables is empty; allowed: at least one HarmonicTable")
+        out = {}
+        for f in fields(cls):
+            parts = [getattr(t, f.name) for t in tables]
+            out[f.name] = sum(parts, []) if f.name in ("key", "vehicle") else np.concatenate(parts)
+        return cls(**out)
 
 
 @dataclass(frozen=True)
@@ -172,21 +219,56 @@ class RandomCase:
 
 
 @dataclass(frozen=True)
-class CampaignAnalysis:
-    """Everything the figures and the report need, computed from the store."""
+class PeakShift:
+    """Frequency of the largest pitch amplitude at one speed, simulated and linear.
 
-    campaign: dict
-    vehicles: dict  # name -> Vehicle
+    Attributes
+    ----------
+    vehicle : str
+    speed_m_s : float
+    sim_peak_hz : float
+        Simulated peak, a parabola through the largest point of the campaign's frequency
+        grid and its neighbours [Hz].
+    lin_peak_hz : float
+        Peak of |T| on a 1 mHz grid [Hz].
+    lifted : bool
+        A tyre left the road in one of the speed's cases.
+    """
+
+    vehicle: str
+    speed_m_s: float
+    sim_peak_hz: float
+    lin_peak_hz: float
+    lifted: bool
+
+    @property
+    def shift_hz(self) -> float:
+        """Simulated minus linear peak frequency [Hz]."""
+        return self.sim_peak_hz - self.lin_peak_hz
+
+
+@dataclass(frozen=True)
+class CampaignAnalysis:
+    """Everything the figures and the report need of a campaign's rides.
+
+    Attributes
+    ----------
+    vehicles : dict of str -> Vehicle
+        The campaign's vehicles by name, in campaign order.
+    harmonic : HarmonicTable or None
+        The harmonic cases (None without harmonic roads).
+    random : list of RandomCase
+    confidence : float
+        Confidence level of the band RMS intervals [1].
+    """
+
+    vehicles: dict
     harmonic: HarmonicTable | None
     random: list = field(default_factory=list)
     confidence: float = 0.90
 
-    def peak_shift(self) -> list[dict]:
-        """Per (vehicle, speed): frequency of the largest simulated and linear amplitude.
-
-        The simulated peak is located on the campaign's frequency grid with a parabola
-        through the largest point and its neighbours; the linear peak on a 1 mHz grid.
-        """
+    def peak_shift(self) -> list[PeakShift]:
+        """Per (vehicle, speed): frequency of the largest simulated and linear amplitude."""
         h = self.harmonic
         out = []
         if h is None:
@@ -201,17 +283,7 @@ class CampaignAnalysis:
                 fs = _parabolic_peak(f, amp)
                 fine = np.arange(f.min(), f.max(), 1e-3)
                 fl = float(fine[np.argmax(np.abs(transmittance(v, fine, speed)))])
-                lifted = bool(np.any(h.lifted[sel]))
-                out.append(
-                    {
-                        "vehicle": name,
-                        "speed_m_s": float(speed),
-                        "sim_peak_hz": fs,
-                        "lin_peak_hz": fl,
-                        "shift_hz": fs - fl,
-                        "lifted": lifted,
-                    }
-                )
+                out.append(PeakShift(name, float(speed), fs, fl, bool(np.any(h.lifted[sel]))))
         return out
 
 
@@ -227,65 +299,104 @@ def _parabolic_peak(f: np.ndarray, y: np.ndarray) -> float:
     return float(-b / (2.0 * a)) if a < 0 else float(f[i])
 
 
-def _liftoff(attrs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    lo = json.loads(attrs["liftoff"])
-    return (
-        np.asarray(lo["share_off_ground"]),
-        np.asarray(lo["longest_flight_s"]),
-        np.asarray(lo["min_tyre_force_n"]),
+def compare_harmonic(
+    key: str,
+    vehicle: Vehicle,
+    road: HarmonicRoad,
+    speed_m_s: float,
+    t_s: np.ndarray,
+    pitch_rad: np.ndarray,
+    settle_s: float,
+    liftoff: LiftOffRecord,
+) -> HarmonicTable:
+    """One harmonic ride against the linear model, as a table of one row.
+
+    Parameters
+    ----------
+    key : str
+        The case's key.
+    vehicle : Vehicle
+    road : HarmonicRoad
+        The road of the ride (amplitude A, wavelength: input frequency V / lambda).
+    speed_m_s : float
+    t_s, pitch_rad : (n_steps,) ndarray
+        Time [s] and pitch angle [rad] of the ride.
+    settle_s : float
+        Transient to drop before the sine fit [s].
+    liftoff : LiftOffRecord
+    """
+    f = road.input_frequency_hz(speed_m_s)
+    amp = road.amplitude_m
+    try:
+        fit = fit_steady_sine(t_s, pitch_rad, f, settle_s)
+        steady = True
+    except SteadyStateError:
+        fit = fit_steady_sine(t_s, pitch_rad, f, settle_s, convergence_rtol=np.inf)
+        steady = False
+    window = t_s >= fit.start_s
+    T = complex(transmittance(vehicle, f, speed_m_s))
+    return HarmonicTable(
+        key=[key],
+        vehicle=[vehicle.name],
+        speed_m_s=np.array([speed_m_s]),
+        freq_hz=np.array([f]),
+        amplitude_m=np.array([amp]),
+        sim_amplitude_rad=np.array([fit.amplitude]),
+        sim_phase_rad=np.array([fit.phase_rad]),
+        sim_half_range_rad=np.array([0.5 * float(np.ptp(pitch_rad[window]))]),
+        steady=np.array([steady]),
+        lin_amplitude_rad=np.array([abs(T) * amp]),
+        lin_phase_rad=np.array([float(np.angle(T))]),
+        share_off_ground=np.array([liftoff.share_off_ground]),
+        longest_flight_s=np.array([liftoff.longest_flight_s]),
+        min_force_ratio=np.array([liftoff.min_force_ratio(vehicle)]),
+        lin_force_ratio=np.array([linear_force_ratio(vehicle, f, speed_m_s, amp)]),
     )
 
 
-def _harmonic_row(g: h5py.Group, vehicle: Vehicle, cfg: dict) -> dict:
-    t = g["t_s"][()]
-    pitch = g["pitch_rad"][()]
-    speed, lam, amp = cfg["speed_m_s"], cfg["wavelength_m"], cfg["amplitude_m"]
-    f = speed / lam
-    settle = cfg["settle_s"]
-    try:
-        fit = fit_steady_sine(t, pitch, f, settle)
-        steady = True
-    except SteadyStateError:
-        fit = fit_steady_sine(t, pitch, f, settle, convergence_rtol=np.inf)
-        steady = False
-    window = t >= fit.start_s
-    T = complex(transmittance(vehicle, f, speed))
-    share, longest, fmin = _liftoff(g.attrs)
-    loads = static_axle_loads(vehicle)
-    return {
-        "sim_amplitude_rad": fit.amplitude,
-        "sim_phase_rad": fit.phase_rad,
-        "sim_half_range_rad": 0.5 * float(np.ptp(pitch[window])),
-        "steady": steady,
-        "lin_amplitude_rad": abs(T) * amp,
-        "lin_phase_rad": float(np.angle(T)),
-        "share_off_ground": share,
-        "longest_flight_s": longest,
-        "min_force_ratio": fmin / np.array([loads.front_n, loads.rear_n]),
-        "lin_force_ratio": linear_force_ratio(vehicle, f, speed, amp),
-        "freq_hz": f,
-        "speed_m_s": speed,
-        "amplitude_m": amp,
-    }
-
-
-def _random_case(
-    key: str, g: h5py.Group, vehicle: Vehicle, cfg: dict, post: dict, settle_s: float
+def compare_random(
+    key: str,
+    vehicle: Vehicle,
+    road: RandomRoad,
+    speed_m_s: float,
+    t_s: np.ndarray,
+    pitch_rad: np.ndarray,
+    pitch_acc_rad_s2: np.ndarray,
+    bands: ThirdOctaveBands,
+    confidence: float,
+    welch_segment_s: float,
+    liftoff: LiftOffRecord,
 ) -> RandomCase:
-    from scipy.signal import welch
+    """One random-road ride against the linear model.
 
-    t = g["t_s"][()]
-    fs = 1.0 / (t[1] - t[0])
-    keep = t >= t[0] + settle_s
-    pitch = g["pitch_rad"][()][keep]
-    acc = g["pitch_acc_rad_s2"][()][keep]
+    Parameters
+    ----------
+    key : str
+        The case's key.
+    vehicle : Vehicle
+    road : RandomRoad
+        The road of the ride: its spectrum, seed and wavelength band.
+    speed_m_s : float
+    t_s, pitch_rad, pitch_acc_rad_s2 : (n_steps,) ndarray
+        Time [s], pitch angle [rad] and pitch acceleration [rad/s^2] of the ride; the first
+        :func:`~postproc.analysis.steady_state.settling_time_s` (at 1 Hz) are dropped.
+    bands : ThirdOctaveBands
+    confidence : float
+        Two-sided confidence level of the band RMS intervals, in (0, 1).
+    welch_segment_s : float
+        Segment length of the Welch PSD [s].
+    liftoff : LiftOffRecord
+    """
+    settle_s = settling_time_s(vehicle, 1.0)
+    fs = 1.0 / (t_s[1] - t_s[0])
+    keep = t_s >= t_s[0] + settle_s
+    pitch = pitch_rad[keep]
+    acc = pitch_acc_rad_s2[keep]
     record_s = pitch.size / fs
-    bands = ThirdOctaveBands.standard(post["band_lo_hz"], post["band_hi_hz"])
-    speed = cfg["speed_m_s"]
-    spectrum = RoadSpectrum(cfg["gd_n0_m3"], cfg["waviness"])
-    road = json.loads(g.attrs["ride"])["road"]
+    speed = speed_m_s
+    spectrum = road.spectrum
     # The road holds no power outside its wavelength band: neither does the prediction.
-    n_lo, n_hi = 1.0 / road["max_wavelength_m"], 1.0 / road["min_wavelength_m"]
+    n_lo, n_hi = 1.0 / road.max_wavelength_m, 1.0 / road.min_wavelength_m
 
     def in_road_band(freq):
         n = np.asarray(freq) / speed
@@ -306,7 +417,6 @@ def _random_case(
         bands, lambda f: pitch_acceleration_psd(vehicle, spectrum, f, speed) * in_road_band(f)
     )
     width = bands.upper_hz - bands.lower_hz
-    conf = post["confidence"]
     # Degrees of freedom from the shape of the PSD within each band (not 2 B T: the
     # wheelbase notches and the resonance put the power on few lines), taken from the linear
     # model on a fine grid, and divided by the Hann window's variance inflation
@@ -318,19 +428,17 @@ def _random_case(
     shape_p = pitch_psd(vehicle, spectrum, fine, speed) * in_road_band(fine)
     dof_p = band_dof(fine, shape_p, bands.lower_hz, bands.upper_hz, record_s) / xi
     dof_a = band_dof(fine, shape_p * fine**4, bands.lower_hz, bands.upper_hz, record_s) / xi
-    ci_p = band_rms_confidence(sim_p, width, record_s, conf, dof=dof_p)
-    ci_a = band_rms_confidence(sim_a, width, record_s, conf, dof=dof_a)
-    nper = int(min(pitch.size, round(post["welch_segment_s"] * fs)))
+    ci_p = band_rms_confidence(sim_p, width, record_s, confidence, dof=dof_p)
+    ci_a = band_rms_confidence(sim_a, width, record_s, confidence, dof=dof_a)
+    nper = int(min(pitch.size, round(welch_segment_s * fs)))
     freq, psd = welch(pitch - pitch.mean(), fs=fs, nperseg=nper)
     sel = (freq >= bands.lower_hz[0]) & (freq <= bands.upper_hz[-1])
     freq, psd = freq[sel], psd[sel]
-    share, longest, fmin = _liftoff(g.attrs)
-    loads = static_axle_loads(vehicle)
     return RandomCase(
         key=key,
         vehicle=vehicle.name,
         speed_m_s=speed,
-        seed=cfg["seed"],
+        seed=road.seed,
         record_s=record_s,
         bands=bands,
         sim_pitch_rms_rad=sim_p,
@@ -343,79 +451,12 @@ def _random_case(
         acc_ci_hi=ci_a.upper,
         dof=ci_p.dof,
         required_record_s=record_length_for_rms_error_s(
-            width, 0.10, conf, dof_per_s=dof_p / record_s
+            width, 0.10, confidence, dof_per_s=dof_p / record_s
         ),
         psd_freq_hz=freq,
         sim_pitch_psd=psd,
         lin_pitch_psd=pitch_psd(vehicle, spectrum, freq, speed) * in_road_band(freq),
-        share_off_ground=share,
-        longest_flight_s=longest,
-        min_force_ratio=fmin / np.array([loads.front_n, loads.rear_n]),
-    )
-
-
-def analyse_store(path, keys: list[str], campaign: dict) -> CampaignAnalysis:
-    """Analyse the cases ``keys`` (in this order) of the results file ``path``.
-
-    Parameters
-    ----------
-    path : path of ``results.h5``
-    keys : list of str
-        Case keys of the current campaign.
-    campaign : dict
-        The campaign's attributes (:meth:`sim.campaign.CampaignConfig.to_attrs`).
-    """
-    from porpoise.postproc.steady_state import settling_time_s
-
-    post = campaign["postproc"]
-    vehicles: dict[str, Vehicle] = {}
-    rows: list[tuple[str, str, dict]] = []
-    randoms: list[RandomCase] = []
-    with h5py.File(path, "r") as f:
-        for key in keys:
-            if key not in f["cases"]:
-                raise KeyError(f"case {key} is not in {path}; run the campaign first")
-            g = f["cases"][key]
-            cfg = json.loads(g.attrs["config"])
-            vehicle = Vehicle.from_dict(cfg["vehicle"], source=f"case {key}")
-            vehicles.setdefault(vehicle.name, vehicle)
-            if cfg["kind"] == "harmonic":
-                rows.append((key, vehicle.name, _harmonic_row(g, vehicle, cfg)))
-            else:
-                settle = settling_time_s(vehicle, 1.0)
-                randoms.append(_random_case(key, g, vehicle, cfg, post, settle))
-    harmonic = None
-    if rows:
-
-        def col(name):
-            return np.array([r[2][name] for r in rows])
-
-        harmonic = HarmonicTable(
-            key=[r[0] for r in rows],
-            vehicle=[r[1] for r in rows],
-            **{
-                name: col(name)
-                for name in (
-                    "speed_m_s",
-                    "freq_hz",
-                    "amplitude_m",
-                    "sim_amplitude_rad",
-                    "sim_phase_rad",
-                    "sim_half_range_rad",
-                    "steady",
-                    "lin_amplitude_rad",
-                    "lin_phase_rad",
-                    "share_off_ground",
-                    "longest_flight_s",
-                    "min_force_ratio",
-                    "lin_force_ratio",
-                )
-            },
-        )
-    return CampaignAnalysis(
-        campaign=campaign,
-        vehicles=vehicles,
-        harmonic=harmonic,
-        random=randoms,
-        confidence=post["confidence"],
+        share_off_ground=liftoff.share_off_ground,
+        longest_flight_s=liftoff.longest_flight_s,
+        min_force_ratio=liftoff.min_force_ratio(vehicle),
     )

@@ -10,8 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from porpoise.models import Vehicle
-from porpoise.models.linear import static_axle_loads, tyre_force_transmittance
+from porpoise.models import Vehicle, static_axle_loads, tyre_force_transmittance
 
 __all__ = ["linear_force_ratio", "linear_onset_amplitude_m"]
 

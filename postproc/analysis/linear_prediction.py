@@ -11,7 +11,7 @@ single-road PSD suffices. The simulation (issues 3-4) is compared against the th
 band RMS of these PSDs (:func:`predict_band_rms`).
 
 Computation returns data objects (:class:`BandPrediction`, :class:`FrequencySpeedMap`,
-:class:`PeakTable`); :mod:`postproc.linear_figures` plots and writes them.
+:class:`PeakTable`); :mod:`porpoise.postproc.figures` draws them.
 """
 
 from __future__ import annotations
@@ -21,9 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from porpoise.models import Vehicle
-from porpoise.models.linear import coupling_coefficient, modes, transmittance
-from porpoise.roads.iso8608 import RoadSpectrum
+from porpoise.models import Vehicle, coupling_coefficient, modes, transmittance
+from porpoise.roads import RoadSpectrum
 
 from .third_octave import ThirdOctaveBands, band_rms_from_function
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from porpoise.postproc.campaign_analysis import AMPLITUDE_RTOL, CampaignAnalysis
+from .cross_validation import AMPLITUDE_RTOL, CampaignAnalysis
 
 __all__ = ["CaseMetric", "OverallMetrics", "case_metrics", "overall_metrics", "verdict"]
 

@@ -57,8 +57,8 @@ class RideSummary:
 def summarize_ride(result) -> RideSummary:
     """Summarise a :class:`sim.ride.RideResult`.
 
-    The steady amplitude is a :func:`~postproc.steady_state.fit_steady_sine` after
-    :func:`~postproc.steady_state.settling_time_s`, without the convergence refusal (a tyre
+    The steady amplitude is a :func:`~.steady_state.fit_steady_sine` after
+    :func:`~.steady_state.settling_time_s`, without the convergence refusal (a tyre
     that leaves the road makes the response only nearly periodic): its drift is reported.
     """
     cfg = result.config

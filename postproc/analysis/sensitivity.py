@@ -4,7 +4,7 @@ The elasticity of a positive quantity Q with respect to a parameter p is
 
     E_p = d ln Q / d ln p      (per cent change of Q per per cent change of p),
 
-computed here from the linear model (eq. 6 of the paper, :mod:`postproc.linear_prediction`)
+computed here from the linear model (eq. 6 of the paper, :mod:`.linear_prediction`)
 on a random road of power-law PSD, at each speed, for
 
 - Q = the peak pitch PSD, max over f of G_phi(f) = |T(j 2 pi f)|^2 G_f(f) [rad^2/Hz], the
@@ -52,9 +52,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from porpoise.models import Vehicle
-from porpoise.models.linear import coupling_coefficient
-from porpoise.roads.iso8608 import RoadSpectrum
+from porpoise.models import Vehicle, coupling_coefficient
+from porpoise.roads import RoadSpectrum
 
 from .linear_prediction import pitch_psd
 from .third_octave import ThirdOctaveBands, band_rms_from_function
@@ -256,7 +255,7 @@ def ride_quantities(
     n_sub : int
         Gauss-Legendre sub-intervals per band (8 nodes each). The default 96 keeps them below
         0.05 Hz in the widest band up to 20 Hz (4.6 Hz wide), a quarter of the resonance's
-        half-power width, as :func:`postproc.linear_prediction.predict_band_rms` does; the
+        half-power width, as :func:`.linear_prediction.predict_band_rms` does; the
         nodes do not depend on the vehicle, so differences between vehicles are smooth.
     """
     v = np.atleast_1d(np.asarray(speed_m_s, dtype=float))

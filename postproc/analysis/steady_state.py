@@ -25,15 +25,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from porpoise.models import Vehicle
-from porpoise.models.linear import slowest_time_constant_s
+from porpoise.models import Vehicle, slowest_time_constant_s
 
 __all__ = [
     "SineFit",
     "SteadyStateError",
     "fit_steady_sine",
     "settling_time_s",
-    "slowest_time_constant_s",
 ]
 
 

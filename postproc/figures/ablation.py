@@ -1,37 +1,31 @@
-"""Figures of the assumption ablation: each step's effect on Fig. 6 and Figs. 7-8."""
+"""Figures of the assumption ablation: each step's effect on Fig. 6 and Figs. 7-8.
+
+Each function takes an :class:`~porpoise.postproc.analysis.AblationLadder` and a vehicle name
+and returns a :class:`~porpoise.postproc.figures.DataFigure` (no tables: the ladder's own
+CSV files hold the numbers).
+"""
 
 from __future__ import annotations
 
-from pathlib import Path
+import numpy as np
+from matplotlib.figure import Figure
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from porpoise.postproc.ablation import AblationLadder, step_label  # noqa: E402
+from ..analysis import AblationLadder, step_label
+from ._files import DataFigure
 
 __all__ = ["ablation_amplitude_figure", "ablation_band_figure", "ablation_share_figure"]
 
 _STYLES = ("k-", "C0o-", "C1s--", "C2^-", "C3d--", "C4v-")
+_DPI = 110
 
 
-def _save(fig, path: Path) -> Path:
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
-
-
-def ablation_amplitude_figure(ladder: AblationLadder, out_dir: Path, vehicle: str) -> Path:
+def ablation_amplitude_figure(ladder: AblationLadder, vehicle: str) -> DataFigure:
     """Fig. 6 per step: pitch amplitude against input frequency, one panel per speed."""
     h = ladder.harmonic
     sel_v = np.array(h.vehicle) == vehicle
     speeds = np.unique(h.speed_m_s[sel_v])
-    fig, axes = plt.subplots(
-        1, speeds.size, figsize=(4.2 * speeds.size, 3.6), squeeze=False, sharey=True
-    )
+    fig = Figure(figsize=(4.2 * speeds.size, 3.6))
+    axes = fig.subplots(1, speeds.size, squeeze=False, sharey=True)
     for ax, speed in zip(axes[0], speeds, strict=True):
         sel = sel_v & (h.speed_m_s == speed)
         order = np.argsort(h.freq_hz[sel])
@@ -51,19 +45,19 @@ def ablation_amplitude_figure(ladder: AblationLadder, out_dir: Path, vehicle: st
     axes[0, 0].set_ylabel("pitch amplitude [mrad]")
     axes[0, 0].legend(fontsize=7)
     fig.suptitle(f"{vehicle}: ablation ladder on harmonic roads (Fig. 6 per step)", fontsize=10)
-    return _save(fig, Path(out_dir) / f"ablation_amplitude_{vehicle}.png")
+    fig.tight_layout()
+    return DataFigure(fig, dpi=_DPI)
 
 
-def ablation_share_figure(
-    ladder: AblationLadder, out_dir: Path, vehicle: str, top: int = 12
-) -> Path:
+def ablation_share_figure(ladder: AblationLadder, vehicle: str, top: int = 12) -> DataFigure:
     """Stacked contributions of each step for the cases with the largest difference."""
     h = ladder.harmonic
     sel = np.flatnonzero(np.array(h.vehicle) == vehicle)
     total = h.amplitude_rad[sel, -1] - h.amplitude_rad[sel, 0]
     pick = sel[np.argsort(-np.abs(total))[:top]]
     contrib = 1e3 * h.contribution_rad[pick]
-    fig, ax = plt.subplots(figsize=(9, 4.2))
+    fig = Figure(figsize=(9, 4.2))
+    ax = fig.add_subplot()
     x = np.arange(pick.size)
     pos = np.zeros(pick.size)
     neg = np.zeros(pick.size)
@@ -89,17 +83,17 @@ def ablation_share_figure(
     )
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3, axis="y")
-    return _save(fig, Path(out_dir) / f"ablation_share_{vehicle}.png")
+    fig.tight_layout()
+    return DataFigure(fig, dpi=_DPI)
 
 
-def ablation_band_figure(ladder: AblationLadder, out_dir: Path, vehicle: str) -> Path:
+def ablation_band_figure(ladder: AblationLadder, vehicle: str) -> DataFigure:
     """Figs. 7-8 per step: third-octave RMS of pitch angle and acceleration, per speed."""
     cases = sorted(
         (r for r in ladder.random if r.vehicle == vehicle), key=lambda r: (r.speed_m_s, r.seed)
     )
-    fig, axes = plt.subplots(
-        2, len(cases), figsize=(4.2 * len(cases), 6), squeeze=False, sharex=True
-    )
+    fig = Figure(figsize=(4.2 * len(cases), 6))
+    axes = fig.subplots(2, len(cases), squeeze=False, sharex=True)
     for k, r in enumerate(cases):
         x = np.arange(len(r.band_labels))
         for j, step in enumerate(r.steps):
@@ -115,4 +109,5 @@ def ablation_band_figure(ladder: AblationLadder, out_dir: Path, vehicle: str) ->
     axes[1, 0].set_ylabel("band RMS pitch acc. [rad/s²]")
     axes[0, 0].legend(fontsize=7)
     fig.suptitle(f"{vehicle}: ablation ladder on the random road (Figs. 7-8 per step)", fontsize=10)
-    return _save(fig, Path(out_dir) / f"ablation_bands_{vehicle}.png")
+    fig.tight_layout()
+    return DataFigure(fig, dpi=_DPI)

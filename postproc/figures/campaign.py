@@ -1,60 +1,39 @@
-"""Figures of a campaign analysis: simulation and linear model together (Figs. 2-3, 6-8).
+"""Figures of a campaign's cross-validation: simulation and linear model together (Figs. 2-3, 6-8).
 
-Each function takes a :class:`~postproc.campaign_analysis.CampaignAnalysis`, writes a PNG and
-the CSV of the data behind it into ``out_dir``, and returns the PNG path.
+Each function takes a :class:`~porpoise.postproc.analysis.CampaignAnalysis` and a vehicle
+name and returns a :class:`~porpoise.postproc.figures.DataFigure`: the figure and the table
+of what it draws.
 """
 
 from __future__ import annotations
 
-import csv
-from pathlib import Path
+import numpy as np
+from matplotlib import colormaps
+from matplotlib.figure import Figure
 
-import matplotlib
+from porpoise.models import transmittance
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from porpoise.models.linear import transmittance  # noqa: E402
-from porpoise.postproc.campaign_analysis import CampaignAnalysis  # noqa: E402
-from porpoise.postproc.liftoff import linear_force_ratio  # noqa: E402
+from ..analysis import CampaignAnalysis, linear_force_ratio
+from ._files import DataFigure, Table, panel_grid
 
 __all__ = [
-    "amplitude_curves",
-    "amplitude_ratio_map",
+    "sim_amplitude_figure",
+    "amplitude_ratio_map_figure",
     "band_rms_figure",
-    "liftoff_map",
+    "liftoff_map_figure",
     "pitch_psd_figure",
-    "write_all",
 ]
 
-
-def _write_csv(path: Path, header: list[str], rows) -> None:
-    with open(path, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(header)
-        for r in rows:
-            w.writerow([f"{x:.9g}" if isinstance(x, float) else x for x in r])
+_DPI = 110
 
 
-def _save(fig, path: Path) -> Path:
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
-
-
-def amplitude_curves(an: CampaignAnalysis, out_dir: Path, vehicle: str) -> Path:
+def sim_amplitude_figure(an: CampaignAnalysis, vehicle: str) -> DataFigure:
     """Fig. 6: steady pitch amplitude vs input frequency, one panel per speed, |T| A overlaid."""
     h = an.harmonic
     v = an.vehicles[vehicle]
     sel_v = np.array(h.vehicle) == vehicle
     speeds = np.unique(h.speed_m_s[sel_v])
-    ncol = min(4, speeds.size)
-    nrow = -(-speeds.size // ncol)
-    fig, axes = plt.subplots(
-        nrow, ncol, figsize=(3.4 * ncol, 2.6 * nrow), squeeze=False, sharex=True, sharey=True
-    )
+    fig, axes = panel_grid(speeds.size, (3.4, 2.6), sharex=True, sharey=True)
     rows = []
     amp = float(h.amplitude_m[sel_v][0])
     for ax, speed in zip(axes.flat, speeds, strict=False):
@@ -89,23 +68,19 @@ def amplitude_curves(an: CampaignAnalysis, out_dir: Path, vehicle: str) -> Path:
             (float(speed), float(fi), float(si), float(li), bool(lf))
             for fi, si, li, lf in zip(f, sim, h.lin_amplitude_rad[sel][order], lifted, strict=True)
         ]
-    for ax in axes.flat[speeds.size :]:
-        ax.set_visible(False)
     axes[0, 0].legend(fontsize=6)
     fig.supxlabel("input frequency [Hz]")
     fig.supylabel("pitch amplitude [mrad]")
     fig.suptitle(
         f"{vehicle}: steady pitch amplitude on harmonic roads of {1e3 * amp:g} mm", fontsize=10
     )
-    _write_csv(
-        out_dir / f"fig6_amplitude_{vehicle}.csv",
-        ["speed_m_s", "freq_hz", "sim_amplitude_rad", "lin_amplitude_rad", "lifted"],
-        rows,
-    )
-    return _save(fig, out_dir / f"fig6_amplitude_{vehicle}.png")
+    header = ("speed_m_s", "freq_hz", "sim_amplitude_rad", "lin_amplitude_rad", "lifted")
+    fig.tight_layout()
+    return DataFigure(fig, (Table(header, tuple(rows)),), dpi=_DPI)
 
 
 def _grid(h, sel, values):
+    """(speeds, frequencies, values on the frequency x speed grid) of the selected cases."""
     speeds = np.unique(h.speed_m_s[sel])
     freqs = np.unique(np.round(h.freq_hz[sel], 9))
     grid = np.full((freqs.size, speeds.size), np.nan)
@@ -114,14 +89,25 @@ def _grid(h, sel, values):
     return speeds, freqs, grid
 
 
-def amplitude_ratio_map(an: CampaignAnalysis, out_dir: Path, vehicle: str) -> Path:
+def _grid_table(header, speeds, freqs, *grids) -> Table:
+    """One row per (frequency, speed) cell: speed, frequency, then each grid's value."""
+    rows = tuple(
+        (float(s), float(f), *(float(g[i, j]) for g in grids))
+        for i, f in enumerate(freqs)
+        for j, s in enumerate(speeds)
+    )
+    return Table(tuple(header), rows)
+
+
+def amplitude_ratio_map_figure(an: CampaignAnalysis, vehicle: str) -> DataFigure:
     """Fig. 2 counterpart: simulated amplitude / A map beside |T|, and their ratio."""
     h = an.harmonic
     v = an.vehicles[vehicle]
     sel = np.array(h.vehicle) == vehicle
     speeds, freqs, sim = _grid(h, sel, h.sim_amplitude_rad / h.amplitude_m)
     lin = np.abs(transmittance(v, freqs[:, None], speeds[None, :]))
-    fig, axes = plt.subplots(1, 3, figsize=(14, 4.5), sharey=True)
+    fig = Figure(figsize=(14, 4.5))
+    axes = fig.subplots(1, 3, sharey=True)
     vmax = np.nanmax(lin)
     for ax, data, title in (
         (axes[0], lin, "linear |T| [rad/m]"),
@@ -138,20 +124,12 @@ def amplitude_ratio_map(an: CampaignAnalysis, out_dir: Path, vehicle: str) -> Pa
     axes[2].set_title("ratio MuJoCo / linear [-]")
     axes[2].set_xlabel("speed [m/s]")
     axes[0].set_ylabel("input frequency [Hz]")
-    rows = [
-        (float(s), float(f), float(sim[i, j]), float(lin[i, j]))
-        for i, f in enumerate(freqs)
-        for j, s in enumerate(speeds)
-    ]
-    _write_csv(
-        out_dir / f"fig2_amplitude_map_{vehicle}.csv",
-        ["speed_m_s", "freq_hz", "sim_gain_rad_m", "lin_gain_rad_m"],
-        rows,
-    )
-    return _save(fig, out_dir / f"fig2_amplitude_map_{vehicle}.png")
+    header = ("speed_m_s", "freq_hz", "sim_gain_rad_m", "lin_gain_rad_m")
+    fig.tight_layout()
+    return DataFigure(fig, (_grid_table(header, speeds, freqs, sim, lin),), dpi=_DPI)
 
 
-def liftoff_map(an: CampaignAnalysis, out_dir: Path, vehicle: str) -> Path:
+def liftoff_map_figure(an: CampaignAnalysis, vehicle: str) -> DataFigure:
     """Share of time a tyre is off the ground vs speed and frequency, with the linear onset."""
     h = an.harmonic
     v = an.vehicles[vehicle]
@@ -162,7 +140,8 @@ def liftoff_map(an: CampaignAnalysis, out_dir: Path, vehicle: str) -> Path:
     fs = np.linspace(freqs.min(), freqs.max(), 300)
     vs = np.linspace(speeds.min(), speeds.max(), 200)
     ratio = np.max(linear_force_ratio(v, fs[:, None], vs[None, :], amp), axis=-1)
-    fig, ax = plt.subplots(figsize=(8, 5))
+    fig = Figure(figsize=(8, 5))
+    ax = fig.add_subplot()
     m = ax.pcolormesh(
         speeds,
         freqs,
@@ -181,28 +160,17 @@ def liftoff_map(an: CampaignAnalysis, out_dir: Path, vehicle: str) -> Path:
         f"{vehicle}: tyre lift-off, road amplitude {1e3 * amp:g} mm\n"
         "colour: MuJoCo; line: linear model's dynamic tyre force = static load"
     )
-    rows = [
-        (float(s), float(f), float(grid[i, j]), float(np.max(linear_force_ratio(v, f, s, amp))))
-        for i, f in enumerate(freqs)
-        for j, s in enumerate(speeds)
-    ]
-    _write_csv(
-        out_dir / f"liftoff_map_{vehicle}.csv",
-        ["speed_m_s", "freq_hz", "sim_share_off_ground", "lin_force_ratio"],
-        rows,
-    )
-    return _save(fig, out_dir / f"liftoff_map_{vehicle}.png")
+    # Per cell, as drawn: the worse tyre's linear force ratio at the case's own (f, V).
+    lin = np.array([[np.max(linear_force_ratio(v, f, s, amp)) for s in speeds] for f in freqs])
+    header = ("speed_m_s", "freq_hz", "sim_share_off_ground", "lin_force_ratio")
+    fig.tight_layout()
+    return DataFigure(fig, (_grid_table(header, speeds, freqs, grid, lin),), dpi=_DPI)
 
 
-def band_rms_figure(an: CampaignAnalysis, out_dir: Path, vehicle: str, quantity: str) -> Path:
+def band_rms_figure(an: CampaignAnalysis, vehicle: str, quantity: str) -> DataFigure:
     """Figs. 7 (``quantity="pitch"``) and 8 (``"acc"``): third-octave RMS per speed."""
     cases = sorted((c for c in an.random if c.vehicle == vehicle), key=lambda c: c.speed_m_s)
-    n = len(cases)
-    ncol = min(4, n)
-    nrow = -(-n // ncol)
-    fig, axes = plt.subplots(
-        nrow, ncol, figsize=(3.6 * ncol, 2.9 * nrow), squeeze=False, sharex=True
-    )
+    fig, axes = panel_grid(len(cases), (3.6, 2.9), sharex=True)
     unit, scale, label = (
         ("mrad", 1e3, "pitch angle")
         if quantity == "pitch"
@@ -250,8 +218,6 @@ def band_rms_figure(an: CampaignAnalysis, out_dir: Path, vehicle: str, quantity:
             )
             for i in x
         ]
-    for ax in axes.flat[n:]:
-        ax.set_visible(False)
     axes[0, 0].legend(fontsize=7)
     fig.supxlabel("third-octave band centre [Hz]")
     fig.supylabel(f"band RMS {label} [{unit}]")
@@ -260,20 +226,17 @@ def band_rms_figure(an: CampaignAnalysis, out_dir: Path, vehicle: str, quantity:
         f"({100 * an.confidence:g} % intervals)",
         fontsize=10,
     )
-    name = "fig7_band_rms_pitch" if quantity == "pitch" else "fig8_band_rms_acc"
-    _write_csv(
-        out_dir / f"{name}_{vehicle}.csv",
-        ["speed_m_s", "band_hz", "sim_rms", "ci_lo", "ci_hi", "lin_rms"],
-        rows,
-    )
-    return _save(fig, out_dir / f"{name}_{vehicle}.png")
+    header = ("speed_m_s", "band_hz", "sim_rms", "ci_lo", "ci_hi", "lin_rms")
+    fig.tight_layout()
+    return DataFigure(fig, (Table(header, tuple(rows)),), dpi=_DPI)
 
 
-def pitch_psd_figure(an: CampaignAnalysis, out_dir: Path, vehicle: str) -> Path:
+def pitch_psd_figure(an: CampaignAnalysis, vehicle: str) -> DataFigure:
     """Fig. 3 counterpart: Welch PSD of pitch on the random road against |T|^2 G(f)."""
     cases = sorted((c for c in an.random if c.vehicle == vehicle), key=lambda c: c.speed_m_s)
-    fig, ax = plt.subplots(figsize=(8, 5))
-    colours = plt.cm.plasma(np.linspace(0, 0.9, len(cases)))
+    fig = Figure(figsize=(8, 5))
+    ax = fig.add_subplot()
+    colours = colormaps["plasma"](np.linspace(0, 0.9, len(cases)))
     rows = []
     for colour, c in zip(colours, cases, strict=True):
         ax.semilogy(
@@ -293,36 +256,6 @@ def pitch_psd_figure(an: CampaignAnalysis, out_dir: Path, vehicle: str) -> Path:
     )
     ax.legend(ncol=3, fontsize=7)
     ax.grid(alpha=0.3, which="both")
-    _write_csv(
-        out_dir / f"fig3_pitch_psd_{vehicle}.csv",
-        ["speed_m_s", "freq_hz", "sim_psd_rad2_hz", "lin_psd_rad2_hz"],
-        rows,
-    )
-    return _save(fig, out_dir / f"fig3_pitch_psd_{vehicle}.png")
-
-
-def write_all(an: CampaignAnalysis, out_dir) -> dict[str, Path]:
-    """Every figure of the analysis; returns {title: PNG path}."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    figs: dict[str, Path] = {}
-    for name in an.vehicles:
-        if an.harmonic is not None and name in an.harmonic.vehicle:
-            figs[f"Fig. 6 — pitch amplitude on harmonic roads ({name})"] = amplitude_curves(
-                an, out, name
-            )
-            figs[f"Fig. 2 — amplitude maps, simulation and linear ({name})"] = amplitude_ratio_map(
-                an, out, name
-            )
-            figs[f"Tyre lift-off map ({name})"] = liftoff_map(an, out, name)
-        if any(c.vehicle == name for c in an.random):
-            figs[f"Fig. 7 — third-octave RMS pitch angle ({name})"] = band_rms_figure(
-                an, out, name, "pitch"
-            )
-            figs[f"Fig. 8 — third-octave RMS pitch acceleration ({name})"] = band_rms_figure(
-                an, out, name, "acc"
-            )
-            figs[f"Fig. 3 — pitch PSD on the random road ({name})"] = pitch_psd_figure(
-                an, out, name
-            )
-    return figs
+    header = ("speed_m_s", "freq_hz", "sim_psd_rad2_hz", "lin_psd_rad2_hz")
+    fig.tight_layout()
+    return DataFigure(fig, (Table(header, tuple(rows)),), dpi=_DPI)

@@ -1,44 +1,28 @@
-"""Figures of the linear study (Figs. 2-5 of the paper), each PNG with its data as CSV beside it.
+"""Figures of the linear study (Figs. 2-5 of the paper).
 
-Every ``plot_*`` function consumes data objects of :mod:`postproc.linear_prediction` (it
-computes nothing of its own), writes ``<path>.png`` and the numbers drawn to ``<path>.csv``
-(or ``<path>_<part>.csv``), and returns the paths written. Matplotlib is used through
-:class:`matplotlib.figure.Figure` with the Agg canvas, so no global backend state is touched.
+Every function consumes data objects of :mod:`porpoise.postproc.analysis` (the
+:class:`~porpoise.postproc.analysis.FrequencySpeedMap` of the linear predictions; it computes
+nothing of its own) and returns a :class:`~porpoise.postproc.figures.DataFigure` with the
+numbers drawn as its tables.
 """
 
 from __future__ import annotations
-
-from pathlib import Path
 
 import numpy as np
 from matplotlib.colors import LogNorm
 from matplotlib.figure import Figure
 
-from .linear_prediction import FrequencySpeedMap
+from ..analysis import FrequencySpeedMap
+from ._files import DataFigure, Table
 
 __all__ = [
-    "plot_amplitude_curves",
-    "plot_amplitude_map",
-    "plot_comparison",
-    "plot_psd_map",
-    "write_csv",
+    "amplitude_curves_figure",
+    "amplitude_map_figure",
+    "comparison_figure",
+    "psd_map_figure",
 ]
 
-DPI = 120
-
-
-def write_csv(path: Path, header: list[str], columns) -> Path:
-    """Write equal-length columns as CSV with a one-line header (names carry the units)."""
-    data = np.column_stack([np.asarray(c, dtype=float) for c in columns])
-    np.savetxt(path, data, delimiter=",", header=",".join(header), comments="", fmt="%.10g")
-    return path
-
-
-def _save(fig: Figure, path: Path) -> Path:
-    """Write ``path`` + ".png" (``path`` is a stem: vehicle names may hold dots)."""
-    png = path.with_name(path.name + ".png")
-    fig.savefig(png, dpi=DPI)
-    return png
+_DPI = 120
 
 
 def _zero_lines(ax, wheelbase_m: float, f_max_hz: float, v_min_m_s: float) -> None:
@@ -80,27 +64,22 @@ def _map_figure(m: FrequencySpeedMap, resonance_hz: float, title: str, *, log: b
     return fig
 
 
-def plot_amplitude_map(m: FrequencySpeedMap, resonance_hz: float, path: Path) -> list[Path]:
+def amplitude_map_figure(m: FrequencySpeedMap, resonance_hz: float) -> DataFigure:
     """|T| against frequency and speed (Fig. 2) with the wheelbase zeros and the resonance."""
     fig = _map_figure(m, resonance_hz, f"{m.vehicle_name}: amplitude characteristic |T|", log=False)
-    csv = write_csv(
-        path.with_name(path.name + ".csv"), ["freq_hz", "speed_m_s", "gain_rad_m"], m.long_form().T
-    )
-    return [_save(fig, path), csv]
+    header = ("freq_hz", "speed_m_s", "gain_rad_m")
+    return DataFigure(fig, (Table.from_columns(header, m.long_form().T),), dpi=_DPI)
 
 
-def plot_psd_map(m: FrequencySpeedMap, resonance_hz: float, path: Path, road: str) -> list[Path]:
-    """Pitch PSD against frequency and speed on the random road (Fig. 3), log colour scale."""
+def psd_map_figure(m: FrequencySpeedMap, resonance_hz: float, road: str) -> DataFigure:
+    """Pitch PSD against frequency and speed on the random road ``road`` (a description;
+    Fig. 3), log colour scale."""
     fig = _map_figure(m, resonance_hz, f"{m.vehicle_name}: pitch PSD on {road}", log=True)
-    csv = write_csv(
-        path.with_name(path.name + ".csv"),
-        ["freq_hz", "speed_m_s", "pitch_psd_rad2_hz"],
-        m.long_form().T,
-    )
-    return [_save(fig, path), csv]
+    header = ("freq_hz", "speed_m_s", "pitch_psd_rad2_hz")
+    return DataFigure(fig, (Table.from_columns(header, m.long_form().T),), dpi=_DPI)
 
 
-def plot_amplitude_curves(m: FrequencySpeedMap, resonance_hz: float, path: Path) -> list[Path]:
+def amplitude_curves_figure(m: FrequencySpeedMap, resonance_hz: float) -> DataFigure:
     """|T| against frequency at the few speeds of ``m``, zeros marked, resonance line."""
     fig = Figure(figsize=(7.5, 4.5))
     fig.subplots_adjust(left=0.09, right=0.97, bottom=0.11, top=0.92)
@@ -122,18 +101,16 @@ def plot_amplitude_curves(m: FrequencySpeedMap, resonance_hz: float, path: Path)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     header = ["freq_hz"] + [f"gain_rad_m_at_{s:g}_m_s" for s in m.speed_m_s]
-    csv = write_csv(path.with_name(path.name + ".csv"), header, [m.freq_hz, *m.values.T])
-    return [_save(fig, path), csv]
+    return DataFigure(fig, (Table.from_columns(header, [m.freq_hz, *m.values.T]),), dpi=_DPI)
 
 
-def plot_comparison(
+def comparison_figure(
     title: str,
     at_resonance: dict[str, tuple[float, np.ndarray, np.ndarray]],
     curves: dict[str, FrequencySpeedMap],
-    path: Path,
-) -> list[Path]:
+) -> DataFigure:
     """Compare vehicles (Figs. 4-5): pitch PSD at each one's resonance against speed, and
-    pitch PSD against frequency at one speed.
+    pitch PSD against frequency at one speed; tables ``_vs_speed`` and ``_at_<V>_m_s``.
 
     Parameters
     ----------
@@ -168,14 +145,14 @@ def plot_comparison(
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=8)
     fig.suptitle(title)
-    csv1 = write_csv(
-        path.with_name(path.name + "_vs_speed.csv"),
+    vs_speed = Table.from_columns(
         ["speed_m_s"] + [f"pitch_psd_rad2_hz_{n}_at_{at_resonance[n][0]:.4f}_hz" for n in names],
         [speed] + [at_resonance[n][2] for n in names],
+        suffix="_vs_speed",
     )
-    csv2 = write_csv(
-        path.with_name(path.name + f"_at_{curve_speed:g}_m_s.csv"),
+    at_speed = Table.from_columns(
         ["freq_hz"] + [f"pitch_psd_rad2_hz_{n}" for n in curves],
         [freq] + [m.values[:, 0] for m in curves.values()],
+        suffix=f"_at_{curve_speed:g}_m_s",
     )
-    return [_save(fig, path), csv1, csv2]
+    return DataFigure(fig, (vs_speed, at_speed), dpi=_DPI)

@@ -1,36 +1,26 @@
-"""Figures of the sensitivity study, each PNG with its data as CSV beside it.
+"""Figures of the sensitivity study.
 
-The ``plot_*`` functions consume :class:`~postproc.sensitivity.Elasticities` and
-:class:`~postproc.sensitivity.Ranking` (they compute nothing), write ``<path>.png`` and
-``<path>.csv`` and return the paths written. Matplotlib through :class:`Figure` (Agg), no
-global state.
+The functions consume :class:`~porpoise.postproc.analysis.Elasticities` and
+:class:`~porpoise.postproc.analysis.Ranking` (they compute nothing) and return a
+:class:`~porpoise.postproc.figures.DataFigure`.
 """
 
 from __future__ import annotations
 
-import csv
-from pathlib import Path
-
 import numpy as np
 from matplotlib.figure import Figure
 
-from .linear_figures import write_csv
-from .sensitivity import Elasticities, Ranking
+from ..analysis import Elasticities, Ranking
+from ._files import DataFigure, Table
 
-__all__ = ["plot_elasticities", "plot_ranking", "write_ranking_csv"]
+__all__ = ["elasticities_figure", "ranking_figure", "ranking_table"]
 
-DPI = 120
-
-
-def _png(fig: Figure, path: Path) -> Path:
-    png = path.with_name(path.name + ".png")
-    fig.savefig(png, dpi=DPI)
-    return png
+_DPI = 120
 
 
-def plot_elasticities(e: Elasticities, path: Path) -> list[Path]:
+def elasticities_figure(e: Elasticities) -> DataFigure:
     """Elasticity of the peak pitch PSD and of the broadband pitch RMS against speed, one
-    line per parameter; CSV columns ``speed_m_s, peak_psd_<p>..., broadband_rms_<p>...``."""
+    line per parameter; table columns ``speed_m_s, peak_psd_<p>..., broadband_rms_<p>...``."""
     fig = Figure(figsize=(11.0, 4.8))
     fig.subplots_adjust(left=0.07, right=0.87, bottom=0.11, top=0.87, wspace=0.22)
     axes = fig.subplots(1, 2, sharex=True)
@@ -53,41 +43,33 @@ def plot_elasticities(e: Elasticities, path: Path) -> list[Path]:
         + [f"peak_psd_elasticity_{n}" for n in names]
         + [f"broadband_rms_elasticity_{n}" for n in names]
     )
-    csv_path = write_csv(
-        path.with_name(path.name + ".csv"),
-        header,
-        [e.speed_m_s, *e.peak_psd, *e.broadband_rms],
+    table = Table.from_columns(header, [e.speed_m_s, *e.peak_psd, *e.broadband_rms])
+    return DataFigure(fig, (table,), dpi=_DPI)
+
+
+def ranking_table(r: Ranking) -> Table:
+    """The ranking: rank, parameter, mean |E| of peak PSD and RMS, RMS rank."""
+    header = (
+        "rank",
+        "parameter",
+        "mean_abs_elasticity_peak_psd",
+        "mean_abs_elasticity_rms",
+        "rms_rank",
     )
-    return [_png(fig, path), csv_path]
-
-
-def write_ranking_csv(r: Ranking, path: Path) -> Path:
-    """The ranking as CSV: rank, parameter, mean |E| of peak PSD and RMS, RMS rank."""
-    with path.open("w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(
-            [
-                "rank",
-                "parameter",
-                "mean_abs_elasticity_peak_psd",
-                "mean_abs_elasticity_rms",
-                "rms_rank",
-            ]
+    rows = tuple(
+        (
+            i + 1,
+            p.value,
+            float(r.mean_abs_peak_psd[i]),
+            float(r.mean_abs_broadband_rms[i]),
+            int(r.rms_rank[i]),
         )
-        for i, p in enumerate(r.parameters):
-            w.writerow(
-                [
-                    i + 1,
-                    p.value,
-                    f"{r.mean_abs_peak_psd[i]:.6g}",
-                    f"{r.mean_abs_broadband_rms[i]:.6g}",
-                    int(r.rms_rank[i]),
-                ]
-            )
-    return path
+        for i, p in enumerate(r.parameters)
+    )
+    return Table(header, rows, float_format=".6g")
 
 
-def plot_ranking(r: Ranking, path: Path) -> list[Path]:
+def ranking_figure(r: Ranking) -> DataFigure:
     """Bar chart of mean |elasticity| over speed per parameter (peak PSD and RMS)."""
     fig = Figure(figsize=(7.5, 4.5))
     fig.subplots_adjust(left=0.1, right=0.97, bottom=0.12, top=0.9)
@@ -104,4 +86,4 @@ def plot_ranking(r: Ranking, path: Path) -> list[Path]:
     )
     ax.grid(alpha=0.3, axis="y")
     ax.legend(fontsize=8)
-    return [_png(fig, path), write_ranking_csv(r, path.with_name(path.name + ".csv"))]
+    return DataFigure(fig, (ranking_table(r),), dpi=_DPI)

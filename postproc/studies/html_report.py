@@ -9,9 +9,10 @@ from pathlib import Path
 
 import numpy as np
 
-from porpoise.models.linear import coupling_coefficient, modes
-from porpoise.postproc.campaign_analysis import CampaignAnalysis
-from porpoise.postproc.metrics import case_metrics, overall_metrics, verdict
+from porpoise.models import coupling_coefficient, modes
+from porpoise.sim import CampaignConfig
+
+from ..analysis import CampaignAnalysis, case_metrics, overall_metrics, verdict
 
 __all__ = ["write_report"]
 
@@ -88,8 +89,9 @@ def _vehicle_section(an: CampaignAnalysis) -> str:
     )
 
 
-def _campaign_section(an: CampaignAnalysis) -> str:
-    c = an.campaign
+def _campaign_section(config: CampaignConfig) -> str:
+    """The campaign's settings as listed in ``results.h5`` (its post-processing aside)."""
+    c = config.to_attrs()
     items = [
         f"<li>{html.escape(k)}: {html.escape(str(v))}</li>"
         for k, v in c.items()
@@ -132,7 +134,7 @@ def _random_tables(an: CampaignAnalysis) -> str:
     out.append(
         f"<p>Shaded: longer than the record used ({cases[0].record_s:.0f} s after the "
         "transient). Degrees of freedom from the linear PSD's shape in each band and the "
-        "Hann window (postproc.confidence).</p>"
+        "Hann window (postproc.analysis.confidence).</p>"
     )
     out.append(f"<table><tr><th>case \\ band [Hz]</th>{head}</tr>")
     out += [row(c, c.required_record_s, c.required_record_s > c.record_s) for c in cases]
@@ -142,6 +144,7 @@ def _random_tables(an: CampaignAnalysis) -> str:
 
 def write_report(
     an: CampaignAnalysis,
+    config: CampaignConfig,
     figures: dict[str, Path],
     path,
     *,
@@ -154,6 +157,8 @@ def write_report(
     Parameters
     ----------
     an : CampaignAnalysis
+    config : CampaignConfig
+        The campaign: its name, description and settings head the page.
     figures : dict {caption: PNG path}
         Embedded in this order.
     path : output HTML path
@@ -166,10 +171,10 @@ def write_report(
     m = overall_metrics(an)
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'>",
-        f"<title>porpoise report: {html.escape(an.campaign.get('name', ''))}</title>",
+        f"<title>porpoise report: {html.escape(config.name)}</title>",
         f"<style>{_CSS}</style></head><body>",
-        f"<h1>porpoise cross-validation report: {html.escape(an.campaign.get('name', ''))}</h1>",
-        f"<p>{html.escape(an.campaign.get('description', ''))}</p>",
+        f"<h1>porpoise cross-validation report: {html.escape(config.name)}</h1>",
+        f"<p>{html.escape(config.description)}</p>",
         f"<p>Generated {_dt.datetime.now(_dt.UTC).strftime('%Y-%m-%d %H:%M UTC')} by porpoise "
         f"{html.escape(code_version)}. MuJoCo rigid body on unilateral Kelvin-Voigt tyres "
         "(they leave the road when they would pull) against the paper's linear spectral "
@@ -180,7 +185,7 @@ def write_report(
         "<h2>Vehicle</h2>",
         _vehicle_section(an),
         "<h2>Campaign</h2>",
-        _campaign_section(an),
+        _campaign_section(config),
     ]
     if timings:
         parts.append(
@@ -213,16 +218,16 @@ def write_report(
                 ],
                 [
                     [
-                        s["vehicle"],
-                        s["speed_m_s"],
-                        s["sim_peak_hz"],
-                        s["lin_peak_hz"],
-                        s["shift_hz"],
-                        "yes" if s["lifted"] else "no",
+                        s.vehicle,
+                        s.speed_m_s,
+                        s.sim_peak_hz,
+                        s.lin_peak_hz,
+                        s.shift_hz,
+                        "yes" if s.lifted else "no",
                     ]
                     for s in shifts
                 ],
-                ["lift" if s["lifted"] else "" for s in shifts],
+                ["lift" if s.lifted else "" for s in shifts],
             )
         )
     if an.random:

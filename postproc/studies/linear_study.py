@@ -1,7 +1,8 @@
 """The linear study of the paper's section 3 for a set of vehicles: maps, comparisons, tables.
 
-:func:`run_linear_study` computes everything with :mod:`postproc.linear_prediction`, has
-:mod:`postproc.linear_figures` write it, and returns a :class:`LinearStudyResult`. Files in
+:func:`run_linear_study` computes everything with the linear predictions of
+:mod:`porpoise.postproc.analysis`, draws it with :mod:`porpoise.postproc.figures`, writes it,
+and returns a :class:`LinearStudyResult`. Files in
 the output folder (``<name>`` is each vehicle's name):
 
 - ``amplitude_map_<name>.png/.csv``: |T| against frequency and speed (Fig. 2);
@@ -22,16 +23,24 @@ from pathlib import Path
 import numpy as np
 
 from porpoise.models import Vehicle, load_vehicle
-from porpoise.roads.iso8608 import RoadSpectrum
+from porpoise.roads import RoadSpectrum
 
-from . import linear_figures as figs
-from .linear_prediction import (
+from ..analysis import (
     PeakTable,
     amplitude_map,
     peak_table,
     pitch_psd,
     pitch_psd_map,
     predict_band_rms,
+)
+from ..figures import (
+    Table,
+    amplitude_curves_figure,
+    amplitude_map_figure,
+    comparison_figure,
+    psd_map_figure,
+    save_figure,
+    write_table,
 )
 
 __all__ = ["COMPARISONS", "LinearStudyResult", "StudyGrid", "format_table", "run_linear_study"]
@@ -143,7 +152,7 @@ def _table_files(t: PeakTable, out: Path) -> list[Path]:
         np.full(n, t.pitch_hz),
         np.full(n, t.coupling_s),
     ]
-    return [figs.write_csv(out / f"table_{t.vehicle_name}.csv", header, cols)]
+    return [write_table(Table.from_columns(header, cols), out / f"table_{t.vehicle_name}.csv")]
 
 
 def _band_file(vehicle: Vehicle, road: RoadSpectrum, speeds, out: Path) -> Path:
@@ -163,7 +172,7 @@ def _band_file(vehicle: Vehicle, road: RoadSpectrum, speeds, out: Path) -> Path:
         pred.pitch_rms_rad.ravel(),
         pred.pitch_acceleration_rms_rad_s2.ravel(),
     ]
-    return figs.write_csv(out / f"band_rms_{vehicle.name}.csv", header, cols)
+    return write_table(Table.from_columns(header, cols), out / f"band_rms_{vehicle.name}.csv")
 
 
 _SUMMARY = (
@@ -217,13 +226,17 @@ def run_linear_study(
     for v in vehicles:
         t = tables[v.name] = peak_table(v, grid.table_speed_m_s)
         amap = amplitude_map(v, grid.freq_hz, grid.speed_m_s)
-        files += figs.plot_amplitude_map(amap, t.resonance_hz, out / f"amplitude_map_{v.name}")
+        files += save_figure(
+            amplitude_map_figure(amap, t.resonance_hz), out / f"amplitude_map_{v.name}"
+        )
         curves = amplitude_map(v, grid.freq_hz, np.asarray(grid.curve_speed_m_s))
-        files += figs.plot_amplitude_curves(
-            curves, t.resonance_hz, out / f"amplitude_curves_{v.name}"
+        files += save_figure(
+            amplitude_curves_figure(curves, t.resonance_hz), out / f"amplitude_curves_{v.name}"
         )
         pmap = pitch_psd_map(v, road, grid.freq_hz, grid.speed_m_s)
-        files += figs.plot_psd_map(pmap, t.resonance_hz, out / f"pitch_psd_map_{v.name}", road_text)
+        files += save_figure(
+            psd_map_figure(pmap, t.resonance_hz, road_text), out / f"pitch_psd_map_{v.name}"
+        )
         files += _table_files(t, out)
         files.append(_band_file(v, road, grid.table_speed_m_s, out))
     by_name = {v.name: v for v in vehicles}
@@ -237,8 +250,9 @@ def run_linear_study(
             psd = pitch_psd(v, road, f_res, grid.resonance_speed_m_s)
             at_res[v.name] = (f_res, grid.resonance_speed_m_s, psd)
             curves[v.name] = pitch_psd_map(v, road, grid.freq_hz, [grid.comparison_speed_m_s])
-        files += figs.plot_comparison(
-            f"{title}; road {road_text}", at_res, curves, out / f"comparison_{key}"
+        files += save_figure(
+            comparison_figure(f"{title}; road {road_text}", at_res, curves),
+            out / f"comparison_{key}",
         )
     ordered = [tables[n] for n in names]
     files.append(_summary_file(ordered, out))

@@ -1,4 +1,5 @@
-"""The linear elasticities of :mod:`postproc.sensitivity`, checked by MuJoCo rides.
+"""The linear elasticities of :mod:`porpoise.postproc.analysis.sensitivity`, checked by MuJoCo
+rides.
 
 For one parameter (or a group changed together, e.g. c1 and c2) at one speed,
 :func:`simulated_elasticity` rides the vehicle with the parameter times (1 + r) and divided
@@ -36,15 +37,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from porpoise.models import Vehicle
-from porpoise.models.linear import transmittance
-from porpoise.roads import RandomRoad, RoadSpectrum
-from porpoise.roads.random_road import Amplitudes
-from porpoise.sim.ride import DEFAULT_OUTPUT_RATE_HZ, RideConfig, run_rides
+from porpoise.models import Vehicle, slowest_time_constant_s, transmittance
+from porpoise.roads import Amplitudes, RandomRoad, RoadSpectrum
+from porpoise.sim import DEFAULT_OUTPUT_RATE_HZ, RideConfig, run_rides
 
-from .sensitivity import Parameter, central_elasticity, perturbed, ride_quantities
-from .steady_state import slowest_time_constant_s
-from .third_octave import ThirdOctaveBands, band_rms_from_signal
+from ..analysis import (
+    Parameter,
+    ThirdOctaveBands,
+    band_rms_from_signal,
+    central_elasticity,
+    perturbed,
+    ride_quantities,
+)
 
 __all__ = ["SimulatedElasticity", "simulated_elasticity"]
 

@@ -1,8 +1,9 @@
 """The sensitivity study of one vehicle: elasticities, ranking, simulation check, verdict.
 
-:func:`run_sensitivity_study` computes with :mod:`postproc.sensitivity` and
-:mod:`postproc.sensitivity_sim`, writes with :mod:`postproc.sensitivity_figures`, and returns
-a :class:`SensitivityStudy`. Files in the output folder (``<name>`` the vehicle's name):
+:func:`run_sensitivity_study` computes with the elasticities of
+:mod:`porpoise.postproc.analysis` and the MuJoCo check of :mod:`.sensitivity_sim`, draws with
+:mod:`porpoise.postproc.figures`, writes, and returns a :class:`SensitivityStudy`. Files in
+the output folder (``<name>`` the vehicle's name):
 
 - ``elasticities_<name>.png/.csv``: elasticities against speed (peak PSD, broadband RMS);
 - ``ranking_<name>.png/.csv``: mean |elasticity| per parameter, ranked;
@@ -21,13 +22,19 @@ from pathlib import Path
 import numpy as np
 
 from porpoise.models import Vehicle
-from porpoise.roads.iso8608 import RoadSpectrum
+from porpoise.roads import RoadSpectrum
 
-from . import sensitivity_figures as figs
-from .sensitivity import Elasticities, Parameter, Ranking, elasticities
+from ..analysis import Elasticities, Parameter, Ranking, elasticities
+from ..figures import elasticities_figure, ranking_figure, save_figure
 from .sensitivity_sim import SimulatedElasticity, simulated_elasticity
 
-__all__ = ["SIM_POINTS", "SensitivityStudy", "paper_verdict", "run_sensitivity_study"]
+__all__ = [
+    "SIM_POINTS",
+    "SensitivityStudy",
+    "format_simulation",
+    "paper_verdict",
+    "run_sensitivity_study",
+]
 
 P = Parameter
 #: Parameters (groups) and speeds [m/s] of the simulation check: J, the tyre damping of
@@ -196,8 +203,8 @@ def run_sensitivity_study(
     )
     verdict = paper_verdict(e)
     name = vehicle.name
-    files = figs.plot_elasticities(e, out / f"elasticities_{name}")
-    files += figs.plot_ranking(ranking, out / f"ranking_{name}")
+    files = save_figure(elasticities_figure(e), out / f"elasticities_{name}")
+    files += save_figure(ranking_figure(ranking), out / f"ranking_{name}")
     files += _write_tables(e, out)
     files.append(_write_sim(sims, out / f"simulation_check_{name}.csv"))
     text = out / f"verdict_{name}.txt"

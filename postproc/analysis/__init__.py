@@ -1,0 +1,179 @@
+"""Analysis: what the rides and the linear model mean, as data objects.
+
+Every function here takes arrays and typed values (vehicles, roads, bands, confidence levels)
+and returns data objects; nothing reads or writes files, runs a ride or draws. Only
+:mod:`porpoise.models`, :mod:`porpoise.roads`, numpy and scipy are imported
+(tests/test_postproc_layout.py).
+
+Steady state (:mod:`~postproc.analysis.steady_state`)
+======================================================
+- :func:`fit_steady_sine` -- steady-state amplitude and phase at a known frequency after the
+  transient -> :class:`SineFit`; :class:`SteadyStateError` when it has not converged.
+- :func:`settling_time_s` -- transient to drop: input periods and slowest time constants.
+
+Third-octave bands and confidence (:mod:`~postproc.analysis.third_octave`, ``confidence``)
+==========================================================================================
+- :class:`ThirdOctaveBands` -- IEC 61260-1 base-10 bands.
+- :func:`band_rms_from_psd`, :func:`band_rms_from_function`, :func:`band_rms_from_signal` --
+  band RMS of a PSD grid, a PSD function or a time series (exact Parseval).
+- :func:`band_dof`, :func:`band_rms_confidence` -> :class:`BandConfidence`,
+  :func:`record_length_for_rms_error_s` -- chi-square confidence of band RMS values.
+
+The linear model's predictions (:mod:`~postproc.analysis.linear_prediction`, ``liftoff``)
+=========================================================================================
+- :func:`pitch_psd`, :func:`pitch_acceleration_psd` -- eq. (6) on a road spectrum.
+- :func:`predict_band_rms` -> :class:`BandPrediction`; :func:`amplitude_map`,
+  :func:`pitch_psd_map` -> :class:`FrequencySpeedMap`; :func:`peak_table` ->
+  :class:`PeakTable`.
+- :func:`linear_force_ratio`, :func:`linear_onset_amplitude_m` -- predicted lift-off onset.
+
+One ride (:mod:`~postproc.analysis.ride_summary`)
+=================================================
+- :func:`summarize_ride` -> :class:`RideSummary` -- pitch RMS, steady amplitude, time off the
+  ground.
+
+Cross-validation of a campaign (:mod:`~postproc.analysis.cross_validation`, ``metrics``)
+========================================================================================
+- :func:`compare_harmonic` -> one-row :class:`HarmonicTable` (:meth:`HarmonicTable.concatenate`
+  stacks them); :func:`compare_random` -> :class:`RandomCase`; both take a
+  :class:`LiftOffRecord` of the ride.
+- :class:`CampaignAnalysis` -- the campaign's cases together; :meth:`~CampaignAnalysis.peak_shift`
+  -> :class:`PeakShift`.
+- :func:`case_metrics` -> :class:`CaseMetric` (the rows of ``summary.csv``),
+  :func:`overall_metrics` -> :class:`OverallMetrics`, :func:`verdict`;
+  :data:`AMPLITUDE_RTOL`.
+
+Assumption ablation (:mod:`~postproc.analysis.ablation`)
+========================================================
+- :func:`build_ladder` -> :class:`AblationLadder` (:class:`HarmonicLadder`,
+  :class:`RandomLadder`); :func:`ladder_sentences`; :func:`step_label`, :data:`STEP_LABELS`.
+
+Sensitivity (:mod:`~postproc.analysis.sensitivity`)
+===================================================
+- :func:`elasticities` -> :class:`Elasticities` (:meth:`~Elasticities.ranking` ->
+  :class:`Ranking`) for each :class:`Parameter`; :func:`speed_elasticity`.
+- :func:`ride_quantities` -> :class:`RideQuantities`, :func:`central_elasticity`,
+  :func:`perturbed`, :func:`coupling_family`, :func:`coupling_scale`,
+  :data:`DEFAULT_LOG_STEP`.
+"""
+
+from .ablation import (
+    STEP_LABELS,
+    AblationLadder,
+    HarmonicLadder,
+    RandomLadder,
+    build_ladder,
+    ladder_sentences,
+    step_label,
+)
+from .confidence import (
+    BandConfidence,
+    band_dof,
+    band_rms_confidence,
+    record_length_for_rms_error_s,
+)
+from .cross_validation import (
+    AMPLITUDE_RTOL,
+    CampaignAnalysis,
+    HarmonicTable,
+    LiftOffRecord,
+    PeakShift,
+    RandomCase,
+    compare_harmonic,
+    compare_random,
+)
+from .liftoff import linear_force_ratio, linear_onset_amplitude_m
+from .linear_prediction import (
+    BandPrediction,
+    FrequencySpeedMap,
+    PeakTable,
+    amplitude_map,
+    peak_table,
+    pitch_acceleration_psd,
+    pitch_psd,
+    pitch_psd_map,
+    predict_band_rms,
+)
+from .metrics import CaseMetric, OverallMetrics, case_metrics, overall_metrics, verdict
+from .ride_summary import RideSummary, summarize_ride
+from .sensitivity import (
+    DEFAULT_LOG_STEP,
+    Elasticities,
+    Parameter,
+    Ranking,
+    RideQuantities,
+    central_elasticity,
+    coupling_family,
+    coupling_scale,
+    elasticities,
+    perturbed,
+    ride_quantities,
+    speed_elasticity,
+)
+from .steady_state import SineFit, SteadyStateError, fit_steady_sine, settling_time_s
+from .third_octave import (
+    ThirdOctaveBands,
+    band_rms_from_function,
+    band_rms_from_psd,
+    band_rms_from_signal,
+)
+
+__all__ = [
+    "AMPLITUDE_RTOL",
+    "DEFAULT_LOG_STEP",
+    "STEP_LABELS",
+    "AblationLadder",
+    "BandConfidence",
+    "BandPrediction",
+    "CampaignAnalysis",
+    "CaseMetric",
+    "Elasticities",
+    "FrequencySpeedMap",
+    "HarmonicLadder",
+    "HarmonicTable",
+    "LiftOffRecord",
+    "OverallMetrics",
+    "Parameter",
+    "PeakShift",
+    "PeakTable",
+    "RandomCase",
+    "RandomLadder",
+    "Ranking",
+    "RideQuantities",
+    "RideSummary",
+    "SineFit",
+    "SteadyStateError",
+    "ThirdOctaveBands",
+    "amplitude_map",
+    "band_dof",
+    "band_rms_confidence",
+    "band_rms_from_function",
+    "band_rms_from_psd",
+    "band_rms_from_signal",
+    "build_ladder",
+    "case_metrics",
+    "central_elasticity",
+    "compare_harmonic",
+    "compare_random",
+    "coupling_family",
+    "coupling_scale",
+    "elasticities",
+    "fit_steady_sine",
+    "ladder_sentences",
+    "linear_force_ratio",
+    "linear_onset_amplitude_m",
+    "overall_metrics",
+    "peak_table",
+    "perturbed",
+    "pitch_acceleration_psd",
+    "pitch_psd",
+    "pitch_psd_map",
+    "predict_band_rms",
+    "record_length_for_rms_error_s",
+    "ride_quantities",
+    "settling_time_s",
+    "speed_elasticity",
+    "step_label",
+    "summarize_ride",
+    "verdict",
+]

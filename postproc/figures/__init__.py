@@ -1,0 +1,74 @@
+"""Figures: analysis data objects in, matplotlib figures with their numbers out.
+
+Every figure function takes data objects of :mod:`porpoise.postproc.analysis` and returns a
+:class:`DataFigure`: a :class:`matplotlib.figure.Figure` (built directly, no pyplot state, no
+backend selection) and the :class:`Table` of each set of numbers it draws.
+:func:`save_figure` writes ``<stem>.png`` and the tables as CSV beside it. Only
+:mod:`porpoise.models`, the analysis face and matplotlib are imported
+(tests/test_postproc_layout.py).
+
+Figures and their data (:mod:`~postproc.figures._files`)
+========================================================
+- :class:`DataFigure`, :class:`Table`; :func:`save_figure`, :func:`write_table`;
+  :func:`panel_grid` (panels in rows of four).
+
+The linear study, Figs. 2-5 (:mod:`~postproc.figures.linear`)
+=============================================================
+- :func:`amplitude_map_figure` (Fig. 2), :func:`psd_map_figure` (Fig. 3),
+  :func:`amplitude_curves_figure`, :func:`comparison_figure` (Figs. 4-5).
+
+A campaign against the linear model (:mod:`~postproc.figures.campaign`)
+=======================================================================
+- :func:`sim_amplitude_figure` (Fig. 6), :func:`amplitude_ratio_map_figure` (Fig. 2 counterpart),
+  :func:`liftoff_map_figure`, :func:`band_rms_figure` (Figs. 7-8), :func:`pitch_psd_figure`
+  (Fig. 3 counterpart).
+
+The assumption ablation (:mod:`~postproc.figures.ablation`)
+===========================================================
+- :func:`ablation_amplitude_figure`, :func:`ablation_share_figure`,
+  :func:`ablation_band_figure`.
+
+Sensitivity (:mod:`~postproc.figures.sensitivity`)
+==================================================
+- :func:`elasticities_figure`, :func:`ranking_figure`, :func:`ranking_table`.
+"""
+
+from ._files import DataFigure, Table, panel_grid, save_figure, write_table
+from .ablation import ablation_amplitude_figure, ablation_band_figure, ablation_share_figure
+from .campaign import (
+    amplitude_ratio_map_figure,
+    band_rms_figure,
+    liftoff_map_figure,
+    pitch_psd_figure,
+    sim_amplitude_figure,
+)
+from .linear import (
+    amplitude_curves_figure,
+    amplitude_map_figure,
+    comparison_figure,
+    psd_map_figure,
+)
+from .sensitivity import elasticities_figure, ranking_figure, ranking_table
+
+__all__ = [
+    "DataFigure",
+    "Table",
+    "ablation_amplitude_figure",
+    "ablation_band_figure",
+    "ablation_share_figure",
+    "sim_amplitude_figure",
+    "amplitude_curves_figure",
+    "amplitude_map_figure",
+    "amplitude_ratio_map_figure",
+    "band_rms_figure",
+    "comparison_figure",
+    "elasticities_figure",
+    "liftoff_map_figure",
+    "panel_grid",
+    "pitch_psd_figure",
+    "psd_map_figure",
+    "ranking_figure",
+    "ranking_table",
+    "save_figure",
+    "write_table",
+]

@@ -1,0 +1,110 @@
+"""What every figure module shares: a figure with the numbers it draws, written as PNG + CSV.
+
+A figure function returns a :class:`DataFigure`; :func:`save_figure` writes ``<stem>.png``
+and each of its tables as ``<stem><suffix>.csv`` beside it. ``stem`` is a path without
+suffix (vehicle names may hold dots, so no ``with_suffix``).
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+__all__ = ["DataFigure", "Table", "panel_grid", "save_figure", "write_table"]
+
+
+@dataclass(frozen=True)
+class Table:
+    """The numbers behind a figure, one CSV file.
+
+    Attributes
+    ----------
+    header : tuple of str
+        Column names (they carry the units).
+    rows : tuple of tuple
+        Cells; floats are written with ``float_format``, anything else as ``str``.
+    float_format : str
+        Format spec of a float cell, e.g. ``".9g"``.
+    suffix : str
+        File name part after the figure's stem ("" -> ``<stem>.csv``).
+    """
+
+    header: tuple[str, ...]
+    rows: tuple[tuple, ...]
+    float_format: str = ".9g"
+    suffix: str = ""
+
+    @classmethod
+    def from_columns(cls, header, columns, float_format: str = ".10g", suffix: str = "") -> Table:
+        """A table of equal-length numeric columns (each converted to float)."""
+        data = np.column_stack([np.asarray(c, dtype=float) for c in columns])
+        return cls(tuple(header), tuple(tuple(r) for r in data.tolist()), float_format, suffix)
+
+
+@dataclass(frozen=True)
+class DataFigure:
+    """A drawn figure and the tables of what it shows.
+
+    Attributes
+    ----------
+    figure : matplotlib.figure.Figure
+        Laid out at its own dpi (matplotlib's default, 100: text and tick spacing as drawn).
+    tables : tuple of Table
+    dpi : float
+        Resolution of the PNG [dots per inch].
+    """
+
+    figure: Figure
+    tables: tuple[Table, ...] = ()
+    dpi: float = 100.0
+
+
+def panel_grid(n: int, panel_in: tuple[float, float], **subplots) -> tuple:
+    """A figure of ``n`` panels in rows of at most four, and its axes.
+
+    Parameters
+    ----------
+    n : int
+        Panels wanted; the unused cells of the last row are hidden.
+    panel_in : (float, float)
+        Width and height of one panel [inch].
+    **subplots
+        Passed to :meth:`Figure.subplots` (``sharex``, ``sharey``).
+
+    Returns
+    -------
+    fig : Figure
+    axes : (nrow, ncol) ndarray of Axes
+    """
+    ncol = min(4, n)
+    nrow = -(-n // ncol)
+    fig = Figure(figsize=(panel_in[0] * ncol, panel_in[1] * nrow))
+    axes = fig.subplots(nrow, ncol, squeeze=False, **subplots)
+    for ax in axes.flat[n:]:
+        ax.set_visible(False)
+    return fig, axes
+
+
+def write_table(table: Table, path: Path) -> Path:
+    """Write ``table`` as CSV to ``path`` and return it."""
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(table.header)
+        for r in table.rows:
+            w.writerow([format(x, table.float_format) if isinstance(x, float) else x for x in r])
+    return path
+
+
+def save_figure(drawn: DataFigure, stem: Path) -> list[Path]:
+    """Write ``<stem>.png`` and each table as ``<stem><suffix>.csv``; return the paths, PNG
+    first."""
+    stem = Path(stem)
+    png = stem.with_name(stem.name + ".png")
+    drawn.figure.savefig(png, dpi=drawn.dpi)
+    return [png] + [
+        write_table(t, stem.with_name(stem.name + t.suffix + ".csv")) for t in drawn.tables
+    ]

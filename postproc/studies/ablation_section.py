@@ -1,0 +1,160 @@
+"""The assumption ablation's part of a campaign report: the ladder, its CSV files and figures.
+
+The ladder itself (matching the steps' cases, contributions and shares) is
+:func:`porpoise.postproc.analysis.build_ladder`; here each step is analysed from the store,
+the ladder written as ``ablation_harmonic.csv`` / ``ablation_random.csv``, drawn, and told
+in sentences for the report.
+"""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from porpoise.sim import CampaignConfig, ResultsStore
+
+from ..analysis import AblationLadder, build_ladder, ladder_sentences
+from ..figures import (
+    ablation_amplitude_figure,
+    ablation_band_figure,
+    ablation_share_figure,
+    save_figure,
+)
+from .campaign_store import analyse_cases
+
+__all__ = ["ablation_section", "write_ladder_csv"]
+
+
+def ablation_section(
+    store: ResultsStore, config: CampaignConfig, fig_dir: Path, figures: dict
+) -> tuple[str, str]:
+    """The assumption ladder: each step analysed against the linear model, then stacked.
+
+    Writes the ladder's CSV files and figures into ``fig_dir``, adds the figures to
+    ``figures`` ({caption: PNG path}) and returns the report section (title, text).
+    """
+    analyses = [
+        (step, analyse_cases(store, cases, config.postproc))
+        for step, cases in config.step_cases().items()
+    ]
+    ladder = build_ladder(analyses)
+    write_ladder_csv(ladder, fig_dir)
+    for name in analyses[0][1].vehicles:
+        if ladder.harmonic is not None:
+            figures[f"Ablation: pitch amplitude per step ({name})"] = save_figure(
+                ablation_amplitude_figure(ladder, name), fig_dir / f"ablation_amplitude_{name}"
+            )[0]
+            figures[f"Ablation: contribution of each step ({name})"] = save_figure(
+                ablation_share_figure(ladder, name), fig_dir / f"ablation_share_{name}"
+            )[0]
+        if any(r.vehicle == name for r in ladder.random):
+            figures[f"Ablation: third-octave RMS per step ({name})"] = save_figure(
+                ablation_band_figure(ladder, name), fig_dir / f"ablation_bands_{name}"
+            )[0]
+    text = ["Steps: " + " -> ".join(ladder.steps), ""]
+    h = ladder.harmonic
+    if h is not None:
+        largest = np.max(np.abs(h.contribution_rad), axis=0)
+        text.append(
+            "Largest change of a harmonic pitch amplitude made by each step: "
+            + ", ".join(
+                f"{name} {1e3 * x:.3g} mrad"
+                for name, x in zip(ladder.steps[1:], largest, strict=True)
+            )
+            + "."
+        )
+        if "unsprung_mass" in ladder.steps:
+            text.append(
+                "unsprung_mass: the axles of an unsprung vehicle are rigid with the body; with "
+                "the file's m, J and centre of gravity kept as totals (models.mjcf) they change "
+                "nothing in bounce and pitch, which the step confirms."
+            )
+        text.append("")
+    text += ladder_sentences(ladder, top=5)
+    for r in ladder.random:
+        q = r.broadband_pitch_rms_rad()
+        text.append(
+            f"{r.vehicle} at {r.speed_m_s:g} m/s, random road: broadband pitch RMS per "
+            "step "
+            + " -> ".join(f"{name} {1e3 * x:.2f}" for name, x in zip(ladder.steps, q, strict=True))
+            + " mrad; tyres off the ground "
+            + " -> ".join(f"{100 * np.max(o):.1f} %" for o in r.share_off_ground[1:])
+            + "."
+        )
+    h = ladder.harmonic
+    if h is not None:
+        text += [
+            "",
+            "Harmonic cases, pitch amplitude [mrad] per step:",
+            "V [m/s]  f [Hz]  " + "  ".join(f"{s:>17s}" for s in ladder.steps),
+        ]
+        for i in np.argsort(-np.abs(h.amplitude_rad[:, -1] - h.amplitude_rad[:, 0]))[:15]:
+            text.append(
+                f"{h.speed_m_s[i]:7g}  {h.freq_hz[i]:6.2f}  "
+                + "  ".join(f"{1e3 * x:17.2f}" for x in h.amplitude_rad[i])
+            )
+    return ("Assumption ablation: which neglected effect causes which difference", "\n".join(text))
+
+
+def write_ladder_csv(ladder: AblationLadder, out_dir: Path) -> list[Path]:
+    """The ladder as CSV: harmonic amplitudes per step, random band RMS per step."""
+    out_dir = Path(out_dir)
+    files = []
+    h = ladder.harmonic
+    if h is not None:
+        p = out_dir / "ablation_harmonic.csv"
+        with open(p, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(
+                [
+                    "vehicle",
+                    "speed_m_s",
+                    "freq_hz",
+                    *[f"amplitude_rad_{s}" for s in ladder.steps],
+                    *[f"share_{s}" for s in ladder.steps[1:]],
+                ]
+            )
+            for i in range(len(h.vehicle)):
+                w.writerow(
+                    [
+                        h.vehicle[i],
+                        f"{h.speed_m_s[i]:g}",
+                        f"{h.freq_hz[i]:.6g}",
+                        *[f"{x:.9g}" for x in h.amplitude_rad[i]],
+                        *[f"{x:.6g}" for x in h.share[i]],
+                    ]
+                )
+        files.append(p)
+    if ladder.random:
+        p = out_dir / "ablation_random.csv"
+        with open(p, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(
+                ["vehicle", "speed_m_s", "seed", "step", "quantity", *ladder.random[0].band_labels]
+            )
+            for r in ladder.random:
+                for k, step in enumerate(r.steps):
+                    w.writerow(
+                        [
+                            r.vehicle,
+                            f"{r.speed_m_s:g}",
+                            r.seed,
+                            step,
+                            "pitch_rms_rad",
+                            *[f"{x:.9g}" for x in r.pitch_rms_rad[k]],
+                        ]
+                    )
+                    w.writerow(
+                        [
+                            r.vehicle,
+                            f"{r.speed_m_s:g}",
+                            r.seed,
+                            step,
+                            "acc_rms_rad_s2",
+                            *[f"{x:.9g}" for x in r.acc_rms_rad_s2[k]],
+                        ]
+                    )
+        files.append(p)
+    return files

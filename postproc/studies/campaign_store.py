@@ -1,0 +1,174 @@
+"""Between the results store and the analysis: the rides of a campaign in, derived results out.
+
+:func:`analyse_cases` reads each case's series from ``results.h5`` by its key and hands them,
+with the case's typed description (:class:`~porpoise.sim.Case`: vehicle, road, speed,
+settle time) and the campaign's :class:`~porpoise.sim.PostprocSpec`, to
+:func:`~porpoise.postproc.analysis.compare_harmonic` and
+:func:`~porpoise.postproc.analysis.compare_random`. Nothing of the campaign is parsed back
+from the store's JSON; the store gives only what the rides produced.
+
+:func:`write_derived` adds, per case, a ``derived`` group (steady-state fit or band RMS with
+confidence intervals, against the linear model) and a campaign-level ``/summary`` group with
+one dataset per column of ``summary.csv``; see ``docs/results_hdf5.md``.
+"""
+
+from __future__ import annotations
+
+import json
+
+import h5py
+import numpy as np
+
+from porpoise.sim import Case, CaseKind, PostprocSpec, ResultsStore
+
+from ..analysis import (
+    CampaignAnalysis,
+    HarmonicTable,
+    LiftOffRecord,
+    ThirdOctaveBands,
+    case_metrics,
+    compare_harmonic,
+    compare_random,
+    overall_metrics,
+)
+
+__all__ = ["analyse_cases", "write_derived"]
+
+_SERIES = ("t_s", "pitch_rad", "pitch_acc_rad_s2")
+
+
+def _liftoff(attrs: dict) -> LiftOffRecord:
+    """What the ride recorded of its tyres (the store's ``liftoff`` attribute, JSON)."""
+    lo = json.loads(attrs["liftoff"])
+    return LiftOffRecord(
+        share_off_ground=np.asarray(lo["share_off_ground"]),
+        longest_flight_s=np.asarray(lo["longest_flight_s"]),
+        min_tyre_force_n=np.asarray(lo["min_tyre_force_n"]),
+    )
+
+
+def analyse_cases(store: ResultsStore, cases: list[Case], spec: PostprocSpec) -> CampaignAnalysis:
+    """Compare the stored rides of ``cases`` (in this order) with the linear model.
+
+    Parameters
+    ----------
+    store : ResultsStore
+        Holds every case of ``cases`` in ``results.h5``.
+    cases : list of Case
+        From :meth:`~porpoise.sim.CampaignConfig.cases` or one step of
+        :meth:`~porpoise.sim.CampaignConfig.step_cases`.
+    spec : PostprocSpec
+        Third-octave range, confidence level, Welch segment.
+
+    Raises
+    ------
+    KeyError
+        If a case is not in the store.
+    """
+    bands = ThirdOctaveBands.standard(spec.band_lo_hz, spec.band_hi_hz)
+    vehicles = {}
+    rows: list[HarmonicTable] = []
+    randoms = []
+    stored = store.read_cases([c.key for c in cases], names=_SERIES)
+    for case, (attrs, series) in zip(cases, stored, strict=True):
+        vehicles.setdefault(case.vehicle.name, case.vehicle)
+        t, pitch = series["t_s"], series["pitch_rad"]
+        if case.kind is CaseKind.HARMONIC:
+            rows.append(
+                compare_harmonic(
+                    case.key,
+                    case.vehicle,
+                    case.road(),
+                    case.speed_m_s,
+                    t,
+                    pitch,
+                    case.settle_s,
+                    _liftoff(attrs),
+                )
+            )
+        else:
+            randoms.append(
+                compare_random(
+                    case.key,
+                    case.vehicle,
+                    case.road(),
+                    case.speed_m_s,
+                    t,
+                    pitch,
+                    series["pitch_acc_rad_s2"],
+                    bands,
+                    spec.confidence,
+                    spec.welch_segment_s,
+                    _liftoff(attrs),
+                )
+            )
+    return CampaignAnalysis(
+        vehicles=vehicles,
+        harmonic=HarmonicTable.concatenate(rows) if rows else None,
+        random=randoms,
+        confidence=spec.confidence,
+    )
+
+
+def _fresh_group(f: h5py.File, key: str) -> h5py.Group:
+    g = f["cases"][key]
+    if "derived" in g:
+        del g["derived"]
+    return g.create_group("derived")
+
+
+def write_derived(f: h5py.File, an: CampaignAnalysis) -> None:
+    """Add derived results per case and the ``/summary`` table to an open results file."""
+    h = an.harmonic
+    if h is not None:
+        for i, key in enumerate(h.key):
+            d = _fresh_group(f, key)
+            d.attrs["sim_amplitude_rad"] = h.sim_amplitude_rad[i]
+            d.attrs["sim_phase_rad"] = h.sim_phase_rad[i]
+            d.attrs["sim_half_range_rad"] = h.sim_half_range_rad[i]
+            d.attrs["steady"] = bool(h.steady[i])
+            d.attrs["lin_amplitude_rad"] = h.lin_amplitude_rad[i]
+            d.attrs["lin_phase_rad"] = h.lin_phase_rad[i]
+            d.attrs["amplitude_ratio"] = h.amplitude_ratio[i]
+            d.attrs["phase_error_deg"] = h.phase_error_deg[i]
+            d.attrs["share_off_ground"] = h.share_off_ground[i]
+            d.attrs["longest_flight_s"] = h.longest_flight_s[i]
+            d.attrs["min_force_ratio"] = h.min_force_ratio[i]
+            d.attrs["lin_force_ratio"] = h.lin_force_ratio[i]
+            d.attrs["lifted"] = bool(h.lifted[i])
+    for c in an.random:
+        d = _fresh_group(f, c.key)
+        d.attrs["record_s"] = c.record_s
+        d.attrs["bands_hz"] = json.dumps(list(c.bands.labels))
+        for name in (
+            "sim_pitch_rms_rad",
+            "lin_pitch_rms_rad",
+            "sim_acc_rms_rad_s2",
+            "lin_acc_rms_rad_s2",
+            "pitch_ci_lo",
+            "pitch_ci_hi",
+            "acc_ci_lo",
+            "acc_ci_hi",
+            "dof",
+            "required_record_s",
+            "psd_freq_hz",
+            "sim_pitch_psd",
+            "lin_pitch_psd",
+        ):
+            d.create_dataset(name, data=getattr(c, name))
+        d.create_dataset("band_centre_hz", data=c.bands.centre_hz)
+        d.attrs["lifted"] = c.lifted
+    rows = case_metrics(an)
+    s = f.require_group("summary")
+    if rows:
+        for name in rows[0].as_row():
+            values = [getattr(r, name) for r in rows]
+            data = (
+                np.array(values, dtype=h5py.string_dtype())
+                if isinstance(values[0], str)
+                else np.array(values)
+            )
+            s.create_dataset(name, data=data)
+    m = overall_metrics(an)
+    s.attrs["overall"] = json.dumps(m.__dict__, default=float)
+    s.attrs["confidence"] = an.confidence
