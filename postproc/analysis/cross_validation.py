@@ -21,7 +21,7 @@ import numpy as np
 from scipy.signal import welch
 
 from porpoise.models import Vehicle, static_axle_loads, transmittance
-from porpoise.roads import HarmonicRoad, RandomRoad
+from porpoise.roads import RandomRoad
 
 from .confidence import band_dof, band_rms_confidence, record_length_for_rms_error_s
 from .liftoff import linear_force_ratio
@@ -302,8 +302,9 @@ def _parabolic_peak(f: np.ndarray, y: np.ndarray) -> float:
 def compare_harmonic(
     key: str,
     vehicle: Vehicle,
-    road: HarmonicRoad,
     speed_m_s: float,
+    freq_hz: float,
+    amplitude_m: float,
     t_s: np.ndarray,
     pitch_rad: np.ndarray,
     settle_s: float,
@@ -316,17 +317,18 @@ def compare_harmonic(
     key : str
         The case's key.
     vehicle : Vehicle
-    road : HarmonicRoad
-        The road of the ride (amplitude A, wavelength: input frequency V / lambda).
     speed_m_s : float
+    freq_hz : float
+        Input frequency V / lambda of the harmonic road [Hz].
+    amplitude_m : float
+        Road amplitude A [m].
     t_s, pitch_rad : (n_steps,) ndarray
         Time [s] and pitch angle [rad] of the ride.
     settle_s : float
         Transient to drop before the sine fit [s].
     liftoff : LiftOffRecord
     """
-    f = road.input_frequency_hz(speed_m_s)
-    amp = road.amplitude_m
+    f, amp = freq_hz, amplitude_m
     try:
         fit = fit_steady_sine(t_s, pitch_rad, f, settle_s)
         steady = True

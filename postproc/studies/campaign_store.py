@@ -1,10 +1,10 @@
 """Between the results store and the analysis: the rides of a campaign in, derived results out.
 
 :func:`analyse_cases` reads each case's series from ``results.h5`` by its key and hands them,
-with the case's typed description (:class:`~porpoise.sim.Case`: vehicle, road, speed,
-settle time) and the campaign's :class:`~porpoise.sim.PostprocSpec`, to
-:func:`~porpoise.postproc.analysis.compare_harmonic` and
-:func:`~porpoise.postproc.analysis.compare_random`. Nothing of the campaign is parsed back
+with the case's typed description (:class:`~porpoise.sim.Case`: vehicle, speed, input
+frequency and amplitude or random road, settle time) and the campaign's
+:class:`~porpoise.sim.PostprocSpec`, to :func:`~porpoise.postproc.analysis.compare_harmonic`
+and :func:`~porpoise.postproc.analysis.compare_random`. Nothing of the campaign is parsed back
 from the store's JSON; the store gives only what the rides produced.
 
 :func:`write_derived` adds, per case, a ``derived`` group (steady-state fit or band RMS with
@@ -78,8 +78,9 @@ def analyse_cases(store: ResultsStore, cases: list[Case], spec: PostprocSpec) ->
                 compare_harmonic(
                     case.key,
                     case.vehicle,
-                    case.road(),
                     case.speed_m_s,
+                    case.input_frequency_hz,
+                    case.amplitude_m,
                     t,
                     pitch,
                     case.settle_s,
