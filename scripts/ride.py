@@ -29,7 +29,7 @@ from porpoise.models import (
     build_mjcf,
     load_vehicle,
 )
-from porpoise.postproc.ride_summary import summarize_ride
+from porpoise.postproc import summarize_ride
 from porpoise.roads import DEFAULT_AMPLITUDE_M, HarmonicRoad, MeasuredRoad, RandomRoad
 from porpoise.sim import DEFAULT_OUTPUT_RATE_HZ, RideConfig, run_ride, write_ride
 

@@ -15,7 +15,7 @@ from porpoise.models import (
     load_vehicle,
 )
 from porpoise.models.linear import static_axle_loads, transmittance
-from porpoise.postproc.steady_state import fit_steady_sine
+from porpoise.postproc import fit_steady_sine
 from porpoise.roads import HarmonicRoad, RandomRoad
 from porpoise.roads.envelope import disc_envelope, wheel_path
 from porpoise.sim import RideConfig, run_rides
