@@ -6,7 +6,7 @@ and returns data objects; nothing reads or writes files, runs a ride or draws. O
 (tests/test_postproc_layout.py).
 
 Steady state (:mod:`~postproc.analysis.steady_state`)
-======================================================
+=====================================================
 - :func:`fit_steady_sine` -- steady-state amplitude and phase at a known frequency after the
   transient -> :class:`SineFit`; :class:`SteadyStateError` when it has not converged.
 - :func:`settling_time_s` -- transient to drop: input periods and slowest time constants.
