@@ -6,7 +6,8 @@
   T(jw) = phi/x1 (eq. 5), :func:`axle_transfer_functions` (eqs. 1-2),
   :func:`bounce_transmittance`, :func:`tyre_force_transmittance`, natural :func:`modes`,
   :func:`static_axle_loads`, the coupling coefficient :func:`coupling_coefficient` (eq. 7),
-  :func:`slowest_time_constant_s`, :func:`wheelbase_zero_frequencies_hz`.
+  :func:`slowest_time_constant_s`, :func:`wheelbase_zero_frequencies_hz`, the lift-off
+  onset :func:`dynamic_force_ratio` and :func:`critical_amplitude_m` A_crit(f, V).
 - :mod:`porpoise.models.mjcf`: the MuJoCo vehicle, :func:`build_mjcf` (MJCF text) and
   :func:`build_model` (``mujoco.MjModel``) for every :class:`Mode` (rig or drive, with
   :class:`DriveOptions`): a rigid body on unilateral Kelvin-Voigt tyres in N/m and N s/m;
@@ -24,6 +25,8 @@ from .linear import (
     axle_transfer_functions,
     bounce_transmittance,
     coupling_coefficient,
+    critical_amplitude_m,
+    dynamic_force_ratio,
     modes,
     slowest_time_constant_s,
     static_axle_loads,
@@ -83,6 +86,8 @@ __all__ = [
     "build_model",
     "bundled_vehicle_names",
     "coupling_coefficient",
+    "critical_amplitude_m",
+    "dynamic_force_ratio",
     "element_names",
     "linear",
     "load_vehicle",

@@ -289,3 +289,34 @@ def static_axle_loads(vehicle: Vehicle, gravity_m_s2: float = GRAVITY_M_S2) -> A
     front = weight * vehicle.b / vehicle.wheelbase_m
     rear = weight * vehicle.a / vehicle.wheelbase_m
     return AxleLoads(front, rear, front / vehicle.k1, rear / vehicle.k2)
+
+
+def dynamic_force_ratio(vehicle: Vehicle, freq_hz, speed_m_s, amplitude_m):
+    """Dynamic-to-static tyre force ratio of the linear model, per axle.
+
+    The linear model keeps both tyres on the road by assumption; it still says where that
+    assumption breaks: a tyre leaves the road once its dynamic force amplitude reaches its
+    static load, ``|F_i(jw)/X1| A >= F_i,static`` (the tyre would have to pull).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    freq_hz, speed_m_s, amplitude_m : array_like
+        Harmonic input frequency [Hz], speed [m/s] and road amplitude [m]; broadcast together.
+
+    Returns
+    -------
+    (..., 2) ndarray
+        ``|F_i| A / F_i,static`` for the front (0) and rear (1) tyre [1]; >= 1 means the
+        linear model asks that tyre for tension.
+    """
+    f1, f2 = tyre_force_transmittance(vehicle, freq_hz, speed_m_s)
+    loads = static_axle_loads(vehicle)
+    a = np.asarray(amplitude_m, dtype=float)
+    return np.stack([np.abs(f1) * a / loads.front_n, np.abs(f2) * a / loads.rear_n], axis=-1)
+
+
+def critical_amplitude_m(vehicle: Vehicle, freq_hz, speed_m_s):
+    """A_crit(f, V) [m]: the smallest harmonic road amplitude at which a tyre force of the
+    linear model first reaches zero, min_i F_i,static / |F_i(jw)/X1|."""
+    return 1.0 / np.max(dynamic_force_ratio(vehicle, freq_hz, speed_m_s, 1.0), axis=-1)

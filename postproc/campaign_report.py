@@ -276,7 +276,6 @@ def report_campaign(store, config, *, timings: dict | None = None) -> CampaignOu
     """
     from porpoise.sim.store import code_version
 
-    keys = [c.key for c in config.cases()]
     attrs = config.to_attrs()
     steps = config.step_cases()
     # With an ablation the main figures show its first step (the rig with lift-off).
@@ -287,7 +286,10 @@ def report_campaign(store, config, *, timings: dict | None = None) -> CampaignOu
     sections = _sensitivity(an, config, store.out_dir / "figures", figures)
     if config.ablation:
         sections.insert(0, _ablation(store, steps, attrs, store.out_dir / "figures", figures))
-    store.consolidate(attrs, keep_keys=set(keys), extra=lambda f: write_derived(f, an))
+    from porpoise.sim.campaign_run import campaign_keys
+
+    keep = campaign_keys(config, store)
+    store.consolidate(attrs, keep_keys=keep, extra=lambda f: write_derived(f, an))
     summary = _write_summary_csv(store.out_dir / "summary.csv", an)
     report = write_report(
         an,

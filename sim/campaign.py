@@ -55,7 +55,7 @@ import json
 import math
 import tomllib
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cached_property, partial
 from pathlib import Path
 
 from porpoise.models import (
@@ -75,6 +75,8 @@ from porpoise.roads import (
     started_road,
     sweep_continuation,
 )
+
+from .onset import OnsetSearch, OnsetSpec
 
 __all__ = [
     "CASE_MODEL_VERSION",
@@ -472,6 +474,22 @@ def _without_unsprung(vehicle: Vehicle) -> Vehicle:
     )
 
 
+def _onset_case(amplitude_m, *, vehicle, speed_m_s, freq_hz, start, settle_s, steady_s, common):
+    """The ride of an onset search at one amplitude (:meth:`CampaignConfig.onset_searches`)."""
+    return Case(
+        CaseKind.HARMONIC,
+        vehicle,
+        speed_m_s,
+        settle_s + steady_s,
+        amplitude_m=amplitude_m,
+        wavelength_m=speed_m_s / freq_hz,
+        settle_s=settle_s,
+        start=start,
+        step="onset",
+        **common,
+    )
+
+
 def _settle_s(vehicle: Vehicle, speed_m_s: float) -> float:
     """Transient to drop: the rear input starts (a + b)/V late, then 7 slowest time constants.
 
@@ -499,6 +517,7 @@ class CampaignConfig:
     random: RandomSpec | None = None
     postproc: PostprocSpec = field(default_factory=PostprocSpec)
     ablation: tuple[str, ...] = ()
+    onset: OnsetSpec | None = None
     source: str = "<in memory>"
 
     def cases(self) -> list[Case]:
@@ -509,6 +528,40 @@ class CampaignConfig:
         for step in self.ablation:
             mode, drive, keep = ABLATION_STEPS[step]
             out += self._cases(mode, drive, step, keep_unsprung=keep)
+        return out
+
+    def onset_searches(self) -> list[OnsetSearch]:
+        """The lift-off onset searches of the ``[onset]`` table (none without it), one per
+        (vehicle, speed, frequency, start), each at the start of its bisection."""
+        o = self.onset
+        if o is None:
+            return []
+        common = {
+            "output_rate_hz": self.output_rate_hz,
+            "timestep_s": self.timestep_s,
+            "integrator": self.integrator,
+            "mode": self.mode,
+            "drive": self.drive,
+        }
+        out = []
+        for vehicle in self.vehicles:
+            for v in self.speeds_m_s:
+                settle = o.settle_s if o.settle_s > 0.0 else _settle_s(vehicle, v)
+                for f in o.frequencies_hz:
+                    for start in o.starts:
+                        ramp = o.ramp_s if start is Start.RAMP else 0.0
+
+                        make_case = partial(
+                            _onset_case,
+                            vehicle=vehicle,
+                            speed_m_s=v,
+                            freq_hz=f,
+                            start=start,
+                            settle_s=settle + ramp,
+                            steady_s=o.steady_s,
+                            common=common | {"ramp_s": ramp},
+                        )
+                        out.append(OnsetSearch(vehicle, v, f, start, o, make_case))
         return out
 
     def step_cases(self) -> dict[str, list[Case]]:
@@ -615,6 +668,18 @@ class CampaignConfig:
             "mode": self.mode.value,
             "drive": self.drive.to_attrs(),
             "ablation": list(self.ablation),
+            "onset": None
+            if self.onset is None
+            else {
+                "frequencies_hz": list(self.onset.frequencies_hz),
+                "starts": [s.value for s in self.onset.starts],
+                "ramp_s": self.onset.ramp_s,
+                "amplitude_min_m": self.onset.amplitude_min_m,
+                "amplitude_max_m": self.onset.amplitude_max_m,
+                "steps": self.onset.steps,
+                "steady_s": self.onset.steady_s,
+                "settle_s": self.onset.settle_s,
+            },
             "postproc": {
                 "band_lo_hz": self.postproc.band_lo_hz,
                 "band_hi_hz": self.postproc.band_hi_hz,
@@ -625,6 +690,7 @@ class CampaignConfig:
 
 
 _TOP = {
+    "onset",
     "ablation",
     "integrator",
     "mode",
@@ -888,11 +954,13 @@ def parse_campaign(data: dict, src: str = "<in memory>") -> CampaignConfig:
             f"{src}: output_rate_hz = {out_rate!r} with timestep_s = {dt!r}; allowed: "
             "1/(output_rate_hz * timestep_s) a whole number >= 1"
         )
-    for key in ("harmonic", "random", "postproc"):
+    for key in ("harmonic", "random", "postproc", "onset"):
         if key in data and not isinstance(data[key], dict):
             raise _err(src, key, data[key], "a table")
-    if "harmonic" not in data and "random" not in data:
-        raise CampaignConfigError(f"{src}: no [harmonic] and no [random] table: nothing to run")
+    if not {"harmonic", "random", "onset"} & set(data):
+        raise CampaignConfigError(
+            f"{src}: no [harmonic], [random] or [onset] table: nothing to run"
+        )
     for key in ("name", "description"):
         if key in data and not isinstance(data[key], str):
             raise _err(src, key, data[key], "a string")
@@ -913,6 +981,7 @@ def parse_campaign(data: dict, src: str = "<in memory>") -> CampaignConfig:
     post = _parse_postproc(src, data.get("postproc", {}))
     mode, drive = _parse_drive(src, data)
     ablation = _parse_ablation(src, data)
+    onset = _parse_onset(src, data["onset"]) if "onset" in data else None
     if out_rate < 2.0 * post.band_hi_hz * 1.25:
         raise CampaignConfigError(
             f"{src}: output_rate_hz = {out_rate!r} cannot resolve the top third-octave band "
@@ -933,8 +1002,68 @@ def parse_campaign(data: dict, src: str = "<in memory>") -> CampaignConfig:
         random=random,
         postproc=post,
         ablation=ablation,
+        onset=onset,
         source=src,
     )
+
+
+_ONSET = {
+    "frequencies_hz",
+    "starts",
+    "ramp_s",
+    "amplitude_min_m",
+    "amplitude_max_m",
+    "steps",
+    "steady_s",
+    "settle_s",
+}
+
+
+def _parse_onset(src: str, t: dict) -> OnsetSpec:
+    _check_keys(src, "onset", t, _ONSET)
+    if "frequencies_hz" not in t:
+        raise CampaignConfigError(f"{src}: missing key onset.frequencies_hz (required)")
+    kw = {
+        "frequencies_hz": _num_list(
+            src, "onset.frequencies_hz", t["frequencies_hz"], allowed="> 0 Hz"
+        )
+    }
+    starts = t.get("starts", [s.value for s in Start])
+    names = [s.value for s in Start]
+    if (
+        not isinstance(starts, list)
+        or not starts
+        or not all(x in names for x in starts)
+        or len(set(starts)) != len(starts)
+    ):
+        raise _err(src, "onset.starts", starts, f"a non-empty list of distinct values of {names}")
+    kw["starts"] = tuple(Start(x) for x in starts)
+    for key, lo_open, allowed in (
+        ("ramp_s", True, "> 0 s"),
+        ("amplitude_min_m", True, "> 0 m"),
+        ("amplitude_max_m", True, "> 0 m"),
+        ("steady_s", True, "> 0 s"),
+        ("settle_s", False, ">= 0 s (0 = automatic)"),
+    ):
+        if key in t:
+            kw[key] = _num(src, f"onset.{key}", t[key], lo=0.0, lo_open=lo_open, allowed=allowed)
+    if "steps" in t:
+        steps = t["steps"]
+        if isinstance(steps, bool) or not isinstance(steps, int) or not 1 <= steps <= 20:
+            raise _err(src, "onset.steps", steps, "a whole number from 1 to 20")
+        kw["steps"] = steps
+    spec = OnsetSpec(**kw)
+    if not spec.amplitude_min_m < spec.amplitude_max_m:
+        raise CampaignConfigError(
+            f"{src}: onset.amplitude_min_m = {spec.amplitude_min_m!r} and amplitude_max_m = "
+            f"{spec.amplitude_max_m!r}; allowed: amplitude_min_m < amplitude_max_m"
+        )
+    if spec.steady_s < 4.0 / min(spec.frequencies_hz):
+        raise CampaignConfigError(
+            f"{src}: onset.steady_s = {spec.steady_s!r} holds fewer than 4 periods of the lowest "
+            f"frequency; allowed: >= {4.0 / min(spec.frequencies_hz):.4g} s"
+        )
+    return spec
 
 
 def _parse_ablation(src: str, data: dict) -> tuple[str, ...]:

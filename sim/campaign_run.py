@@ -11,6 +11,7 @@ killed sweep resumes where it stopped: the next case starts from the stored stat
 
 from __future__ import annotations
 
+import json
 import sys
 import time
 from dataclasses import dataclass, field
@@ -19,7 +20,7 @@ from .campaign import CampaignConfig, Case
 from .executor import CaseFailure, run_cases
 from .store import ResultsStore, code_version
 
-__all__ = ["CampaignRun", "run_campaign", "simulate_case", "simulate_task"]
+__all__ = ["CampaignRun", "campaign_keys", "run_campaign", "simulate_case", "simulate_task"]
 
 # Fold finished case files into results.h5 at most this often [s] (and at the end).
 _CONSOLIDATE_EVERY_S = 15.0
@@ -89,6 +90,35 @@ def simulate_case(case: Case, initial_state=None) -> dict:
     series = result.datasets() | {"final_state": result.final_state}
     units = result.units() | {"final_state": "mixed (final_state_layout)"}
     return {"attrs": attrs, "series": series, "units": units, "wall_s": wall}
+
+
+def _lifted(liftoff: dict) -> bool:
+    """A tyre was off the ground in the steady window (:data:`porpoise.sim.onset.LIFTED_SHARE`)."""
+    from .onset import LIFTED_SHARE
+
+    return max(liftoff["share_off_ground"]) > LIFTED_SHARE
+
+
+def _stored_lifted(store: ResultsStore, case: Case, finished: set) -> bool | None:
+    """Whether a stored ride lifted off (None if it is not stored)."""
+    if case.key not in finished:
+        return None
+    return _lifted(json.loads(store.read_attrs(case.key)["liftoff"]))
+
+
+def campaign_keys(config: CampaignConfig, store: ResultsStore) -> set[str]:
+    """Keys of every case of the campaign that the store should keep: the expanded cases
+    and the stored rides of its onset searches (which depend on earlier outcomes)."""
+    return {c.key for c in config.cases()} | _onset_keys(config, store, store.finished_keys())
+
+
+def _onset_keys(config: CampaignConfig, store: ResultsStore, finished: set) -> set[str]:
+    """Keys of every stored ride of the campaign's onset searches (kept in results.h5)."""
+    keys = set()
+    for search in config.onset_searches():
+        search.advance(lambda c: _stored_lifted(store, c, finished))
+        keys |= {c.key for c in search.cases()}
+    return keys
 
 
 def state_layout(config) -> list[str]:
@@ -175,7 +205,20 @@ def run_campaign(
             ready.append((c, None))
         elif c.previous.key not in todo_keys:  # stored: resume the chain from its state
             ready.append((c, store.read_series(c.previous.key, "final_state")))
-    run = CampaignRun(n_cases=len(cases), n_skipped=len(cases) - len(todo))
+    # Onset searches: each asks for its next ride once the one before is stored.
+    searching = {}
+    n_onset_stored = 0
+    for search in config.onset_searches():
+        case = search.advance(lambda c: _stored_lifted(store, c, finished))
+        n_onset_stored += len(search.outcomes)
+        if case is not None:
+            searching[case.key] = search
+            ready.append((case, None))
+            todo.append(case)
+    run = CampaignRun(
+        n_cases=len(cases) + n_onset_stored + len(searching),
+        n_skipped=len(cases) - len(todo) + len(searching) + n_onset_stored,
+    )
     t0 = time.perf_counter()
     bar = None
     if progress and todo:
@@ -190,13 +233,14 @@ def run_campaign(
             bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} sim-s [{elapsed}<{remaining}]",
         )
     last_consolidate = [time.perf_counter()]
-    keep = set(keys)
+    keep = set(keys) | _onset_keys(config, store, finished)
     tasks = list(ready)  # grows as sweep cases are released, in the executor's numbering
     done: set[str] = set()
 
     def on_done(i: int, out: dict) -> list:
         case = tasks[i][0]
         store.write_case(case.key, out["attrs"], out["series"], out["units"])
+        keep.add(case.key)
         done.add(case.key)
         run.n_run += 1
         run.case_wall_s.append(out["wall_s"])
@@ -205,6 +249,18 @@ def run_campaign(
         if time.perf_counter() - last_consolidate[0] > _CONSOLIDATE_EVERY_S:
             store.consolidate(config.to_attrs(), keep_keys=keep)
             last_consolidate[0] = time.perf_counter()
+        search = searching.pop(case.key, None)
+        if search is not None:
+            search.record(case.amplitude_m, _lifted(out["attrs"]["liftoff"]))
+            nxt = search.advance(lambda c: None)
+            if nxt is None:
+                return []
+            searching[nxt.key] = search
+            run.n_cases += 1
+            if bar is not None:
+                bar.total += nxt.duration_s
+            tasks.append((nxt, None))
+            return [tasks[-1]]
         nxt = successor.get(case.key)
         if nxt is None:
             return []
@@ -218,6 +274,7 @@ def run_campaign(
             bar.close()
         store.consolidate(config.to_attrs(), keep_keys=keep)
     run.failures = [(tasks[f.index][0], f.error) for f in failures]
+    todo = [c for c in todo if c.step != "onset"]  # an onset search stops at its failed ride
     failed = {c.key for c, _ in run.failures}
     for c in todo:  # sweep cases behind a failed one never ran
         if c.key not in done and c.key not in failed:

@@ -126,6 +126,15 @@ class ResultsStore:
         with h5py.File(self.path, "r") as f:
             return f["cases"][key][name][()]
 
+    def read_attrs(self, key: str) -> dict:
+        """The attributes of a finished case (JSON values as stored, i.e. as text)."""
+        shard = self.case_dir / f"{key}.h5"
+        if shard.exists():
+            with h5py.File(shard, "r") as f:
+                return dict(f["case"].attrs)
+        with h5py.File(self.path, "r") as f:
+            return dict(f["cases"][key].attrs)
+
     # -- writing ------------------------------------------------------------------------
     def write_case(self, key: str, attrs: dict, series: dict, units: dict) -> None:
         """Store one finished case atomically (a kill leaves all of it or none)."""
