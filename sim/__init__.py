@@ -28,7 +28,7 @@ from .campaign import (
     load_campaign,
     parse_campaign,
 )
-from .campaign_run import CampaignRun, run_campaign, simulate_case, simulate_task
+from .campaign_run import CampaignRun, campaign_keys, run_campaign, simulate_case, simulate_task
 from .divergence import RideDivergedError
 from .executor import SchedulerError, connect_scheduler, default_workers
 from .liftoff import LiftOffStats
@@ -81,4 +81,5 @@ __all__ = [
     "simulate_case",
     "simulate_task",
     "write_ride",
+    "campaign_keys",
 ]

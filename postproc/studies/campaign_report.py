@@ -23,7 +23,7 @@ import numpy as np
 
 from porpoise.models import bundled_vehicle_names, load_vehicle
 from porpoise.roads import RoadSpectrum
-from porpoise.sim import CampaignConfig, ResultsStore, code_version
+from porpoise.sim import CampaignConfig, ResultsStore, campaign_keys, code_version
 
 from ..analysis import CampaignAnalysis, case_metrics, elasticities
 from ..figures import (
@@ -212,7 +212,6 @@ def report_campaign(
     timings : dict, optional
         Run figures shown in the report.
     """
-    keys = [c.key for c in config.cases()]
     attrs = config.to_attrs()
     # With an ablation the main figures show its first step (the rig with lift-off).
     first_step = next(iter(config.step_cases().values()))
@@ -223,7 +222,9 @@ def report_campaign(
     sections = _sensitivity(an, config, store.out_dir / "figures", figures)
     if config.ablation:
         sections.insert(0, ablation_section(store, config, store.out_dir / "figures", figures))
-    store.consolidate(attrs, keep_keys=set(keys), extra=lambda f: write_derived(f, an))
+    # The expanded cases and the stored rides of the campaign's onset searches.
+    keep = campaign_keys(config, store)
+    store.consolidate(attrs, keep_keys=keep, extra=lambda f: write_derived(f, an))
     summary = _write_summary_csv(store.out_dir / "summary.csv", an)
     report = write_report(
         an,
