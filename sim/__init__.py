@@ -28,10 +28,18 @@ from .campaign import (
     load_campaign,
     parse_campaign,
 )
-from .campaign_run import CampaignRun, campaign_keys, run_campaign, simulate_case, simulate_task
+from .campaign_run import (
+    CampaignRun,
+    campaign_keys,
+    onset_results,
+    run_campaign,
+    simulate_case,
+    simulate_task,
+)
 from .divergence import RideDivergedError
 from .executor import SchedulerError, connect_scheduler, default_workers
 from .liftoff import LiftOffStats
+from .onset import OnsetResult, OnsetSpec, OnsetStatus
 from .ride import (
     COMMON_DATASETS,
     DATASET_UNITS,
@@ -58,6 +66,9 @@ __all__ = [
     "CaseKind",
     "HarmonicSpec",
     "LiftOffStats",
+    "OnsetResult",
+    "OnsetSpec",
+    "OnsetStatus",
     "PostprocSpec",
     "RandomSpec",
     "ResultsStore",
@@ -73,6 +84,7 @@ __all__ = [
     "default_campaign_path",
     "default_workers",
     "load_campaign",
+    "onset_results",
     "parse_campaign",
     "read_ride",
     "run_campaign",

@@ -21,7 +21,7 @@ A campaign file (``campaigns/paper.toml`` is the embedded default)::
     frequencies_hz = [0.5, 1.0, 1.5]    # or wavelengths_m = [...], not both
     settle_s = 0.0                      # 0 = automatic from the vehicle's slowest decay
     steady_s = 10.0                     # record kept after the transient, for the sine fit
-    start = "abrupt"                    # or "ramp": road faded in over ramp_s (roads.Start)
+    start = "abrupt"                    # or "ramp" (faded in over ramp_s), or both in a list
     ramp_s = 20.0                       # ramp duration [s], with start = "ramp"
     sweep = "none"                      # or "up", "down", "up-down": frequency sweeps, each
                                         #   case starting from the previous one's final state
@@ -97,7 +97,7 @@ __all__ = [
 
 # Bump when a change of the simulation code changes the numbers of an existing case: it is
 # part of every case key, so stored results of the old code are run again.
-CASE_MODEL_VERSION = 1
+CASE_MODEL_VERSION = 2  # 2: step-rate maximum tyre force in the lift-off statistics
 
 
 class CampaignConfigError(ValueError):
@@ -219,7 +219,8 @@ class HarmonicSpec:
     ``settle_s`` = 0 picks the transient length from the vehicle and speed: the rear wheel's
     delay (a + b)/V plus 7 time constants of the slowest-decaying mode (e^-7 < 0.1 %).
 
-    ``start`` is how an independent ride (and the first ride of a sweep) enters the road;
+    ``starts`` are how the independent rides enter the road (each frequency once per start;
+    a sweep's first ride enters with the first of them);
     ``sweep`` adds, per speed, chains of rides over the frequencies in ascending (up) and/or
     descending (down) order, each starting from the previous ride's final state on a
     phase-continuous road (:func:`porpoise.roads.sweep_continuation`). ``singles`` are the
@@ -231,7 +232,7 @@ class HarmonicSpec:
     wavelengths_m: tuple[float, ...] = ()
     settle_s: float = 0.0
     steady_s: float = 10.0
-    start: Start = Start.ABRUPT
+    starts: tuple[Start, ...] = (Start.ABRUPT,)
     ramp_s: float = 20.0
     sweep: Sweep = Sweep.NONE
     singles: tuple[float, ...] | None = None
@@ -614,27 +615,35 @@ class CampaignConfig:
         """At one speed: the independent rides, then the up and down sweep chains."""
         h = self.harmonic
         settle = h.settle_s if h.settle_s > 0.0 else _settle_s(vehicle, speed_m_s)
-        # A ramped start needs its ramp on top of the transient before anything is fitted.
-        first_settle = settle + (h.ramp_s if h.start is Start.RAMP else 0.0)
         lambdas = h.wavelengths_m or tuple(speed_m_s / f for f in h.frequencies_hz)
         singles = h.single_inputs(h.wavelengths_m or h.frequencies_hz)
-        common = common | {"amplitude_m": h.amplitude_m, "start": h.start}
-        if h.start is Start.RAMP:
-            common["ramp_s"] = h.ramp_s
+        common = common | {"amplitude_m": h.amplitude_m}
+
+        def how(start: Start) -> tuple[float, dict]:
+            # A ramped start needs its ramp on top of the transient before anything is fitted.
+            if start is Start.RAMP:
+                return settle + h.ramp_s, {"start": start, "ramp_s": h.ramp_s}
+            return settle, {"start": start}
+
         out = []
-        for lam, x in zip(lambdas, h.wavelengths_m or h.frequencies_hz, strict=True):
-            if x in singles:
-                out.append(
-                    Case(
-                        CaseKind.HARMONIC,
-                        vehicle,
-                        speed_m_s,
-                        first_settle + h.steady_s,
-                        wavelength_m=lam,
-                        settle_s=first_settle,
-                        **common,
+        for start in h.starts:
+            first_settle, kw = how(start)
+            for lam, x in zip(lambdas, h.wavelengths_m or h.frequencies_hz, strict=True):
+                if x in singles:
+                    out.append(
+                        Case(
+                            CaseKind.HARMONIC,
+                            vehicle,
+                            speed_m_s,
+                            first_settle + h.steady_s,
+                            wavelength_m=lam,
+                            settle_s=first_settle,
+                            **common,
+                            **kw,
+                        )
                     )
-                )
+        first_settle, kw = how(h.starts[0])
+        common |= kw
         for branch in h.sweep.branches:
             # Up: rising frequency, falling wavelength.
             order = sorted(lambdas, reverse=branch is Branch.UP)
@@ -776,14 +785,24 @@ def _parse_harmonic(src: str, t: dict) -> HarmonicSpec:
         kw["steady_s"] = _num(
             src, "harmonic.steady_s", t["steady_s"], lo=0.0, lo_open=True, allowed="> 0 s"
         )
-    for key, enum_type in (("start", Start), ("sweep", Sweep)):
-        if key in t:
-            names = [e.value for e in enum_type]
-            if t[key] not in names:
-                raise _err(src, f"harmonic.{key}", t[key], " or ".join(repr(n) for n in names))
-            kw[key] = enum_type(t[key])
+    if "sweep" in t:
+        names = [e.value for e in Sweep]
+        if t["sweep"] not in names:
+            raise _err(src, "harmonic.sweep", t["sweep"], " or ".join(repr(n) for n in names))
+        kw["sweep"] = Sweep(t["sweep"])
+    if "start" in t:
+        names = [e.value for e in Start]
+        given = t["start"] if isinstance(t["start"], list) else [t["start"]]
+        if not given or not all(x in names for x in given) or len(set(given)) != len(given):
+            raise _err(
+                src,
+                "harmonic.start",
+                t["start"],
+                f"one of {names} or a list of distinct ones",
+            )
+        kw["starts"] = tuple(Start(x) for x in given)
     if "ramp_s" in t:
-        if kw.get("start") is not Start.RAMP:
+        if Start.RAMP not in kw.get("starts", ()):
             raise CampaignConfigError(
                 f"{src}: harmonic.ramp_s = {t['ramp_s']!r} is given but start is not 'ramp'; "
                 "allowed: ramp_s only with start = 'ramp'"

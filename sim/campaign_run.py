@@ -20,7 +20,14 @@ from .campaign import CampaignConfig, Case
 from .executor import CaseFailure, run_cases
 from .store import ResultsStore, code_version
 
-__all__ = ["CampaignRun", "campaign_keys", "run_campaign", "simulate_case", "simulate_task"]
+__all__ = [
+    "CampaignRun",
+    "campaign_keys",
+    "onset_results",
+    "run_campaign",
+    "simulate_case",
+    "simulate_task",
+]
 
 # Fold finished case files into results.h5 at most this often [s] (and at the end).
 _CONSOLIDATE_EVERY_S = 15.0
@@ -104,6 +111,17 @@ def _stored_lifted(store: ResultsStore, case: Case, finished: set) -> bool | Non
     if case.key not in finished:
         return None
     return _lifted(json.loads(store.read_attrs(case.key)["liftoff"]))
+
+
+def onset_results(config: CampaignConfig, store: ResultsStore) -> list:
+    """The finished onset searches of the campaign, replayed from the stored rides:
+    :class:`~porpoise.sim.onset.OnsetResult` per search (unfinished ones are left out)."""
+    finished = store.finished_keys()
+    out = []
+    for search in config.onset_searches():
+        if search.advance(lambda c: _stored_lifted(store, c, finished)) is None:
+            out.append(search.result())
+    return out
 
 
 def campaign_keys(config: CampaignConfig, store: ResultsStore) -> set[str]:

@@ -23,6 +23,8 @@ class LiftOffStats:
         Number of contact-to-flight transitions.
     min_tyre_force_n : (2,) ndarray
         Smallest tyre force [N] (0 if the tyre left the road).
+    max_tyre_force_n : (2,) ndarray
+        Largest tyre force [N]: over the static load, the landing impact factor.
     start_s : float
         Start of the counting window [s].
     """
@@ -31,6 +33,7 @@ class LiftOffStats:
     longest_flight_s: np.ndarray
     n_liftoffs: np.ndarray
     min_tyre_force_n: np.ndarray
+    max_tyre_force_n: np.ndarray
     start_s: float
 
     def to_attrs(self) -> dict:
@@ -40,6 +43,7 @@ class LiftOffStats:
             "longest_flight_s": [float(x) for x in self.longest_flight_s],
             "n_liftoffs": [int(x) for x in self.n_liftoffs],
             "min_tyre_force_n": [float(x) for x in self.min_tyre_force_n],
+            "max_tyre_force_n": [float(x) for x in self.max_tyre_force_n],
             "start_s": float(self.start_s),
         }
 
@@ -56,6 +60,7 @@ class LiftOffCounter:
         self.liftoffs = np.zeros(2, dtype=np.int64)
         self.was_off = np.zeros(2, dtype=bool)
         self.min_force = np.full(2, np.inf)
+        self.max_force = np.full(2, -np.inf)
 
     def add(self, first_step: int, force: np.ndarray) -> None:
         skip = max(0, self.start_step - first_step)
@@ -66,6 +71,7 @@ class LiftOffCounter:
         self.n += off.shape[0]
         self.off += off.sum(axis=0)
         self.min_force = np.minimum(self.min_force, force.min(axis=0))
+        self.max_force = np.maximum(self.max_force, force.max(axis=0))
         for j in range(2):
             o = off[:, j]
             prev = np.concatenate([[self.was_off[j]], o[:-1]])
@@ -91,5 +97,6 @@ class LiftOffCounter:
             longest_flight_s=self.longest * self.dt,
             n_liftoffs=self.liftoffs.copy(),
             min_tyre_force_n=self.min_force,
+            max_tyre_force_n=self.max_force,
             start_s=start_s,
         )

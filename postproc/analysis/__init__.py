@@ -43,6 +43,19 @@ Cross-validation of a campaign (:mod:`~postproc.analysis.cross_validation`, ``me
   :func:`overall_metrics` -> :class:`OverallMetrics`, :func:`verdict`;
   :data:`AMPLITUDE_RTOL`.
 
+Nonlinear steady states (:mod:`~postproc.analysis.branches`)
+===========================================================
+- :func:`stroboscopic_spread` -- once-per-period samples: is the response periodic?
+- :class:`SteadyState`, :func:`states_differ` -- two rides of one input on different
+  branches; :func:`coexistence` -> :class:`Coexistence` (intervals and sweep jumps);
+  :data:`PERIODIC_SPREAD`, :data:`BRANCH_PITCH_RTOL`, :data:`BRANCH_BOUNCE_RTOL`,
+  :data:`BRANCH_SHARE_ATOL`.
+
+Lift-off onset (:mod:`~postproc.analysis.onset`)
+================================================
+- :func:`critical_amplitude_map` -> :class:`FrequencySpeedMap` of A_crit(f, V);
+  :class:`OnsetPoint` (a bisection search's result), :func:`onset_agreement`.
+
 Assumption ablation (:mod:`~postproc.analysis.ablation`)
 ========================================================
 - :func:`build_ladder` -> :class:`AblationLadder` (:class:`HarmonicLadder`,
@@ -65,6 +78,17 @@ from .ablation import (
     build_ladder,
     ladder_sentences,
     step_label,
+)
+from .branches import (
+    BRANCH_BOUNCE_RTOL,
+    BRANCH_PITCH_RTOL,
+    BRANCH_SHARE_ATOL,
+    PERIODIC_SPREAD,
+    Coexistence,
+    SteadyState,
+    coexistence,
+    states_differ,
+    stroboscopic_spread,
 )
 from .confidence import (
     BandConfidence,
@@ -95,6 +119,7 @@ from .linear_prediction import (
     predict_band_rms,
 )
 from .metrics import CaseMetric, OverallMetrics, case_metrics, overall_metrics, verdict
+from .onset import OnsetPoint, critical_amplitude_map, onset_agreement
 from .ride_summary import RideSummary, summarize_ride
 from .sensitivity import (
     DEFAULT_LOG_STEP,
@@ -120,18 +145,24 @@ from .third_octave import (
 
 __all__ = [
     "AMPLITUDE_RTOL",
+    "BRANCH_BOUNCE_RTOL",
+    "BRANCH_PITCH_RTOL",
+    "BRANCH_SHARE_ATOL",
     "DEFAULT_LOG_STEP",
+    "PERIODIC_SPREAD",
     "STEP_LABELS",
     "AblationLadder",
     "BandConfidence",
     "BandPrediction",
     "CampaignAnalysis",
     "CaseMetric",
+    "Coexistence",
     "Elasticities",
     "FrequencySpeedMap",
     "HarmonicLadder",
     "HarmonicTable",
     "LiftOffRecord",
+    "OnsetPoint",
     "OverallMetrics",
     "Parameter",
     "PeakShift",
@@ -142,6 +173,7 @@ __all__ = [
     "RideQuantities",
     "RideSummary",
     "SineFit",
+    "SteadyState",
     "SteadyStateError",
     "ThirdOctaveBands",
     "amplitude_map",
@@ -153,15 +185,18 @@ __all__ = [
     "build_ladder",
     "case_metrics",
     "central_elasticity",
+    "coexistence",
     "compare_harmonic",
     "compare_random",
     "coupling_family",
     "coupling_scale",
+    "critical_amplitude_map",
     "elasticities",
     "fit_steady_sine",
     "ladder_sentences",
     "linear_force_ratio",
     "linear_onset_amplitude_m",
+    "onset_agreement",
     "overall_metrics",
     "peak_table",
     "perturbed",
@@ -173,7 +208,9 @@ __all__ = [
     "ride_quantities",
     "settling_time_s",
     "speed_elasticity",
+    "states_differ",
     "step_label",
+    "stroboscopic_spread",
     "summarize_ride",
     "verdict",
 ]

@@ -23,6 +23,14 @@ from scipy.signal import welch
 from porpoise.models import Vehicle, static_axle_loads, transmittance
 from porpoise.roads import RandomRoad
 
+from .branches import (
+    PERIODIC_SPREAD,
+    Coexistence,
+    SteadyState,
+    coexistence,
+    states_differ,
+    stroboscopic_spread,
+)
 from .confidence import band_dof, band_rms_confidence, record_length_for_rms_error_s
 from .liftoff import linear_force_ratio
 from .linear_prediction import pitch_acceleration_psd, pitch_psd
@@ -57,19 +65,26 @@ class LiftOffRecord:
         Share of time each tyre (front, rear) had zero force [1].
     longest_flight_s : (2,) ndarray
         Longest time off the ground per tyre [s].
-    min_tyre_force_n : (2,) ndarray
-        Minimum tyre force per tyre [N] (0 once it left the road).
+    min_tyre_force_n, max_tyre_force_n : (2,) ndarray
+        Smallest and largest tyre force per tyre [N] (0 once it left the road), at the step
+        rate.
     """
 
     share_off_ground: np.ndarray
     longest_flight_s: np.ndarray
     min_tyre_force_n: np.ndarray
+    max_tyre_force_n: np.ndarray
 
     def min_force_ratio(self, vehicle: Vehicle) -> np.ndarray:
         """(2,) minimum tyre force over the tyre's static load (0 = lift-off, 1 = never
         unloaded)."""
         loads = static_axle_loads(vehicle)
         return self.min_tyre_force_n / np.array([loads.front_n, loads.rear_n])
+
+    def max_force_ratio(self, vehicle: Vehicle) -> np.ndarray:
+        """(2,) largest tyre force over the tyre's static load (the landing impact factor)."""
+        loads = static_axle_loads(vehicle)
+        return self.max_tyre_force_n / np.array([loads.front_n, loads.rear_n])
 
 
 @dataclass(frozen=True)
@@ -80,6 +95,9 @@ class HarmonicTable:
     ----------
     key : (n,) list of str
     vehicle : (n,) list of str
+    start, branch : (n,) list of str
+        How the ride entered the road (``abrupt``, ``ramp``) and whether it was on its own
+        (``single``) or continued a sweep (``up``, ``down``).
     speed_m_s, freq_hz, amplitude_m : (n,) ndarray
         Speed [m/s], input frequency [Hz], road amplitude [m].
     sim_amplitude_rad, sim_phase_rad : (n,) ndarray
@@ -87,6 +105,13 @@ class HarmonicTable:
     sim_half_range_rad : (n,) ndarray
         Half the peak-to-peak pitch over the fit window [rad] (the amplitude an
         oscillogram shows; differs from the fundamental once tyres lift off).
+    sim_peak_rad : (n,) ndarray
+        Largest |pitch| in the fit window [rad].
+    bounce_amplitude_m : (n,) ndarray
+        First-harmonic bounce amplitude at the input frequency [m], same window.
+    strobe_spread : (n,) ndarray
+        Larger of the pitch and bounce stroboscopic spreads [1]
+        (:func:`~postproc.analysis.branches.stroboscopic_spread`).
     steady : (n,) ndarray of bool
         The fit window had converged (amplitude drift below 0.2 %); False: the response is
         not periodic at the input frequency (lift-off), the fit is the fundamental component.
@@ -95,26 +120,33 @@ class HarmonicTable:
     share_off_ground : (n, 2) ndarray
         Share of time each tyre (front, rear) had zero force after the settle time.
     longest_flight_s : (n, 2) ndarray
-    min_force_ratio : (n, 2) ndarray
-        Minimum tyre force over its static load (0 = lift-off, 1 = never unloaded).
+    min_force_ratio, max_force_ratio : (n, 2) ndarray
+        Smallest and largest tyre force over its static load (0 = lift-off, 1 = never
+        unloaded; the maximum is the landing impact factor).
     lin_force_ratio : (n, 2) ndarray
         Linear model's dynamic force amplitude over static load; >= 1: predicted lift-off.
     """
 
     key: list
     vehicle: list
+    start: list
+    branch: list
     speed_m_s: np.ndarray
     freq_hz: np.ndarray
     amplitude_m: np.ndarray
     sim_amplitude_rad: np.ndarray
     sim_phase_rad: np.ndarray
     sim_half_range_rad: np.ndarray
+    sim_peak_rad: np.ndarray
+    bounce_amplitude_m: np.ndarray
+    strobe_spread: np.ndarray
     steady: np.ndarray
     lin_amplitude_rad: np.ndarray
     lin_phase_rad: np.ndarray
     share_off_ground: np.ndarray
     longest_flight_s: np.ndarray
     min_force_ratio: np.ndarray
+    max_force_ratio: np.ndarray
     lin_force_ratio: np.ndarray
 
     @property
@@ -133,6 +165,58 @@ class HarmonicTable:
         """A tyre left the road in the steady window (the linear model does not hold)."""
         return np.max(self.share_off_ground, axis=1) > _LIFTED_SHARE
 
+    @property
+    def periodic(self) -> np.ndarray:
+        """The response repeats with the input period after the transient (stroboscopic
+        samples collapse; :data:`~postproc.analysis.branches.PERIODIC_SPREAD`)."""
+        return np.nan_to_num(self.strobe_spread, nan=np.inf) <= PERIODIC_SPREAD
+
+    def steady_state(self, i: int) -> SteadyState:
+        """Row ``i`` as a :class:`~postproc.analysis.branches.SteadyState`."""
+        share = self.share_off_ground[i]
+        return SteadyState(
+            float(self.sim_amplitude_rad[i]),
+            float(self.bounce_amplitude_m[i]),
+            (float(share[0]), float(share[1])),
+            bool(self.lifted[i]),
+        )
+
+    def input_groups(self) -> dict:
+        """Rows by input: (vehicle, speed, frequency, amplitude) -> list of row indices."""
+        groups: dict = {}
+        for i in range(len(self)):
+            key = (
+                self.vehicle[i],
+                float(self.speed_m_s[i]),
+                round(float(self.freq_hz[i]), 9),
+                float(self.amplitude_m[i]),
+            )
+            groups.setdefault(key, []).append(i)
+        return groups
+
+    @property
+    def coexisting(self) -> np.ndarray:
+        """(n,) bool: another ride of the same input (a sweep from the other side, or the
+        other start) settled on a different branch (:func:`~branches.states_differ`)."""
+        out = np.zeros(len(self), dtype=bool)
+        for rows in self.input_groups().values():
+            states = [self.steady_state(i) for i in rows]
+            if any(states_differ(a, b) for k, a in enumerate(states) for b in states[k + 1 :]):
+                out[rows] = True
+        return out
+
+    def coexistence(self) -> list[Coexistence]:
+        """Per (vehicle, speed, amplitude): coexistence intervals and sweep jumps."""
+        out = []
+        coex = self.coexisting
+        per_speed: dict = {}
+        for (vehicle, speed, f, amp), rows in self.input_groups().items():
+            per_speed.setdefault((vehicle, speed, amp), []).append((f, bool(coex[rows[0]])))
+        for (vehicle, speed, _amp), points in per_speed.items():
+            points.sort()
+            out.append(coexistence(vehicle, speed, [p[0] for p in points], [p[1] for p in points]))
+        return out
+
     def __len__(self) -> int:
         return len(self.key)
 
@@ -145,7 +229,8 @@ class HarmonicTable:
         out = {}
         for f in fields(cls):
             parts = [getattr(t, f.name) for t in tables]
-            out[f.name] = sum(parts, []) if f.name in ("key", "vehicle") else np.concatenate(parts)
+            lists = ("key", "vehicle", "start", "branch")
+            out[f.name] = sum(parts, []) if f.name in lists else np.concatenate(parts)
         return cls(**out)
 
 
@@ -174,8 +259,8 @@ class RandomCase:
     psd_freq_hz, sim_pitch_psd, lin_pitch_psd : (n_f,) ndarray
         Welch PSD of pitch [rad^2/Hz] and the linear |T|^2 G(f).
     share_off_ground, longest_flight_s : (2,) ndarray
-    min_force_ratio : (2,) ndarray
-        Minimum tyre force over its static load (0 = the tyre left the road).
+    min_force_ratio, max_force_ratio : (2,) ndarray
+        Smallest and largest tyre force over its static load (0 = the tyre left the road).
     """
 
     key: str
@@ -200,6 +285,7 @@ class RandomCase:
     share_off_ground: np.ndarray
     longest_flight_s: np.ndarray
     min_force_ratio: np.ndarray
+    max_force_ratio: np.ndarray
 
     @property
     def pitch_within_ci(self) -> np.ndarray:
@@ -233,6 +319,8 @@ class PeakShift:
         Peak of |T| on a 1 mHz grid [Hz].
     lifted : bool
         A tyre left the road in one of the speed's cases.
+    branch : str
+        ``up``, ``down`` or ``single, <start>``.
     """
 
     vehicle: str
@@ -240,6 +328,7 @@ class PeakShift:
     sim_peak_hz: float
     lin_peak_hz: float
     lifted: bool
+    branch: str = "single, abrupt"
 
     @property
     def shift_hz(self) -> float:
@@ -268,22 +357,27 @@ class CampaignAnalysis:
     confidence: float = 0.90
 
     def peak_shift(self) -> list[PeakShift]:
-        """Per (vehicle, speed): frequency of the largest simulated and linear amplitude."""
+        """Per (vehicle, speed, branch): frequency of the largest simulated and linear
+        amplitude (a single frequency is its own peak)."""
         h = self.harmonic
         out = []
         if h is None:
             return out
-        for name in dict.fromkeys(h.vehicle):
-            v = self.vehicles[name]
-            for speed in np.unique(h.speed_m_s[np.array(h.vehicle) == name]):
-                sel = (np.array(h.vehicle) == name) & (h.speed_m_s == speed)
-                f = h.freq_hz[sel]
-                order = np.argsort(f)
-                f, amp = f[order], (h.sim_amplitude_rad[sel] / h.amplitude_m[sel])[order]
-                fs = _parabolic_peak(f, amp)
-                fine = np.arange(f.min(), f.max(), 1e-3)
-                fl = float(fine[np.argmax(np.abs(transmittance(v, fine, speed)))])
-                out.append(PeakShift(name, float(speed), fs, fl, bool(np.any(h.lifted[sel]))))
+        groups: dict = {}
+        for i in range(len(h)):
+            key = (h.vehicle[i], float(h.speed_m_s[i]), h.branch[i], h.start[i])
+            groups.setdefault(key, []).append(i)
+        for (name, speed, branch, start), rows in groups.items():
+            rows = np.array(rows)
+            order = np.argsort(h.freq_hz[rows])
+            rows = rows[order]
+            f = h.freq_hz[rows]
+            fs = _parabolic_peak(f, h.sim_amplitude_rad[rows] / h.amplitude_m[rows])
+            fine = np.linspace(f.min(), f.max(), max(2, int(round((f.max() - f.min()) / 1e-3))))
+            lin = np.abs(transmittance(self.vehicles[name], fine, speed))
+            fl = float(fine[np.argmax(lin)])
+            label = branch if branch != "single" else f"single, {start}"
+            out.append(PeakShift(name, speed, fs, fl, bool(np.any(h.lifted[rows])), label))
         return out
 
 
@@ -309,6 +403,9 @@ def compare_harmonic(
     pitch_rad: np.ndarray,
     settle_s: float,
     liftoff: LiftOffRecord,
+    bounce_m: np.ndarray,
+    start: str = "abrupt",
+    branch: str = "single",
 ) -> HarmonicTable:
     """One harmonic ride against the linear model, as a table of one row.
 
@@ -327,6 +424,10 @@ def compare_harmonic(
     settle_s : float
         Transient to drop before the sine fit [s].
     liftoff : LiftOffRecord
+    bounce_m : (n_steps,) ndarray
+        Bounce [m] of the ride, same samples.
+    start, branch : str
+        How the ride started and which sweep it belongs to (``HarmonicTable``).
     """
     f, amp = freq_hz, amplitude_m
     try:
@@ -336,22 +437,33 @@ def compare_harmonic(
         fit = fit_steady_sine(t_s, pitch_rad, f, settle_s, convergence_rtol=np.inf)
         steady = False
     window = t_s >= fit.start_s
+    bounce = fit_steady_sine(t_s, bounce_m, f, settle_s, convergence_rtol=np.inf)
+    spread = max(
+        stroboscopic_spread(t_s, pitch_rad, f, fit.start_s, fit.amplitude),
+        stroboscopic_spread(t_s, bounce_m, f, fit.start_s, bounce.amplitude),
+    )
     T = complex(transmittance(vehicle, f, speed_m_s))
     return HarmonicTable(
         key=[key],
         vehicle=[vehicle.name],
+        start=[start],
+        branch=[branch],
         speed_m_s=np.array([speed_m_s]),
         freq_hz=np.array([f]),
         amplitude_m=np.array([amp]),
         sim_amplitude_rad=np.array([fit.amplitude]),
         sim_phase_rad=np.array([fit.phase_rad]),
         sim_half_range_rad=np.array([0.5 * float(np.ptp(pitch_rad[window]))]),
+        sim_peak_rad=np.array([float(np.max(np.abs(pitch_rad[window])))]),
+        bounce_amplitude_m=np.array([bounce.amplitude]),
+        strobe_spread=np.array([spread]),
         steady=np.array([steady]),
         lin_amplitude_rad=np.array([abs(T) * amp]),
         lin_phase_rad=np.array([float(np.angle(T))]),
         share_off_ground=np.array([liftoff.share_off_ground]),
         longest_flight_s=np.array([liftoff.longest_flight_s]),
         min_force_ratio=np.array([liftoff.min_force_ratio(vehicle)]),
+        max_force_ratio=np.array([liftoff.max_force_ratio(vehicle)]),
         lin_force_ratio=np.array([linear_force_ratio(vehicle, f, speed_m_s, amp)]),
     )
 
@@ -461,4 +573,5 @@ def compare_random(
         share_off_ground=liftoff.share_off_ground,
         longest_flight_s=liftoff.longest_flight_s,
         min_force_ratio=liftoff.min_force_ratio(vehicle),
+        max_force_ratio=liftoff.max_force_ratio(vehicle),
     )

@@ -28,6 +28,8 @@ class CaseMetric:
     speed_m_s: float
     freq_hz: float  # input frequency (harmonic) or nan-free 0 (random)
     seed: int
+    start: str  # harmonic: "abrupt" or "ramp" ("" for random)
+    branch: str  # harmonic: "single", "up" or "down" ("" for random)
     sim_value: float  # pitch amplitude [rad] or broadband pitch RMS [rad]
     lin_value: float
     ratio: float  # sim / linear: amplitude or broadband RMS
@@ -36,10 +38,19 @@ class CaseMetric:
     share_off_front: float
     share_off_rear: float
     longest_flight_s: float
+    longest_flight_front_s: float
+    longest_flight_rear_s: float
     min_force_ratio_front: float  # minimum tyre force / static load
     min_force_ratio_rear: float
+    max_force_ratio_front: float  # maximum tyre force / static load (landing impact)
+    max_force_ratio_rear: float
+    half_peak_to_peak_rad: float  # harmonic: half the pitch range in the fit window
+    peak_rad: float  # harmonic: largest |pitch| in the fit window
+    bounce_amp_m: float  # harmonic: first-harmonic bounce amplitude
     lifted: bool
     steady: bool
+    periodic: bool  # harmonic: the response repeats with the input period
+    coexisting: bool  # harmonic: another start or sweep settled on another branch
 
     def as_row(self) -> dict:
         return dict(self.__dict__)
@@ -50,6 +61,7 @@ def case_metrics(an: CampaignAnalysis) -> list[CaseMetric]:
     h = an.harmonic
     if h is not None:
         ratio, phase, lifted = h.amplitude_ratio, h.phase_error_deg, h.lifted
+        periodic, coexisting = h.periodic, h.coexisting
         for i in range(len(h)):
             out.append(
                 CaseMetric(
@@ -59,6 +71,8 @@ def case_metrics(an: CampaignAnalysis) -> list[CaseMetric]:
                     speed_m_s=float(h.speed_m_s[i]),
                     freq_hz=float(h.freq_hz[i]),
                     seed=0,
+                    start=h.start[i],
+                    branch=h.branch[i],
                     sim_value=float(h.sim_amplitude_rad[i]),
                     lin_value=float(h.lin_amplitude_rad[i]),
                     ratio=float(ratio[i]),
@@ -67,10 +81,19 @@ def case_metrics(an: CampaignAnalysis) -> list[CaseMetric]:
                     share_off_front=float(h.share_off_ground[i, 0]),
                     share_off_rear=float(h.share_off_ground[i, 1]),
                     longest_flight_s=float(np.max(h.longest_flight_s[i])),
+                    longest_flight_front_s=float(h.longest_flight_s[i, 0]),
+                    longest_flight_rear_s=float(h.longest_flight_s[i, 1]),
                     min_force_ratio_front=float(h.min_force_ratio[i, 0]),
                     min_force_ratio_rear=float(h.min_force_ratio[i, 1]),
+                    max_force_ratio_front=float(h.max_force_ratio[i, 0]),
+                    max_force_ratio_rear=float(h.max_force_ratio[i, 1]),
+                    half_peak_to_peak_rad=float(h.sim_half_range_rad[i]),
+                    peak_rad=float(h.sim_peak_rad[i]),
+                    bounce_amp_m=float(h.bounce_amplitude_m[i]),
                     lifted=bool(lifted[i]),
                     steady=bool(h.steady[i]),
+                    periodic=bool(periodic[i]),
+                    coexisting=bool(coexisting[i]),
                 )
             )
     for c in an.random:
@@ -84,6 +107,8 @@ def case_metrics(an: CampaignAnalysis) -> list[CaseMetric]:
                 speed_m_s=c.speed_m_s,
                 freq_hz=0.0,
                 seed=c.seed,
+                start="",
+                branch="",
                 sim_value=sim,
                 lin_value=lin,
                 ratio=sim / lin,
@@ -92,10 +117,19 @@ def case_metrics(an: CampaignAnalysis) -> list[CaseMetric]:
                 share_off_front=float(c.share_off_ground[0]),
                 share_off_rear=float(c.share_off_ground[1]),
                 longest_flight_s=float(np.max(c.longest_flight_s)),
+                longest_flight_front_s=float(c.longest_flight_s[0]),
+                longest_flight_rear_s=float(c.longest_flight_s[1]),
                 min_force_ratio_front=float(c.min_force_ratio[0]),
                 min_force_ratio_rear=float(c.min_force_ratio[1]),
+                max_force_ratio_front=float(c.max_force_ratio[0]),
+                max_force_ratio_rear=float(c.max_force_ratio[1]),
+                half_peak_to_peak_rad=0.0,
+                peak_rad=0.0,
+                bounce_amp_m=0.0,
                 lifted=c.lifted,
                 steady=True,
+                periodic=False,
+                coexisting=False,
             )
         )
     return out
@@ -108,6 +142,9 @@ class OverallMetrics:
     Attributes
     ----------
     n_harmonic, n_harmonic_lifted : int
+    n_coexisting, n_not_periodic : int
+        Harmonic cases on one of several coexisting branches; whose response does not
+        repeat with the input period.
     max_abs_amplitude_error_unlifted : float
         max |sim/linear - 1| over harmonic cases without lift-off (nan if none).
     max_abs_phase_error_deg_unlifted : float
@@ -124,6 +161,8 @@ class OverallMetrics:
 
     n_harmonic: int
     n_harmonic_lifted: int
+    n_coexisting: int
+    n_not_periodic: int
     max_abs_amplitude_error_unlifted: float
     max_abs_phase_error_deg_unlifted: float
     n_unlifted_within_tol: int
@@ -149,6 +188,8 @@ def overall_metrics(an: CampaignAnalysis) -> OverallMetrics:
         harm = dict(
             n_harmonic=len(h),
             n_harmonic_lifted=int(np.sum(h.lifted)),
+            n_coexisting=int(np.sum(h.coexisting)),
+            n_not_periodic=int(np.sum(~h.periodic)),
             max_abs_amplitude_error_unlifted=float(err.max()) if err.size else nan,
             max_abs_phase_error_deg_unlifted=float(ph.max()) if ph.size else nan,
             n_unlifted_within_tol=int(np.sum(err <= AMPLITUDE_RTOL)),
@@ -159,6 +200,8 @@ def overall_metrics(an: CampaignAnalysis) -> OverallMetrics:
         harm = dict(
             n_harmonic=0,
             n_harmonic_lifted=0,
+            n_coexisting=0,
+            n_not_periodic=0,
             max_abs_amplitude_error_unlifted=nan,
             max_abs_phase_error_deg_unlifted=nan,
             n_unlifted_within_tol=0,
@@ -233,6 +276,20 @@ def verdict(an: CampaignAnalysis) -> list[str]:
             f"The linear model's own lift-off criterion (dynamic tyre force = static load) "
             f"predicts lift-off correctly in {agree} of {m.n_harmonic} cases."
         )
+        if m.n_coexisting or len(set(h.branch)) > 1 or len(set(h.start)) > 1:
+            inputs = h.input_groups()
+            n_coex = sum(1 for rows in inputs.values() if h.coexisting[rows[0]])
+            out.append(
+                f"Where a tyre lifts off the answer need not be unique: at {n_coex} of "
+                f"{len(inputs)} inputs (speed, frequency) two or more steady states coexist "
+                f"({m.n_coexisting} rides), and which one a ride shows depends on how it "
+                "started or from which side a sweep came."
+            )
+        if m.n_not_periodic:
+            out.append(
+                f"{m.n_not_periodic} of {m.n_harmonic} rides are not periodic at the input "
+                "frequency; their amplitudes are first-harmonic fits of a modulated motion."
+            )
     if an.random:
         out.append(
             f"Random road: the linear band RMS of pitch angle lies within the simulated "

@@ -21,7 +21,8 @@ A campaign against the linear model (:mod:`~postproc.figures.campaign`)
 =======================================================================
 - :func:`sim_amplitude_figure` (Fig. 6), :func:`amplitude_ratio_map_figure` (Fig. 2 counterpart),
   :func:`liftoff_map_figure`, :func:`band_rms_figure` (Figs. 7-8), :func:`pitch_psd_figure`
-  (Fig. 3 counterpart).
+  (Fig. 3 counterpart); :func:`time_history_figure` (selected rides),
+  :func:`onset_map_figure` (the lift-off onset, linear and simulated).
 
 The assumption ablation (:mod:`~postproc.figures.ablation`)
 ===========================================================
@@ -39,8 +40,10 @@ from .campaign import (
     amplitude_ratio_map_figure,
     band_rms_figure,
     liftoff_map_figure,
+    onset_map_figure,
     pitch_psd_figure,
     sim_amplitude_figure,
+    time_history_figure,
 )
 from .linear import (
     amplitude_curves_figure,
@@ -64,11 +67,13 @@ __all__ = [
     "comparison_figure",
     "elasticities_figure",
     "liftoff_map_figure",
+    "onset_map_figure",
     "panel_grid",
     "pitch_psd_figure",
     "psd_map_figure",
     "ranking_figure",
     "ranking_table",
     "save_figure",
+    "time_history_figure",
     "write_table",
 ]

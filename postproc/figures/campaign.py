@@ -18,17 +18,46 @@ from ._files import DataFigure, Table, panel_grid
 
 __all__ = [
     "sim_amplitude_figure",
+    "time_history_figure",
     "amplitude_ratio_map_figure",
     "band_rms_figure",
     "liftoff_map_figure",
+    "onset_map_figure",
     "pitch_psd_figure",
 ]
 
 _DPI = 110
 
 
+#: Marker of each way a harmonic ride was started, in legend order.
+_BRANCH_MARKERS = {
+    ("single", "abrupt"): ("o", "single ride, abrupt start"),
+    ("single", "ramp"): ("s", "single ride, ramped start"),
+    ("up", "abrupt"): ("^", "sweep up"),
+    ("up", "ramp"): ("^", "sweep up"),
+    ("down", "abrupt"): ("v", "sweep down"),
+    ("down", "ramp"): ("v", "sweep down"),
+}
+
+
+def _branch_keys(h, sel) -> list[tuple[str, str]]:
+    present = {(h.branch[i], h.start[i]) for i in np.flatnonzero(sel)}
+    return [k for k in _BRANCH_MARKERS if k in present]
+
+
+def _shade_coexistence(ax, intervals_hz, grid_step_hz: float, **kw) -> None:
+    """Shade each coexistence interval, half a grid step beyond its end points."""
+    for lo, hi in intervals_hz:
+        ax.axvspan(lo - 0.5 * grid_step_hz, hi + 0.5 * grid_step_hz, **kw)
+
+
 def sim_amplitude_figure(an: CampaignAnalysis, vehicle: str) -> DataFigure:
-    """Fig. 6: steady pitch amplitude vs input frequency, one panel per speed, |T| A overlaid."""
+    """Fig. 6: steady pitch amplitude vs input frequency, one panel per speed, |T| A overlaid.
+
+    Every branch is drawn with its own marker (single rides by start, sweeps up and down),
+    filled while both tyres stay on the road and red where a tyre lifted off; the frequency
+    intervals where branches coexist are shaded.
+    """
     h = an.harmonic
     v = an.vehicles[vehicle]
     sel_v = np.array(h.vehicle) == vehicle
@@ -36,47 +65,117 @@ def sim_amplitude_figure(an: CampaignAnalysis, vehicle: str) -> DataFigure:
     fig, axes = panel_grid(speeds.size, (3.4, 2.6), sharex=True, sharey=True)
     rows = []
     amp = float(h.amplitude_m[sel_v][0])
+    coexisting = h.coexisting
+    coex = {(c.vehicle, c.speed_m_s): c for c in h.coexistence()}
+    keys = _branch_keys(h, sel_v)
     for ax, speed in zip(axes.flat, speeds, strict=False):
         sel = sel_v & (h.speed_m_s == speed)
-        order = np.argsort(h.freq_hz[sel])
-        f = h.freq_hz[sel][order]
-        sim = h.sim_amplitude_rad[sel][order]
-        lifted = h.lifted[sel][order]
-        fine = np.linspace(f.min(), f.max(), 600)
-        ax.plot(
-            fine,
-            1e3 * np.abs(transmittance(v, fine, speed)) * amp,
-            "k-",
-            lw=1,
-            label="linear |T| A",
-        )
-        ax.plot(
-            f[~lifted], 1e3 * sim[~lifted], "o", ms=3, color="tab:blue", label="MuJoCo, on the road"
-        )
-        ax.plot(
-            f[lifted],
-            1e3 * sim[lifted],
-            "x",
-            ms=4,
-            color="tab:red",
-            label="MuJoCo, tyre lifted off",
-        )
+        f_all = np.unique(h.freq_hz[sel])
+        step = float(np.min(np.diff(f_all))) if f_all.size > 1 else 0.1
+        c = coex.get((vehicle, float(speed)))
+        if c is not None:
+            _shade_coexistence(ax, c.intervals_hz, step, color="0.85", lw=0)
+        fine = np.linspace(f_all.min(), f_all.max(), 600)
+        ax.plot(fine, 1e3 * np.abs(transmittance(v, fine, speed)) * amp, "k-", lw=1)
+        for branch, start in keys:
+            marker, _ = _BRANCH_MARKERS[(branch, start)]
+            b = sel & (np.array(h.branch) == branch) & (np.array(h.start) == start)
+            order = np.argsort(h.freq_hz[b])
+            f, sim, lifted = h.freq_hz[b][order], h.sim_amplitude_rad[b][order], h.lifted[b][order]
+            ax.plot(f[~lifted], 1e3 * sim[~lifted], marker, ms=3, color="tab:blue", mfc="none")
+            ax.plot(f[lifted], 1e3 * sim[lifted], marker, ms=3.5, color="tab:red", mfc="none")
         ax.set_title(f"{speed:g} m/s", fontsize=9)
         ax.grid(alpha=0.3)
         ax.tick_params(labelsize=7)
-        rows += [
-            (float(speed), float(fi), float(si), float(li), bool(lf))
-            for fi, si, li, lf in zip(f, sim, h.lin_amplitude_rad[sel][order], lifted, strict=True)
-        ]
-    axes[0, 0].legend(fontsize=6)
+        for i in np.flatnonzero(sel)[np.argsort(h.freq_hz[sel], kind="stable")]:
+            rows.append(
+                (
+                    float(speed),
+                    float(h.freq_hz[i]),
+                    h.branch[i],
+                    h.start[i],
+                    float(h.sim_amplitude_rad[i]),
+                    float(h.sim_half_range_rad[i]),
+                    float(h.lin_amplitude_rad[i]),
+                    bool(h.lifted[i]),
+                    bool(coexisting[i]),
+                )
+            )
+    handles = [
+        axes[0, 0].plot([], [], "k-", lw=1, label="linear |T| A")[0],
+        axes[0, 0].plot([], [], "o", color="tab:blue", mfc="none", ms=3, label="on the road")[0],
+        axes[0, 0].plot([], [], "o", color="tab:red", mfc="none", ms=3, label="tyre lifted off")[0],
+    ]
+    labels = dict.fromkeys(_BRANCH_MARKERS[k][1] for k in keys)
+    for k in keys:
+        marker, label = _BRANCH_MARKERS[k]
+        if label in labels and labels[label] is None:
+            handles.append(axes[0, 0].plot([], [], marker, color="0.3", mfc="none", label=label)[0])
+            labels[label] = True
+    handles.append(axes[0, 0].fill_between([], [], color="0.85", label="branches coexist"))
+    axes[0, 0].legend(handles=handles, fontsize=6)
     fig.supxlabel("input frequency [Hz]")
-    fig.supylabel("pitch amplitude [mrad]")
+    fig.supylabel("pitch amplitude (first harmonic) [mrad]")
     fig.suptitle(
         f"{vehicle}: steady pitch amplitude on harmonic roads of {1e3 * amp:g} mm", fontsize=10
     )
-    header = ("speed_m_s", "freq_hz", "sim_amplitude_rad", "lin_amplitude_rad", "lifted")
+    header = (
+        "speed_m_s",
+        "freq_hz",
+        "branch",
+        "start",
+        "sim_amplitude_rad",
+        "sim_half_peak_to_peak_rad",
+        "lin_amplitude_rad",
+        "lifted",
+        "coexisting",
+    )
     fig.tight_layout()
     return DataFigure(fig, (Table(header, tuple(rows)),), dpi=_DPI)
+
+
+def time_history_figure(rides, title: str) -> DataFigure:
+    """Time histories of selected rides: pitch, bounce, both tyre forces and contact.
+
+    Parameters
+    ----------
+    rides : sequence of (label, t_s, pitch_rad, bounce_m, tyre_force_n, static_n)
+        ``t_s``, ``pitch_rad``, ``bounce_m`` (n,), ``tyre_force_n`` (n, 2) of each ride (the
+        last few input periods), ``static_n`` (2,) the static tyre loads [N].
+    title : str
+    """
+    fig = Figure(figsize=(10, 2.2 + 2.0 * len(rides)))
+    axes = fig.subplots(len(rides), 3, squeeze=False, sharex="row")
+    tables = []
+    for row, (label, t, pitch, bounce, force, static) in zip(axes, rides, strict=True):
+        row[0].plot(t, 1e3 * pitch, "k-", lw=0.8)
+        row[0].set_ylabel("pitch [mrad]", fontsize=8)
+        row[1].plot(t, 1e3 * bounce, "k-", lw=0.8)
+        row[1].set_ylabel("bounce [mm]", fontsize=8)
+        for j, (name, colour) in enumerate((("front", "tab:blue"), ("rear", "tab:orange"))):
+            row[2].plot(t, force[:, j] / static[j], color=colour, lw=0.8, label=name)
+            off = force[:, j] <= 0.0
+            row[2].fill_between(t, 0, -0.1 - 0.1 * j, where=off, color=colour, step="mid")
+        row[2].axhline(0.0, color="0.5", lw=0.5)
+        row[2].set_ylabel("tyre force / static [-]", fontsize=8)
+        row[2].legend(fontsize=6, loc="upper right")
+        row[0].set_title(label, fontsize=8, loc="left")
+        for ax in row:
+            ax.grid(alpha=0.3)
+            ax.tick_params(labelsize=7)
+        suffix = f"_{len(tables)}"
+        tables.append(
+            Table.from_columns(
+                ("t_s", "pitch_rad", "bounce_m", "tyre_force_front_n", "tyre_force_rear_n"),
+                (t, pitch, bounce, force[:, 0], force[:, 1]),
+                suffix=suffix,
+            )
+        )
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    fig.suptitle(title + " (bars below 0: tyre off the road)", fontsize=10)
+    fig.tight_layout()
+    return DataFigure(fig, tuple(tables), dpi=_DPI)
 
 
 def _grid(h, sel, values):
@@ -99,11 +198,20 @@ def _grid_table(header, speeds, freqs, *grids) -> Table:
     return Table(tuple(header), rows)
 
 
+def _branch_mask(h, branch: str, start: str) -> np.ndarray:
+    return (np.array(h.branch) == branch) & (np.array(h.start) == start)
+
+
 def amplitude_ratio_map_figure(an: CampaignAnalysis, vehicle: str) -> DataFigure:
-    """Fig. 2 counterpart: simulated amplitude / A map beside |T|, and their ratio."""
+    """Fig. 2 counterpart: simulated amplitude / A map beside |T|, and their ratio.
+
+    Drawn for one branch, the first present of: single rides (abrupt, then ramped), sweep
+    up, sweep down (the lift-off map shows every branch).
+    """
     h = an.harmonic
     v = an.vehicles[vehicle]
-    sel = np.array(h.vehicle) == vehicle
+    branch, start = _branch_keys(h, np.array(h.vehicle) == vehicle)[0]
+    sel = (np.array(h.vehicle) == vehicle) & _branch_mask(h, branch, start)
     speeds, freqs, sim = _grid(h, sel, h.sim_amplitude_rad / h.amplitude_m)
     lin = np.abs(transmittance(v, freqs[:, None], speeds[None, :]))
     fig = Figure(figsize=(14, 4.5))
@@ -111,11 +219,11 @@ def amplitude_ratio_map_figure(an: CampaignAnalysis, vehicle: str) -> DataFigure
     vmax = np.nanmax(lin)
     for ax, data, title in (
         (axes[0], lin, "linear |T| [rad/m]"),
-        (axes[1], sim, "MuJoCo amplitude / A [rad/m]"),
+        (axes[1], sim, f"MuJoCo amplitude / A [rad/m] ({_BRANCH_MARKERS[(branch, start)][1]})"),
     ):
         m = ax.pcolormesh(speeds, freqs, data, shading="nearest", vmin=0, vmax=vmax)
         fig.colorbar(m, ax=ax)
-        ax.set_title(title)
+        ax.set_title(title, fontsize=9)
         ax.set_xlabel("speed [m/s]")
     m = axes[2].pcolormesh(
         speeds, freqs, sim / lin, shading="nearest", cmap="RdBu_r", vmin=0, vmax=2
@@ -130,41 +238,51 @@ def amplitude_ratio_map_figure(an: CampaignAnalysis, vehicle: str) -> DataFigure
 
 
 def liftoff_map_figure(an: CampaignAnalysis, vehicle: str) -> DataFigure:
-    """Share of time a tyre is off the ground vs speed and frequency, with the linear onset."""
+    """Share of time a tyre is off the ground vs speed and frequency, with the linear onset:
+    one panel per branch (single rides by start, sweeps up and down), the cells where the
+    branches coexist marked x."""
     h = an.harmonic
     v = an.vehicles[vehicle]
-    sel = np.array(h.vehicle) == vehicle
+    sel_v = np.array(h.vehicle) == vehicle
+    keys = _branch_keys(h, sel_v)
     share = np.max(h.share_off_ground, axis=1)
-    speeds, freqs, grid = _grid(h, sel, share)
-    amp = float(h.amplitude_m[sel][0])
-    fs = np.linspace(freqs.min(), freqs.max(), 300)
-    vs = np.linspace(speeds.min(), speeds.max(), 200)
-    ratio = np.max(linear_force_ratio(v, fs[:, None], vs[None, :], amp), axis=-1)
-    fig = Figure(figsize=(8, 5))
-    ax = fig.add_subplot()
-    m = ax.pcolormesh(
-        speeds,
-        freqs,
-        100 * grid,
-        shading="nearest",
-        cmap="magma_r",
-        vmin=0,
-        vmax=max(1.0, 100 * np.nanmax(grid)),
+    coexisting = h.coexisting.astype(float)
+    amp = float(h.amplitude_m[sel_v][0])
+    fig = Figure(figsize=(5.2 * len(keys) + 1.2, 5))
+    axes = np.atleast_1d(fig.subplots(1, len(keys), sharey=True, squeeze=False)[0])
+    vmax = max(1.0, 100 * float(np.nanmax(share[sel_v])))
+    tables = []
+    for ax, (branch, start) in zip(axes, keys, strict=True):
+        sel = sel_v & _branch_mask(h, branch, start)
+        speeds, freqs, grid = _grid(h, sel, share)
+        _, _, coex = _grid(h, sel, coexisting)
+        fs = np.linspace(freqs.min(), freqs.max(), 300)
+        vs = np.linspace(speeds.min(), speeds.max(), 200)
+        ratio = np.max(linear_force_ratio(v, fs[:, None], vs[None, :], amp), axis=-1)
+        m = ax.pcolormesh(
+            speeds, freqs, 100 * grid, shading="nearest", cmap="magma_r", vmin=0, vmax=vmax
+        )
+        fi, vi = np.nonzero(np.nan_to_num(coex) > 0.5)
+        ax.plot(speeds[vi], freqs[fi], "x", color="tab:cyan", ms=5, mew=1.2)
+        if speeds.size > 1 and freqs.size > 1:
+            cs = ax.contour(vs, fs, ratio, levels=[1.0], colors="cyan", linewidths=2)
+            ax.clabel(cs, fmt={1.0: "linear onset"}, fontsize=8)
+        ax.set_xlabel("speed [m/s]")
+        ax.set_title(_BRANCH_MARKERS[(branch, start)][1], fontsize=9)
+        # Per cell, as drawn: the worse tyre's linear force ratio at the case's own (f, V).
+        lin = np.array([[np.max(linear_force_ratio(v, f, s, amp)) for s in speeds] for f in freqs])
+        header = ("speed_m_s", "freq_hz", "sim_share_off_ground", "coexisting", "lin_force_ratio")
+        suffix = "" if len(tables) == 0 else f"_{branch}_{start}"
+        table = _grid_table(header, speeds, freqs, grid, coex, lin)
+        tables.append(Table(table.header, table.rows, suffix=suffix))
+    fig.colorbar(m, ax=list(axes), label="time off the ground, worse tyre [%]")
+    axes[0].set_ylabel("input frequency [Hz]")
+    fig.suptitle(
+        f"{vehicle}: tyre lift-off, road amplitude {1e3 * amp:g} mm; colour: MuJoCo; line: linear "
+        "model's dynamic tyre force = static load; x: branches coexist",
+        fontsize=9,
     )
-    fig.colorbar(m, ax=ax, label="time off the ground, worse tyre [%]")
-    cs = ax.contour(vs, fs, ratio, levels=[1.0], colors="cyan", linewidths=2)
-    ax.clabel(cs, fmt={1.0: "linear onset"}, fontsize=8)
-    ax.set_xlabel("speed [m/s]")
-    ax.set_ylabel("input frequency [Hz]")
-    ax.set_title(
-        f"{vehicle}: tyre lift-off, road amplitude {1e3 * amp:g} mm\n"
-        "colour: MuJoCo; line: linear model's dynamic tyre force = static load"
-    )
-    # Per cell, as drawn: the worse tyre's linear force ratio at the case's own (f, V).
-    lin = np.array([[np.max(linear_force_ratio(v, f, s, amp)) for s in speeds] for f in freqs])
-    header = ("speed_m_s", "freq_hz", "sim_share_off_ground", "lin_force_ratio")
-    fig.tight_layout()
-    return DataFigure(fig, (_grid_table(header, speeds, freqs, grid, lin),), dpi=_DPI)
+    return DataFigure(fig, tuple(tables), dpi=_DPI)
 
 
 def band_rms_figure(an: CampaignAnalysis, vehicle: str, quantity: str) -> DataFigure:
@@ -259,3 +377,68 @@ def pitch_psd_figure(an: CampaignAnalysis, vehicle: str) -> DataFigure:
     header = ("speed_m_s", "freq_hz", "sim_psd_rad2_hz", "lin_psd_rad2_hz")
     fig.tight_layout()
     return DataFigure(fig, (Table(header, tuple(rows)),), dpi=_DPI)
+
+
+def onset_map_figure(amap, points) -> DataFigure:
+    """The linear critical amplitude A_crit(f, V) with contours at 5, 10, 15 and 20 mm, and
+    the simulated onset of each bisection search beside the linear value.
+
+    Parameters
+    ----------
+    amap : FrequencySpeedMap
+        A_crit [m] (:func:`~porpoise.postproc.analysis.critical_amplitude_map`).
+    points : sequence of OnsetPoint
+        Of the same vehicle.
+    """
+    fig = Figure(figsize=(12, 4.8))
+    ax_map, ax_pts = fig.subplots(1, 2)
+    mm = 1e3 * amap.values
+    m = ax_map.pcolormesh(
+        amap.speed_m_s, amap.freq_hz, np.minimum(mm, 50.0), shading="nearest", cmap="viridis"
+    )
+    fig.colorbar(m, ax=ax_map, label="A_crit [mm] (clipped at 50)")
+    cs = ax_map.contour(
+        amap.speed_m_s, amap.freq_hz, mm, levels=[5, 10, 15, 20], colors="w", linewidths=1
+    )
+    ax_map.clabel(cs, fmt="%g mm", fontsize=7)
+    for p in points:
+        ax_map.plot(p.speed_m_s, p.freq_hz, "r+", ms=6)
+    ax_map.set_xlabel("speed [m/s]")
+    ax_map.set_ylabel("input frequency [Hz]")
+    ax_map.set_title(f"{amap.vehicle_name}: linear critical amplitude (+: searched)", fontsize=9)
+    rows = []
+    for start, marker in (("abrupt", "o"), ("ramp", "s")):
+        pts = [p for p in points if p.start == start and p.status == "found"]
+        if pts:
+            lin = np.array([1e3 * p.linear_m for p in pts])
+            mid = np.array([1e3 * np.sqrt(p.lo_m * p.hi_m) for p in pts])
+            err = np.array([[1e3 * p.lo_m for p in pts], [1e3 * p.hi_m for p in pts]])
+            ax_pts.errorbar(
+                lin,
+                mid,
+                yerr=[mid - err[0], err[1] - mid],
+                fmt=marker,
+                ms=4,
+                mfc="none",
+                capsize=2,
+                label=f"{start} start",
+            )
+    rows = tuple(
+        (p.speed_m_s, p.freq_hz, p.start, p.status, p.lo_m, p.hi_m, p.linear_m, p.agrees)
+        for p in points
+    )
+    top = max([1e3 * p.linear_m for p in points] + [1.0])
+    ax_pts.plot([0, top], [0, top], "k-", lw=0.8, label="simulated = linear")
+    ax_pts.set_xlabel("linear A_crit [mm]")
+    ax_pts.set_ylabel("simulated onset [mm] (bisection interval)")
+    ax_pts.set_title("onset of lift-off: simulation against the linear model", fontsize=9)
+    ax_pts.grid(alpha=0.3)
+    ax_pts.legend(fontsize=7)
+    fig.tight_layout()
+    header = ("speed_m_s", "freq_hz", "start", "status", "lo_m", "hi_m", "linear_m", "agrees")
+    grid = _grid_table(
+        ("speed_m_s", "freq_hz", "a_crit_m"), amap.speed_m_s, amap.freq_hz, amap.values
+    )
+    return DataFigure(
+        fig, (Table(header, rows), Table(grid.header, grid.rows, suffix="_map")), dpi=_DPI
+    )

@@ -40,6 +40,7 @@ from .ablation_section import ablation_section
 from .campaign_store import analyse_cases, write_derived
 from .html_report import write_report
 from .linear_study import run_linear_study
+from .nonlinear_section import nonlinear_section
 from .sensitivity_study import paper_verdict
 
 __all__ = ["CampaignOutputs", "campaign_figures", "format_summary", "report_campaign"]
@@ -220,6 +221,9 @@ def report_campaign(
     _linear_study(an, config, store.out_dir / "linear_study", figures)
     figures |= campaign_figures(an, store.out_dir / "figures")
     sections = _sensitivity(an, config, store.out_dir / "figures", figures)
+    lift = nonlinear_section(store, config, an, store.out_dir / "figures", figures)
+    if lift is not None:
+        sections.insert(0, lift)
     if config.ablation:
         sections.insert(0, ablation_section(store, config, store.out_dir / "figures", figures))
     # The expanded cases and the stored rides of the campaign's onset searches.

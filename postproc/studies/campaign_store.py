@@ -34,7 +34,7 @@ from ..analysis import (
 
 __all__ = ["analyse_cases", "write_derived"]
 
-_SERIES = ("t_s", "pitch_rad", "pitch_acc_rad_s2")
+_SERIES = ("t_s", "pitch_rad", "pitch_acc_rad_s2", "bounce_m")
 
 
 def _liftoff(attrs: dict) -> LiftOffRecord:
@@ -44,6 +44,7 @@ def _liftoff(attrs: dict) -> LiftOffRecord:
         share_off_ground=np.asarray(lo["share_off_ground"]),
         longest_flight_s=np.asarray(lo["longest_flight_s"]),
         min_tyre_force_n=np.asarray(lo["min_tyre_force_n"]),
+        max_tyre_force_n=np.asarray(lo["max_tyre_force_n"]),
     )
 
 
@@ -85,6 +86,9 @@ def analyse_cases(store: ResultsStore, cases: list[Case], spec: PostprocSpec) ->
                     pitch,
                     case.settle_s,
                     _liftoff(attrs),
+                    series["bounce_m"],
+                    start=case.start.value,
+                    branch=case.branch.value,
                 )
             )
         else:
@@ -122,6 +126,7 @@ def write_derived(f: h5py.File, an: CampaignAnalysis) -> None:
     """Add derived results per case and the ``/summary`` table to an open results file."""
     h = an.harmonic
     if h is not None:
+        coexisting = h.coexisting
         for i, key in enumerate(h.key):
             d = _fresh_group(f, key)
             d.attrs["sim_amplitude_rad"] = h.sim_amplitude_rad[i]
@@ -135,8 +140,14 @@ def write_derived(f: h5py.File, an: CampaignAnalysis) -> None:
             d.attrs["share_off_ground"] = h.share_off_ground[i]
             d.attrs["longest_flight_s"] = h.longest_flight_s[i]
             d.attrs["min_force_ratio"] = h.min_force_ratio[i]
+            d.attrs["max_force_ratio"] = h.max_force_ratio[i]
             d.attrs["lin_force_ratio"] = h.lin_force_ratio[i]
             d.attrs["lifted"] = bool(h.lifted[i])
+            d.attrs["sim_peak_rad"] = h.sim_peak_rad[i]
+            d.attrs["bounce_amplitude_m"] = h.bounce_amplitude_m[i]
+            d.attrs["strobe_spread"] = h.strobe_spread[i]
+            d.attrs["periodic"] = bool(h.periodic[i])
+            d.attrs["coexisting"] = bool(coexisting[i])
     for c in an.random:
         d = _fresh_group(f, c.key)
         d.attrs["record_s"] = c.record_s

@@ -211,6 +211,7 @@ def write_report(
                 [
                     "vehicle",
                     "speed [m/s]",
+                    "branch",
                     "sim peak [Hz]",
                     "linear peak [Hz]",
                     "shift [Hz]",
@@ -220,6 +221,7 @@ def write_report(
                     [
                         s.vehicle,
                         s.speed_m_s,
+                        s.branch,
                         s.sim_peak_hz,
                         s.lin_peak_hz,
                         s.shift_hz,
