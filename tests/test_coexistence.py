@@ -137,4 +137,3 @@ def test_stroboscopic_spread_tells_periodic_from_modulated():
     assert stroboscopic_spread(t, periodic, f, 10.0, 0.02) < 2e-3
     assert stroboscopic_spread(t, beating, f, 10.0, 0.02) > 0.1
     assert stroboscopic_spread(t, half, f, 10.0, 0.02) > 0.1
-
