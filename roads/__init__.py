@@ -7,7 +7,8 @@
 - :class:`RandomRoad`: one seeded realisation of a :class:`RoadSpectrum` on [0, L], band
   limited in wavelength (:class:`Amplitudes`: random phase or Gaussian);
   :func:`wavelength_band_m` gives the band a speed range sees in a frequency band,
-  :func:`band_variance_m2` the variance of a spectrum over a band.
+  :func:`band_variance_m2` the variance of a spectrum over a band, :func:`ride_length_m`
+  the road a ride of duration T at speed V needs.
 - :func:`disc_envelope`, :func:`wheel_path` -> :class:`WheelPath`, :class:`WheelContact`: the
   geometric filtering of a road by a rigid wheel and where it touches (drive mode).
 - :class:`MeasuredRoad`: a measured profile from a CSV of distance [m], height [m]
@@ -19,7 +20,13 @@ from .envelope import WheelContact, WheelPath, disc_envelope, wheel_path
 from .harmonic import DEFAULT_AMPLITUDE_M, HarmonicRoad
 from .iso8608 import PAPER_GD0_M3, IsoClass, RoadSpectrum
 from .profile import MeasuredRoad, RoadFileError, read_profile_csv, write_profile_csv
-from .random_road import Amplitudes, RandomRoad, band_variance_m2, wavelength_band_m
+from .random_road import (
+    Amplitudes,
+    RandomRoad,
+    band_variance_m2,
+    ride_length_m,
+    wavelength_band_m,
+)
 
 __all__ = [
     "DEFAULT_AMPLITUDE_M",
@@ -37,6 +44,7 @@ __all__ = [
     "band_variance_m2",
     "disc_envelope",
     "read_profile_csv",
+    "ride_length_m",
     "wavelength_band_m",
     "wheel_path",
     "write_profile_csv",

@@ -64,6 +64,7 @@ __all__ = [
     "Amplitudes",
     "RandomRoad",
     "band_variance_m2",
+    "ride_length_m",
     "wavelength_band_m",
 ]
 
@@ -79,6 +80,9 @@ DEFAULT_LENGTH_M = 1800.0
 DEFAULT_SPACING_M = 0.01
 #: Fewest samples per shortest wavelength (interpolation error grows fast below it).
 MIN_SAMPLES_PER_WAVELENGTH = 4
+#: Road kept beyond the front wheel's last position [m]: more than a wheel radius, so the
+#: drive mode's rigid-disc contact search ahead of the wheel stays on the road.
+RIDE_MARGIN_M = 1.0
 
 
 class Amplitudes(enum.Enum):
@@ -100,6 +104,19 @@ def wavelength_band_m(speed_m_s, freq_band_hz=DEFAULT_FREQ_BAND_HZ) -> tuple[flo
     if not (math.isfinite(f_hi) and 0.0 < f_lo < f_hi):
         raise ValueError(f"freq_band_hz = {freq_band_hz!r} is out of range; allowed: 0 < lo < hi")
     return float(v.min() / f_hi), float(v.max() / f_lo)
+
+
+def ride_length_m(
+    speed_m_s: float, duration_s: float, start_m: float, spacing_m: float = DEFAULT_SPACING_M
+) -> float:
+    """Shortest road [m] for a ride of ``duration_s`` [s] at ``speed_m_s`` [m/s].
+
+    The front wheel starts ``start_m`` [m] in (a + b on a road defined on [0, L], so the rear
+    wheel is on it from t = 0) and ends at start + V T; the road reaches
+    :data:`RIDE_MARGIN_M` beyond that, rounded up to a whole number of ``spacing_m``.
+    """
+    length = start_m + speed_m_s * duration_s + RIDE_MARGIN_M
+    return math.ceil(length / spacing_m) * spacing_m
 
 
 def band_variance_m2(spectrum: RoadSpectrum, n_lo_cycles_m, n_hi_cycles_m):

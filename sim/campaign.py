@@ -330,15 +330,14 @@ class Case:
         """
         if self.kind is CaseKind.HARMONIC:
             return HarmonicRoad(wavelength_m=self.wavelength_m, amplitude_m=self.amplitude_m)
-        from porpoise.roads import RandomRoad
+        from porpoise.roads import RandomRoad, ride_length_m
 
         lam_min = self.min_wavelength_m or self.speed_m_s / (0.4 * self.output_rate_hz)
         # At least 5 samples per shortest wavelength (the road model's interpolation).
         spacing = 0.01
         while spacing > lam_min / 5.0:
             spacing /= 2.0
-        length = self.start_distance_m + self.speed_m_s * self.duration_s + 1.0
-        length = math.ceil(length / spacing) * spacing
+        length = ride_length_m(self.speed_m_s, self.duration_s, self.start_distance_m, spacing)
         lam_max = self.max_wavelength_m or min(self.speed_m_s / 0.3, length)
         return RandomRoad(
             spectrum=self.spectrum,
@@ -795,7 +794,11 @@ def load_campaign(path: str | Path | None = None) -> CampaignConfig:
     the bundled ``campaigns/paper.toml``)."""
     p = campaign_path(path)
     try:
-        data = tomllib.loads(p.read_text())
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise CampaignConfigError(f"{p}: cannot read campaign file ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise CampaignConfigError(f"{p}: not UTF-8 text (byte {exc.start})") from None
     except tomllib.TOMLDecodeError as exc:
         raise CampaignConfigError(f"{p}: not valid TOML: {exc}") from exc
     return parse_campaign(data, str(p))
