@@ -298,8 +298,9 @@ def load_vehicle(name_or_path: str | Path) -> Vehicle:
     Raises
     ------
     VehicleFileError
-        If the file does not exist, is not valid TOML, or has a missing, unknown,
-        non-numeric or out-of-range key; the message names file, key, value and what is allowed.
+        If the file does not exist, cannot be read (a folder, no permission), is not UTF-8
+        or not valid TOML, or has a missing, unknown, non-numeric or out-of-range key; the
+        message names file, key, value and what is allowed.
     """
     text = str(name_or_path)
     if text.endswith(".toml") or "/" in text or "\\" in text:
@@ -314,7 +315,11 @@ def load_vehicle(name_or_path: str | Path) -> Vehicle:
     if not path.exists():
         raise VehicleFileError(f"{path}: vehicle file not found")
     try:
-        data = tomllib.loads(path.read_text())
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise VehicleFileError(f"{path}: cannot read vehicle file ({exc.strerror})") from None
+    except UnicodeDecodeError as exc:
+        raise VehicleFileError(f"{path}: not UTF-8 text (byte {exc.start})") from None
     except tomllib.TOMLDecodeError as exc:
         raise VehicleFileError(f"{path}: not valid TOML: {exc}") from exc
     return _parse(data, str(path))
