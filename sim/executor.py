@@ -6,13 +6,22 @@ give the same numbers bit for bit (tests/test_campaign.py checks local against D
 
 from __future__ import annotations
 
+import math
 import multiprocessing
 import os
 from collections.abc import Callable, Iterable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
+from urllib.parse import urlsplit
 
-__all__ = ["CaseFailure", "SchedulerError", "connect_scheduler", "default_workers", "run_cases"]
+__all__ = [
+    "CaseFailure",
+    "SchedulerError",
+    "check_scheduler_address",
+    "connect_scheduler",
+    "default_workers",
+    "run_cases",
+]
 
 
 class SchedulerError(RuntimeError):
@@ -85,11 +94,54 @@ def _run_on_client(fn, cases, on_done, client, max_in_flight) -> list[CaseFailur
     return failures
 
 
+#: Schemes of a Dask scheduler address that take HOST:PORT.
+_NETWORK_SCHEMES = ("tcp", "tls", "ws", "wss")
+
+
+def check_scheduler_address(address: str) -> str:
+    """``address`` if it is a Dask scheduler address, else ``SchedulerError`` saying why.
+
+    ``tcp://``, ``tls://``, ``ws://`` and ``wss://`` need a host and a port 1-65535 and nothing
+    else; ``inproc://`` (a scheduler in this process) is passed on as it is. Checked before
+    distributed sees it: it answers a malformed address with a traceback and a hang.
+    """
+
+    def bad(why: str) -> SchedulerError:
+        return SchedulerError(
+            f"scheduler address {address!r} {why}; allowed: tcp://HOST:PORT (or tls://, ws://, "
+            "wss://) with PORT 1-65535"
+        )
+
+    scheme, sep, _ = address.partition("://")
+    if not sep:
+        raise bad("has no scheme")
+    if scheme == "inproc":
+        return address
+    if scheme not in _NETWORK_SCHEMES:
+        raise bad(f"has the unknown scheme {scheme!r}")
+    try:
+        parts = urlsplit(address)
+        port = parts.port
+    except ValueError as exc:
+        raise bad(f"is malformed ({exc})") from None
+    if not parts.hostname:
+        raise bad("has no host")
+    if not port:
+        raise bad("has no port" if port is None else "has port 0")
+    if parts.path not in ("", "/") or parts.query or parts.fragment:
+        raise bad("has more than HOST:PORT")
+    return address
+
+
 def connect_scheduler(address: str, timeout_s: float = 10.0):
-    """Connect to an existing Dask distributed scheduler, or fail at once with the reason."""
-    if not address.startswith(("tcp://", "tls://", "inproc://", "ws://", "wss://")):
+    """Connect to an existing Dask distributed scheduler, or fail at once with the reason.
+
+    ``address`` as :func:`check_scheduler_address` accepts; ``timeout_s`` [s] finite, > 0.
+    """
+    check_scheduler_address(address)
+    if not (isinstance(timeout_s, int | float) and math.isfinite(timeout_s) and timeout_s > 0):
         raise SchedulerError(
-            f"--scheduler {address!r} is not a scheduler address; allowed: tcp://HOST:PORT"
+            f"scheduler timeout_s = {timeout_s!r} is out of range; allowed: finite and > 0 s"
         )
     try:
         from distributed import Client
