@@ -9,15 +9,16 @@ See docs/linear_study.md for the files written.
 
 from __future__ import annotations
 
-import argparse
 import sys
+from pathlib import Path
 
 from porpoise.models import bundled_vehicle_names, load_vehicle
 from porpoise.postproc.linear_study import StudyGrid, format_table, run_linear_study
+from porpoise.scripts import _cli
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = _cli.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
         "--vehicle",
         action="append",
@@ -25,10 +26,12 @@ def main(argv: list[str] | None = None) -> int:
         help="bundled vehicle name (base, v1 ... v5) or path to a .toml file; repeatable "
         "(default: all bundled vehicles)",
     )
-    parser.add_argument("--out", default="out/linear_study", help="output folder")
+    parser.add_argument("--out", type=Path, default=Path("out/linear_study"), help="output folder")
     parser.add_argument("--quick", action="store_true", help="coarse grid that runs in seconds")
     args = parser.parse_args(argv)
-    vehicles = [load_vehicle(v) for v in (args.vehicle or bundled_vehicle_names())]
+    _cli.check_output_dir(parser, "--out", args.out)
+    with _cli.refuse_bad_values(parser, "--vehicle"):
+        vehicles = [load_vehicle(v) for v in (args.vehicle or bundled_vehicle_names())]
     grid = StudyGrid.quick() if args.quick else StudyGrid.full()
     result = run_linear_study(vehicles, args.out, grid)
     for table in result.tables:

@@ -15,8 +15,6 @@ each tyre was off the ground). ``--quick`` runs 2 s (the CI smoke test).
 
 from __future__ import annotations
 
-import argparse
-import math
 import sys
 from pathlib import Path
 
@@ -30,14 +28,34 @@ from porpoise.models import (
     load_vehicle,
 )
 from porpoise.postproc.ride_summary import summarize_ride
-from porpoise.roads import DEFAULT_AMPLITUDE_M, HarmonicRoad, MeasuredRoad, RandomRoad
-from porpoise.sim import DEFAULT_OUTPUT_RATE_HZ, RideConfig, run_ride, write_ride
+from porpoise.roads import (
+    DEFAULT_AMPLITUDE_M,
+    HarmonicRoad,
+    MeasuredRoad,
+    RandomRoad,
+    ride_length_m,
+)
+from porpoise.roads.random_road import DEFAULT_MAX_WAVELENGTH_M
+from porpoise.scripts import _cli
+from porpoise.sim import DEFAULT_OUTPUT_RATE_HZ, RideConfig, RideDivergedError, run_ride, write_ride
+
+#: Where each field of the ride's dataclasses comes from on the command line.
+OPTIONS = {
+    "speed_m_s": "--speed",
+    "duration_s": "--duration",
+    "output_rate_hz": "--output-rate",
+    "timestep_s": "--timestep",
+    "amplitude_m": "--amplitude",
+    "wavelength_m": "--wavelength",
+    "freq_hz": "--frequency",
+    "seed": "--seed",
+}
 
 
-def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def _parser() -> _cli.ArgumentParser:
+    p = _cli.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--vehicle", default="base", help="bundled name (base, v1..v5) or .toml path")
-    p.add_argument("--speed", type=float, default=12.0, help="speed V [m/s]")
+    p.add_argument("--speed", type=_cli.positive("m/s"), default=12.0, help="speed V [m/s]")
     p.add_argument("--road", default="harmonic", help="'harmonic', 'random' or a CSV file")
     p.add_argument(
         "--amplitude",
@@ -46,17 +64,19 @@ def _parser() -> argparse.ArgumentParser:
         help="harmonic amplitude [m] (default 0.015)",
     )
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--frequency", type=float, help="harmonic input frequency [Hz]")
-    g.add_argument("--wavelength", type=float, help="harmonic wavelength [m]")
-    p.add_argument("--seed", type=int, default=1, help="random road seed")
-    p.add_argument("--duration", type=float, default=30.0, help="simulated time [s]")
-    p.add_argument("--timestep", type=float, default=DEFAULT_TIMESTEP_S, help="MuJoCo step [s]")
+    g.add_argument("--frequency", type=_cli.positive("Hz"), help="harmonic input frequency [Hz]")
+    g.add_argument("--wavelength", type=_cli.positive("m"), help="harmonic wavelength [m]")
+    p.add_argument("--seed", type=_cli.at_least(0), default=1, help="random road seed")
+    p.add_argument("--duration", type=_cli.positive("s"), default=30.0, help="simulated time [s]")
+    p.add_argument(
+        "--timestep", type=_cli.positive("s"), default=DEFAULT_TIMESTEP_S, help="MuJoCo step [s]"
+    )
     p.add_argument(
         "--integrator", choices=[i.name for i in Integrator], default=DEFAULT_INTEGRATOR.name
     )
     p.add_argument(
         "--output-rate",
-        type=float,
+        type=_cli.positive("Hz"),
         default=DEFAULT_OUTPUT_RATE_HZ,
         help="output sample rate [Hz]; must divide 1/timestep",
     )
@@ -72,26 +92,41 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
-def _road(args, wheelbase_m: float):
+def _road(parser, args, wheelbase_m: float):
     """The road and the front wheel's start distance [m]."""
     if args.road == "harmonic":
         if args.wavelength is not None:
             return HarmonicRoad(args.wavelength, args.amplitude), 0.0
         freq = args.frequency if args.frequency is not None else 1.79
         return HarmonicRoad.from_frequency(freq, args.speed, args.amplitude), 0.0
+    # Roads on [0, L]: the rear wheel starts at 0, the front (a + b) ahead of it.
     if args.road == "random":
-        # Road on [0, L]: the rear wheel starts at 0, the front (a + b) ahead of it.
-        length = math.ceil(args.speed * args.duration + wheelbase_m + 1.0)
-        return RandomRoad.paper(args.seed, length_m=float(max(length, 31))), wheelbase_m
-    return MeasuredRoad(args.road), wheelbase_m
+        # Long enough for the ride, and for the default band's longest wavelength.
+        length = max(
+            ride_length_m(args.speed, args.duration, wheelbase_m), DEFAULT_MAX_WAVELENGTH_M
+        )
+        return RandomRoad.paper(args.seed, length_m=length), wheelbase_m
+    if not Path(args.road).is_file():
+        parser.error(
+            f"argument --road: {args.road!r} is not a file; allowed: harmonic, random or a "
+            "CSV file of distance [m], height [m]"
+        )
+    road = MeasuredRoad(args.road)
+    need = wheelbase_m + args.speed * args.duration
+    if road.length_m < need:
+        parser.error(
+            f"argument --road: {args.road!r} holds {road.length_m:g} m of road; the ride needs "
+            f"{need:g} m (wheelbase {wheelbase_m:g} m + --speed {args.speed:g} m/s x "
+            f"--duration {args.duration:g} s); allowed: a longer profile, or a shorter ride"
+        )
+    return road, wheelbase_m
 
 
 def main(argv=None) -> int:
-    args = _parser().parse_args(argv)
+    parser = _parser()
+    args = parser.parse_args(argv)
     if args.quick:
         args.duration = 2.0
-    vehicle = load_vehicle(args.vehicle)
-    integrator = Integrator[args.integrator]
     mode = Mode(args.mode)
     drive = DriveOptions(
         wheel_radius=args.wheel_radius,
@@ -99,24 +134,37 @@ def main(argv=None) -> int:
         drive_at_ground=args.drive_at_ground,
     )
     if mode is Mode.RIG and drive != DriveOptions():
-        raise SystemExit("--wheel-radius, --horizontal-forces, --drive-at-ground need --mode drive")
+        parser.error(
+            "argument --mode: 'rig' does not take --wheel-radius, --horizontal-forces or "
+            "--drive-at-ground; allowed: --mode drive with them"
+        )
+    for option, path in (("--out", args.out), ("--write-mjcf", args.write_mjcf)):
+        if path is not None:
+            _cli.check_output_file(parser, option, path)
+    with _cli.refuse_bad_values(parser, "--vehicle"):
+        vehicle = load_vehicle(args.vehicle)
+    integrator = Integrator[args.integrator]
+    with _cli.refuse_bad_values(parser, "--road", **OPTIONS):
+        road, start = _road(parser, args, vehicle.wheelbase_m)
+        config = RideConfig(
+            vehicle=vehicle,
+            road=road,
+            speed_m_s=args.speed,
+            duration_s=args.duration,
+            output_rate_hz=args.output_rate,
+            timestep_s=args.timestep,
+            integrator=integrator,
+            start_distance_m=start,
+            mode=mode,
+            drive=drive,
+        )
     if args.write_mjcf:
         xml = build_mjcf(vehicle, args.timestep, integrator, mode=mode, drive=drive)
         args.write_mjcf.write_text(xml)
-    road, start = _road(args, vehicle.wheelbase_m)
-    config = RideConfig(
-        vehicle=vehicle,
-        road=road,
-        speed_m_s=args.speed,
-        duration_s=args.duration,
-        output_rate_hz=args.output_rate,
-        timestep_s=args.timestep,
-        integrator=integrator,
-        start_distance_m=start,
-        mode=mode,
-        drive=drive,
-    )
-    result = run_ride(config)
+    try:
+        result = run_ride(config)
+    except RideDivergedError as exc:
+        parser.error(f"argument --timestep: {exc}")
     if args.out:
         write_ride(args.out, result)
     print(summarize_ride(result).line())

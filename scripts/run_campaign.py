@@ -17,26 +17,41 @@ import time
 from pathlib import Path
 
 from porpoise.postproc.campaign_report import format_summary, report_campaign
-from porpoise.sim.campaign import CampaignConfigError, load_campaign
+from porpoise.scripts import _cli
+from porpoise.sim.campaign import campaign_path, load_campaign
 from porpoise.sim.campaign_run import run_campaign
-from porpoise.sim.executor import SchedulerError, connect_scheduler, default_workers
+from porpoise.sim.executor import (
+    SchedulerError,
+    check_scheduler_address,
+    connect_scheduler,
+    default_workers,
+)
 from porpoise.sim.store import ResultsStore
 
 
-def parse_args(argv=None) -> argparse.Namespace:
-    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+def _scheduler_address(text: str) -> str:
+    try:
+        return check_scheduler_address(text)
+    except SchedulerError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _parser() -> _cli.ArgumentParser:
+    p = _cli.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--config", type=Path, help="campaign TOML (default campaigns/paper.toml)")
     p.add_argument("--out", type=Path, help="output directory (default out/<campaign name>)")
     p.add_argument(
         "--workers",
-        type=int,
+        type=_cli.at_least(1),
         default=None,
         help="local worker processes (default: the machine's cores)",
     )
-    p.add_argument("--scheduler", help="Dask scheduler address tcp://HOST:PORT")
+    p.add_argument(
+        "--scheduler", type=_scheduler_address, help="Dask scheduler address tcp://HOST:PORT"
+    )
     p.add_argument(
         "--scheduler-timeout",
-        type=float,
+        type=_cli.positive("s"),
         default=10.0,
         help="seconds to wait for the scheduler before giving up (default 10)",
     )
@@ -46,34 +61,30 @@ def parse_args(argv=None) -> argparse.Namespace:
         help="cut-down campaign for smoke tests (campaigns/quick.toml)",
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    return p.parse_args(argv)
+    return p
 
 
 def main(argv=None) -> int:
-    args = parse_args(argv)
+    parser = _parser()
+    args = parser.parse_args(argv)
     if args.quick and args.config:
-        print("error: give --quick or --config, not both", file=sys.stderr)
-        return 2
-    if args.workers is not None and args.workers < 1:
-        print(f"error: --workers {args.workers} is out of range; allowed: >= 1", file=sys.stderr)
-        return 2
-    try:
-        config = load_campaign("quick" if args.quick else args.config)
+        parser.error("argument --quick: not allowed with --config; allowed: one of them")
+    source = "quick" if args.quick else args.config
+    with _cli.refuse_bad_values(parser, "--config"):
+        config = load_campaign(source)
         cases = config.cases()
-        for case in cases:  # every road is constructible before anything runs
+    for case in cases:  # every road is constructible before anything runs
+        with _cli.refuse_bad_values(parser, f"--config {campaign_path(source)} ({case.label})"):
             case.road()
-    except (CampaignConfigError, ValueError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
+    out = args.out or Path("out") / config.name
+    _cli.check_output_dir(parser, "--out", out)
     client = None
-    if args.scheduler:
+    if args.scheduler is not None:
         try:
             client = connect_scheduler(args.scheduler, timeout_s=args.scheduler_timeout)
         except SchedulerError as exc:
-            print(f"error: {exc}", file=sys.stderr)
-            return 2
+            parser.error(f"argument --scheduler: {exc}")
     workers = args.workers if args.workers is not None else default_workers()
-    out = args.out or Path("out") / config.name
     store = ResultsStore(out)
     where = f"Dask scheduler {args.scheduler}" if client else f"{workers} worker(s)"
     print(f"campaign {config.name}: {len(cases)} cases on {where} -> {out}")

@@ -9,25 +9,29 @@ See docs/sensitivity.md for the method, the files written and the measured numbe
 
 from __future__ import annotations
 
-import argparse
 import sys
+from pathlib import Path
 
 from porpoise.models import load_vehicle
 from porpoise.postproc.sensitivity_study import format_simulation, run_sensitivity_study
+from porpoise.scripts import _cli
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = _cli.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
         "--vehicle",
         default="base",
         metavar="NAME_OR_PATH",
         help="bundled vehicle name (base, v1 ... v5) or path to a .toml file (default: base)",
     )
-    parser.add_argument("--out", default="out/sensitivity", help="output folder")
+    parser.add_argument("--out", type=Path, default=Path("out/sensitivity"), help="output folder")
     parser.add_argument("--quick", action="store_true", help="coarse run in seconds (CI)")
     args = parser.parse_args(argv)
-    study = run_sensitivity_study(load_vehicle(args.vehicle), args.out, quick=args.quick)
+    _cli.check_output_dir(parser, "--out", args.out)
+    with _cli.refuse_bad_values(parser, "--vehicle"):
+        vehicle = load_vehicle(args.vehicle)
+    study = run_sensitivity_study(vehicle, args.out, quick=args.quick)
     print(study.ranking.format(), end="\n\n")
     print(format_simulation(study.simulation), end="\n\n")
     print(study.verdict, end="\n\n")
