@@ -15,24 +15,9 @@ SCRIPT = ROOT / "scripts" / "run_campaign.py"
 
 
 @pytest.fixture(scope="module")
-def quick_run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("quick")
-    proc = subprocess.run(
-        [
-            sys.executable,
-            str(SCRIPT),
-            "--quick",
-            "--out",
-            str(out),
-            "--workers",
-            "2",
-            "--no-progress",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert proc.returncode == 0, proc.stderr
+def quick_run(quick_campaign):
+    # python scripts/run_campaign.py --quick, once per session (tests/conftest.py).
+    out, proc = quick_campaign
     return out, proc.stdout
 
 

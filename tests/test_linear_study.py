@@ -1,6 +1,5 @@
 """The linear study script in --quick mode: files written, numbers equal to the library's."""
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
@@ -12,16 +11,8 @@ from porpoise.postproc.linear_prediction import peak_table, pitch_psd, predict_b
 from porpoise.postproc.linear_study import StudyGrid, run_linear_study
 from porpoise.roads import RoadSpectrum
 
-SCRIPT = Path(__file__).resolve().parents[1] / "scripts" / "linear_study.py"
 # CSV numbers are written with 10 significant digits.
 RTOL_CSV = 1e-9
-
-
-def _script_main():
-    spec = importlib.util.spec_from_file_location("linear_study_script", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module.main
 
 
 def _csv(path: Path) -> tuple[list[str], np.ndarray]:
@@ -30,11 +21,9 @@ def _csv(path: Path) -> tuple[list[str], np.ndarray]:
 
 
 @pytest.fixture(scope="module")
-def study(tmp_path_factory):
-    out = tmp_path_factory.mktemp("linear_study")
-    rc = _script_main()(["--quick", "--vehicle", "base", "--vehicle", "v1", "--out", str(out)])
-    assert rc == 0
-    return out
+def study(documented_linear_study):
+    # The script on base and a vehicle file (a copy of v1's), tests/conftest.py.
+    return documented_linear_study
 
 
 def test_files_written(study):

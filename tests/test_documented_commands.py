@@ -1,0 +1,618 @@
+"""Every command shown in README.md and docs/*.md runs here in its --quick form.
+
+The commands are read from the documents themselves: code blocks, indented blocks and inline
+code that start like ``python scripts/``, ``python benchmarks/``, ``porpoise-``, ``pip install``
+or ``pytest`` (``scripts/ride.py --mode drive`` counts as ``python scripts/ride.py ...``).
+:data:`COVERED` names the tests that run each one; a command documented without an entry
+there fails :func:`test_every_documented_command_is_covered`, so new documentation needs a
+test. Each run checks the files it writes by opening them (HDF5 units, the integrator
+recorded, the MJCF compiled by MuJoCo, CSV rows, PNG signatures, the report's sections), not
+only that they exist. Python blocks in the docs are executed.
+
+Most commands run in this process through the script's ``main(argv)``; the README's ride
+and the quick campaign (tests/conftest.py) run as real ``python scripts/X.py`` subprocesses
+from a folder of decoy ``models.py``, ``sim.py`` ... modules.
+"""
+
+import contextlib
+import csv
+import importlib
+import importlib.util
+import io
+import json
+import re
+import shlex
+import tomllib
+from importlib.metadata import entry_points
+from pathlib import Path
+
+import h5py
+import mujoco
+import numpy as np
+import pytest
+from conftest import ROOT, decoy_folder, run_script
+
+from porpoise.models import load_vehicle
+from porpoise.roads import MeasuredRoad, RandomRoad, write_profile_csv
+from porpoise.sim import read_ride
+
+DOCUMENTS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+COMMAND = re.compile(r"(python (scripts|benchmarks)/|porpoise-|pip install\b|pytest\b)")
+BARE_SCRIPT = re.compile(r"(scripts|benchmarks)/\w+\.py\s")
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+CI = "ci"  # .ci/run runs it: test_ci_runs_the_install_commands
+_SCRIPT_NAMES = ("run_campaign", "ride", "linear_study", "sensitivity")
+
+#: Every documented command -> the tests that run it (or CI).
+COVERED = {
+    # README: set up and run
+    "pip install -e .": (CI,),
+    "python scripts/run_campaign.py": ("test_quick_campaign",),
+    "pip install -e '.[test]'": (CI,),
+    "pytest": (CI,),
+    "pip install .": (CI,),
+    "porpoise-campaign": (CI, "test_console_scripts_are_the_scripts"),
+    "porpoise-ride": (CI, "test_console_scripts_are_the_scripts"),
+    "porpoise-linear-study": ("test_console_scripts_are_the_scripts",),
+    "porpoise-sensitivity": ("test_console_scripts_are_the_scripts",),
+    "porpoise-campaign --quick --out DIR": (CI,),
+    "python scripts/run_campaign.py --quick --out DIR": ("test_quick_campaign",),
+    # README: the main command, the tour
+    "python scripts/run_campaign.py [--config F] [--out DIR] [--workers N] "
+    "[--scheduler tcp://HOST:PORT] [--quick]": (
+        "test_quick_campaign",
+        "test_ablation_campaign_on_a_dask_cluster",
+    ),
+    "pip install -e '.[distributed]'": (CI, "test_pip_commands_name_real_extras"),
+    "python scripts/linear_study.py [--vehicle NAME_OR_PATH] [--out DIR] [--quick]": (
+        "test_linear_study_of_all_vehicles",
+        "test_linear_study_of_own_vehicle_file",
+    ),
+    "python scripts/ride.py --vehicle base --speed 12 --road harmonic --amplitude 0.015 "
+    "--frequency 1.79 --duration 30 --out ride.h5": ("test_ride_as_documented",),
+    "python scripts/ride.py --mode drive": ("test_drive_ride_with_each_switch",),
+    "python scripts/run_campaign.py --config campaigns/ablation.toml": (
+        "test_ablation_campaign_on_a_dask_cluster",
+    ),
+    "python scripts/sensitivity.py [--vehicle base] [--out DIR] [--quick]": ("test_sensitivity",),
+    # docs/
+    "python scripts/ride.py --mode drive [--wheel-radius] [--horizontal-forces] "
+    "[--drive-at-ground]": ("test_drive_ride_with_each_switch",),
+    "python scripts/linear_study.py": ("test_linear_study_of_all_vehicles",),
+    "python scripts/linear_study.py --vehicle base --vehicle my/truck.toml --out out/mine": (
+        "test_linear_study_of_own_vehicle_file",
+    ),
+    "python scripts/linear_study.py --quick": ("test_linear_study_of_all_vehicles",),
+    "python benchmarks/bench_transmittance.py": ("test_benchmark_quick",),
+    "python scripts/ride.py --vehicle base --write-mjcf base.xml --quick": ("test_write_mjcf",),
+    "python scripts/ride.py --out": ("test_ride_as_documented",),
+    "python benchmarks/bench_ride.py": ("test_benchmark_quick",),
+    "python benchmarks/bench_roads.py": ("test_benchmark_quick",),
+    "python scripts/sensitivity.py [--vehicle base] [--out out/sensitivity] [--quick]": (
+        "test_sensitivity",
+    ),
+}
+
+
+# -- reading the documents -----------------------------------------------------------------
+def _code(text: str):
+    """(line, kind, code) of each code element: "block" lines, "inline" spans, "python"."""
+    kept, fence = [], None
+    for number, line in enumerate(text.splitlines(), 1):
+        if line.lstrip().startswith("```"):
+            if fence is None:
+                fence = (line.strip()[3:].strip(), number + 1, [])
+            else:
+                yield fence[1], "python" if fence[0] == "python" else "fenced", fence[2]
+                fence = None
+            kept.append("")
+        elif fence is not None:
+            fence[2].append(line)
+            kept.append("")
+        else:
+            if line.startswith("    "):
+                yield number, "block", line.strip()
+            kept.append(line)
+    body = "\n".join(kept)
+    for m in re.finditer(r"`([^`]+)`", body):
+        yield body.count("\n", 0, m.start()) + 1, "inline", " ".join(m.group(1).split())
+
+
+def _commands_in(code: str) -> list[str]:
+    out = []
+    for part in code.split(" #")[0].split("&&"):
+        cmd = " ".join(part.split())
+        if BARE_SCRIPT.match(cmd + " ") and " " in cmd:
+            cmd = f"python {cmd}"
+        if COMMAND.match(cmd):
+            out.append(cmd)
+    return out
+
+
+def documented_commands() -> dict[str, list[str]]:
+    """Every command in the documents -> where it is shown ("README.md:20")."""
+    found: dict[str, list[str]] = {}
+    for doc in DOCUMENTS:
+        for line, kind, code in _code(doc.read_text()):
+            lines = code if kind == "fenced" else [] if kind == "python" else [code]
+            for text in lines:
+                for cmd in _commands_in(text):
+                    found.setdefault(cmd, []).append(f"{doc.name}:{line}")
+    return found
+
+
+def documented_snippets() -> list[tuple[str, str]]:
+    """(where, source) of every ```python block in the documents."""
+    return [
+        (f"{doc.name}:{line}", "\n".join(code))
+        for doc in DOCUMENTS
+        for line, kind, code in _code(doc.read_text())
+        if kind == "python"
+    ]
+
+
+def _documented_table(doc: str, first_column: str) -> dict[str, list[str]]:
+    """Rows of the Markdown table in ``doc`` whose header starts with ``first_column``."""
+    rows, inside = {}, False
+    for line in (ROOT / "docs" / doc).read_text().splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if line.startswith("|") and cells[0] == first_column:
+            inside = True
+        elif inside and line.startswith("|") and not set(cells[0]) <= set("-"):
+            rows[cells[0].strip("`")] = cells[1:]
+        elif inside and not line.startswith("|"):
+            inside = False
+    return rows
+
+
+# -- running a script ----------------------------------------------------------------------
+def _main(script: str):
+    """``main`` of ``scripts/<name>.py`` (as installed, porpoise.scripts) or a benchmark."""
+    folder, name = script.split("/")
+    if folder == "scripts":
+        return importlib.import_module(f"porpoise.scripts.{name.removesuffix('.py')}").main
+    spec = importlib.util.spec_from_file_location(f"bench_{name[:-3]}", ROOT / script)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.main
+
+
+def run_main(script: str, argv: list[str]) -> tuple[int, str]:
+    """Exit status and stdout of ``script``'s ``main(argv)``, in this process."""
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        status = _main(script)(argv)
+    return status, out.getvalue()
+
+
+def quick_argv(command: str, values: dict[str, str] | None = None, quick: bool = True):
+    """The arguments of a documented command in its quick form.
+
+    Synopsis brackets are dropped (their options kept); each token found in ``values`` is
+    replaced by its value (placeholders such as DIR, output files into tmp_path; "" drops
+    it); ``--quick`` is added unless ``quick`` is False.
+    """
+    values = values or {}
+    tokens = shlex.split(command.replace("[", " ").replace("]", " "))[2:]
+    argv = [values.get(t, t) for t in tokens]
+    argv = [a for a in argv if a != ""]
+    if quick and "--quick" not in argv:
+        argv.append("--quick")
+    return argv
+
+
+def _options(command: str) -> set[str]:
+    """The --options a command or synopsis names."""
+    return set(re.findall(r"(?<!\S)--[a-z][a-z-]*", re.sub(r"[\[\]]", " ", command)))
+
+
+def script_options(script: str) -> set[str]:
+    """The options that ``script --help`` lists."""
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out), pytest.raises(SystemExit):
+        _main(script)(["--help"])
+    return set(re.findall(r"--[a-z][a-z-]*", out.getvalue()))
+
+
+# -- what the files must hold --------------------------------------------------------------
+def check_ride_file(path: Path, *, mode: str = "RIG", drive: dict | None = None, **expect):
+    """A ride file: every dataset with the units docs/ride_hdf5.md gives, RK4 unless asked
+    otherwise, the configuration asked for, a consistent time base and tyre forces."""
+    documented = {
+        name: row[2] for name, row in _documented_table("ride_hdf5.md", "dataset").items()
+    }
+    with h5py.File(path, "r") as f:
+        units = {name: f[name].attrs.get("units") for name in f}
+        assert units == {name: documented[name] for name in f}, path
+        assert f.attrs["integrator"] == expect.pop("integrator", "RK4")
+    ride = read_ride(path)
+    cfg = ride.config
+    assert cfg["mode"] == mode
+    switches = {k: v for k, v in cfg["drive_options"].items() if isinstance(v, bool)}
+    assert switches == (drive or dict.fromkeys(switches, False))
+    for key, value in expect.items():
+        assert cfg[key] == pytest.approx(value), key
+    t = ride.datasets["t_s"]
+    rate = cfg["output_rate_hz"]
+    assert t.size == round(cfg["duration_s"] * rate)
+    np.testing.assert_allclose(np.diff(t), 1.0 / rate, rtol=1e-9)
+    force = ride.datasets["tyre_force_n"]
+    assert np.all(np.isfinite(force)) and np.all(force >= 0.0)
+    np.testing.assert_array_equal(ride.datasets["in_contact"], force > 0.0)
+    return ride
+
+
+def check_pngs_with_csv(folder: Path, expected: set[str] = frozenset()) -> list[Path]:
+    """Every PNG in ``folder`` is a PNG image and has its numbers in a CSV beside it."""
+    pngs = sorted(folder.glob("*.png"))
+    assert expected <= {p.name for p in pngs}, expected - {p.name for p in pngs}
+    for png in pngs:
+        assert png.read_bytes()[:8] == PNG_SIGNATURE, png
+        csvs = [png.with_suffix(".csv"), *png.parent.glob(f"{png.stem}_*.csv")]
+        assert any(c.is_file() and c.stat().st_size > 0 for c in csvs), png
+    return pngs
+
+
+def _rows(path: Path) -> list[dict]:
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+# -- the registry itself -------------------------------------------------------------------
+def test_every_documented_command_is_covered():
+    found = documented_commands()
+    missing = {cmd: where for cmd, where in found.items() if cmd not in COVERED}
+    assert not missing, f"documented commands without a test in COVERED: {missing}"
+    stale = set(COVERED) - set(found)
+    assert not stale, f"COVERED lists commands no document shows any more: {stale}"
+    for cmd, tests in COVERED.items():
+        for name in tests:
+            assert name == CI or callable(globals().get(name)), (cmd, name)
+
+
+def test_documented_options_exist():
+    scripts = {}
+    for cmd in documented_commands():
+        if cmd.startswith("python "):
+            script = cmd.split()[1]
+            scripts.setdefault(script, script_options(script))
+            unknown = _options(cmd) - scripts[script]
+            assert not unknown, (cmd, unknown)
+    # Options quoted alone in the prose (`--road random --seed 3`) belong to some script.
+    every = set().union(*(script_options(f"scripts/{n}.py") for n in _SCRIPT_NAMES))
+    for doc in DOCUMENTS:
+        for _, kind, code in _code(doc.read_text()):
+            if kind == "inline" and code.startswith("--"):
+                assert _options(code) <= every, (doc, code)
+
+
+def test_pip_commands_name_real_extras():
+    extras = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"][
+        "optional-dependencies"
+    ]
+    for cmd in documented_commands():
+        if cmd.startswith("pip install"):
+            for names in re.findall(r"\.\[([\w,-]+)\]", cmd):
+                assert set(names.split(",")) <= set(extras), cmd
+
+
+def test_ci_runs_the_install_commands():
+    ci = (ROOT / ".ci" / "run").read_text()
+    # The README's test command verbatim, in a fresh venv; then a non-editable install of the
+    # wheel (what `pip install .` does) that runs the console scripts from an empty folder.
+    assert "pip install -e '.[test]' && pytest" in ci
+    for step in ("pip wheel", "porpoise-campaign --quick --out", "porpoise-ride --quick --out"):
+        assert step in ci, step
+    assert "pip show -f porpoise-check" in ci
+
+
+def test_console_scripts_are_the_scripts():
+    found = {ep.name: ep for ep in entry_points(group="console_scripts")}
+    for command, name in [
+        ("porpoise-campaign", "run_campaign"),
+        ("porpoise-ride", "ride"),
+        ("porpoise-linear-study", "linear_study"),
+        ("porpoise-sensitivity", "sensitivity"),
+    ]:
+        assert found[command].value == f"porpoise.scripts.{name}:main"
+        assert found[command].load() is _main(f"scripts/{name}.py")
+
+
+# -- campaigns -----------------------------------------------------------------------------
+def test_quick_campaign(quick_campaign):
+    # python scripts/run_campaign.py --quick --out DIR --workers 2, a real subprocess from a
+    # folder of decoy modules; test_campaign_report.py checks its numbers and report.
+    out, proc = quick_campaign
+    assert "Traceback" not in proc.stderr
+    summary = _rows(out / "summary.csv")
+    text = _documented_table("results_hdf5.md", "path")["/summary/<column>"][1]
+    text = re.sub(r"\([^)]*\)", "", text.split("summary.csv`:")[1])
+    documented = [c.strip() for c in text.split(",")]
+    # docs/results_hdf5.md lists the columns of summary.csv.
+    assert list(summary[0]) == documented
+    with h5py.File(out / "results.h5", "r") as f:
+        assert json.loads(f.attrs["campaign"])["integrator"] == "RK4"
+        assert len(f["cases"]) == len(summary) == 8
+        for key, case in f["cases"].items():
+            assert json.loads(case.attrs["ride"])["integrator"] == "RK4"
+            for name, ds in case.items():
+                if isinstance(ds, h5py.Dataset):
+                    assert ds.attrs["units"], (key, name)
+    page = (out / "report.html").read_text()
+    assert "<html" in page[:200].lower() and "</html>" in page[-200:].lower()
+    # Self-contained: every image inline, nothing fetched from elsewhere.
+    assert not re.findall(r'src="(?!data:)', page)
+    check_pngs_with_csv(out / "figures")
+    check_pngs_with_csv(out / "linear_study", {"comparison_fig4.png", "comparison_fig5.png"})
+
+
+def _cut_down_ablation(tmp_path: Path) -> Path:
+    """campaigns/ablation.toml with its vehicle, steps and amplitude, on two harmonic roads
+    at one speed (one harmonic frequency and short random rides break the report: issue 9)."""
+    src = ROOT / "campaigns" / "ablation.toml"
+    full = tomllib.loads(src.read_text())
+    vehicles = [str((src.parent / v).resolve()) for v in full["vehicles"]]
+    path = tmp_path / "ablation_quick.toml"
+    path.write_text(
+        f'name = "ablation_quick"\nvehicles = {json.dumps(vehicles)}\nspeeds_m_s = [12.0]\n'
+        f"output_rate_hz = {full['output_rate_hz']}\ntimestep_s = {full['timestep_s']}\n"
+        f'integrator = "{full["integrator"]}"\n'
+        f"[harmonic]\namplitude_m = {full['harmonic']['amplitude_m']}\n"
+        "frequencies_hz = [1.5, 1.8]\nsettle_s = 2.0\nsteady_s = 4.0\n"
+        f"[ablation]\nsteps = {json.dumps(full['ablation']['steps'])}\n"
+    )
+    return path
+
+
+# Dask's own start-up and shut-down may leave sockets to the garbage collector, and warns if
+# the default dashboard port is taken by another process: not the project's warnings.
+@pytest.mark.filterwarnings(
+    "ignore::ResourceWarning",
+    "ignore::pytest.PytestUnraisableExceptionWarning",
+    "ignore:Port .* is already in use:UserWarning",
+)
+def test_ablation_campaign_on_a_dask_cluster(tmp_path, monkeypatch):
+    # Two documented commands in one run: the ablation campaign (cut down to 8 rides) and the
+    # main command's --config, --out, --workers and --scheduler options.
+    distributed = pytest.importorskip("distributed")
+    from porpoise.sim import load_campaign
+
+    monkeypatch.chdir(ROOT)  # the documented path is relative to the repository
+    documented = load_campaign("campaigns/ablation.toml")
+    assert list(documented.step_cases()) == [
+        "rig",
+        "unsprung_mass",
+        "wheel_radius",
+        "horizontal_forces",
+    ]
+    monkeypatch.chdir(tmp_path)
+    config = _cut_down_ablation(tmp_path)
+    with distributed.LocalCluster(
+        n_workers=1,
+        threads_per_worker=1,
+        processes=False,
+        protocol="tcp",
+        host="127.0.0.1",
+        scheduler_port=0,
+        dashboard_address=":0",
+    ) as cluster:
+        values = {
+            "F": str(config),
+            "DIR": "out",
+            "N": "1",
+            "tcp://HOST:PORT": cluster.scheduler_address,
+            "--quick": "",  # not with --config
+        }
+        argv = quick_argv(
+            "python scripts/run_campaign.py [--config F] [--out DIR] [--workers N] "
+            "[--scheduler tcp://HOST:PORT] [--quick]",
+            values,
+            quick=False,
+        )
+        status, stdout = run_main("scripts/run_campaign.py", [*argv, "--no-progress"])
+    assert status == 0
+    assert f"Dask scheduler {cluster.scheduler_address}" in stdout
+    out = tmp_path / "out"
+    with h5py.File(out / "results.h5", "r") as f:
+        steps = sorted(
+            json.loads(c.attrs["config"]).get("ablation_step") for c in f["cases"].values()
+        )
+    assert steps == sorted(2 * ["rig", "unsprung_mass", "wheel_radius", "horizontal_forces"])
+    ladder = _rows(out / "figures" / "ablation_harmonic.csv")
+    assert [float(r["freq_hz"]) for r in ladder] == [1.5, 1.8]
+    for row in ladder:
+        # The steps' shares of the simulation-linear difference add up to all of it.
+        shares = [float(v) for k, v in row.items() if k.startswith("share_")]
+        assert len(shares) == 4 and sum(shares) == pytest.approx(1.0, abs=1e-6)
+    page = (out / "report.html").read_text()
+    assert "Assumption ablation" in page
+    # The ladder's two figures share its CSV (ablation_harmonic.csv, checked above).
+    ladder_pngs = sorted((out / "figures").glob("ablation_*.png"))
+    assert len(ladder_pngs) == 2
+    assert all(p.read_bytes()[:8] == PNG_SIGNATURE for p in ladder_pngs)
+    for png in ladder_pngs:
+        png.unlink()
+    check_pngs_with_csv(out / "figures")
+
+
+# -- rides ---------------------------------------------------------------------------------
+README_RIDE = (
+    "python scripts/ride.py --vehicle base --speed 12 --road harmonic --amplitude 0.015 "
+    "--frequency 1.79 --duration 30 --out ride.h5"
+)
+
+
+def test_ride_as_documented(tmp_path):
+    # A real subprocess from a folder of decoy modules; no --integrator given: RK4 recorded
+    # (the script defaulted to Euler before issue 8).
+    cwd = decoy_folder(tmp_path)
+    proc = run_script("scripts/ride.py", quick_argv(README_RIDE), cwd, timeout_s=120)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr == ""
+    assert re.fullmatch(r"pitch RMS [0-9.]+ mrad; steady pitch amplitude .*\n", proc.stdout)
+    ride = check_ride_file(
+        cwd / "ride.h5", speed_m_s=12.0, duration_s=2.0, timestep_s=1e-3, output_rate_hz=200.0
+    )
+    road = ride.config["road"]
+    assert road["kind"] == "harmonic" and road["amplitude_m"] == 0.015
+    assert road["wavelength_m"] == pytest.approx(12.0 / 1.79)
+
+
+@pytest.mark.parametrize(
+    "switches",
+    [
+        [],
+        ["--wheel-radius"],
+        ["--horizontal-forces"],
+        ["--drive-at-ground"],
+        ["--wheel-radius", "--horizontal-forces", "--drive-at-ground"],
+    ],
+)
+def test_drive_ride_with_each_switch(tmp_path, switches):
+    # Any switch crashed after the ride before issue 8 (KeyError: 'position_m' in the writer).
+    out = tmp_path / "drive.h5"
+    argv = ["--mode", "drive", *switches, "--road", "random", "--out", str(out), "--quick"]
+    status, stdout = run_main("scripts/ride.py", argv)
+    assert status == 0 and stdout.startswith("pitch RMS")
+    names = ("wheel_radius", "horizontal_forces", "drive_at_ground")
+    drive = {n: f"--{n.replace('_', '-')}" in switches for n in names}
+    ride = check_ride_file(out, mode="DRIVE", drive=drive, speed_m_s=12.0)
+    # The servo holds the nominal path x0 + V t: the carriage within microns (measured 25 um
+    # on this road with both geometry switches, 4e-13 m without), or with drive_at_ground the
+    # ground point h below the centre of gravity, x + h phi (measured 2.2 mm: the vehicle
+    # pitches about it, docs/drive_mode.md).
+    t, x, phi = (ride.datasets[n] for n in ("t_s", "position_m", "pitch_rad"))
+    if drive["drive_at_ground"]:
+        x = x + load_vehicle("base").cg_height_m * phi
+    atol = 5e-3 if drive["drive_at_ground"] else 1e-4
+    np.testing.assert_allclose(x - x[0], 12.0 * t, rtol=0, atol=atol)
+    if not drive["horizontal_forces"]:
+        assert not np.any(ride.datasets["tyre_fx_n"])
+
+
+def test_ride_on_random_road(tmp_path):
+    # README: `--road random --seed 3`; the rear wheel is on the road from t = 0.
+    out = tmp_path / "random.h5"
+    status, _ = run_main(
+        "scripts/ride.py", ["--road", "random", "--seed", "3", "--out", str(out), "--quick"]
+    )
+    assert status == 0
+    ride = check_ride_file(out, start_distance_m=load_vehicle("base").wheelbase_m)
+    road = ride.config["road"]
+    assert road["kind"] == "random" and road["seed"] == 3
+    assert road["length_m"] >= ride.config["start_distance_m"] + 12.0 * 2.0
+
+
+def test_ride_on_csv_road(tmp_path):
+    # README: `--road profile.csv`, here 60 m of a random road written as a CSV profile.
+    road = RandomRoad.paper(5, length_m=60.0)
+    s, h = road.samples()
+    profile = tmp_path / "profile.csv"
+    write_profile_csv(profile, s, h)
+    out = tmp_path / "csv.h5"
+    status, _ = run_main("scripts/ride.py", ["--road", str(profile), "--out", str(out), "--quick"])
+    assert status == 0
+    ride = check_ride_file(out)
+    assert ride.config["road"]["kind"] == "measured"
+    # The road under the wheels is the profile's at s0 + V t and s0 + V t - (a + b), the
+    # front wheel starting at s0 = a + b.
+    t = ride.datasets["t_s"]
+    s0, wheelbase = ride.config["start_distance_m"], load_vehicle("base").wheelbase_m
+    assert s0 == wheelbase
+    s = np.column_stack([s0 + 12.0 * t, s0 + 12.0 * t - wheelbase])
+    np.testing.assert_allclose(
+        ride.datasets["road_m"], MeasuredRoad(profile).height_m(s), atol=1e-12
+    )
+
+
+@pytest.mark.parametrize("mode", ["rig", "drive"])
+def test_write_mjcf(tmp_path, monkeypatch, mode):
+    monkeypatch.chdir(tmp_path)
+    extra = [] if mode == "rig" else ["--mode", "drive", "--horizontal-forces"]
+    argv = quick_argv("python scripts/ride.py --vehicle base --write-mjcf base.xml --quick")
+    status, _ = run_main("scripts/ride.py", argv + extra)
+    assert status == 0
+    model = mujoco.MjModel.from_xml_string((tmp_path / "base.xml").read_text())
+    assert model.opt.timestep == 1e-3
+    assert model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
+    joints = {model.joint(i).name for i in range(model.njnt)}
+    assert {"bounce", "pitch"} <= joints and (("drive" in joints) == (mode == "drive"))
+    assert {model.actuator(i).name for i in range(model.nu)} >= {"front_tyre", "rear_tyre"}
+    sensors = {model.sensor(i).name for i in range(model.nsensor)}
+    assert {"bounce_m", "pitch_rad", "front_tyre_force_n", "rear_tyre_force_n"} <= sensors
+    # Mass and pitch inertia as the vehicle file says (docs/mjcf_model.md).
+    v = load_vehicle("base")
+    assert model.body_subtreemass[model.body("chassis").id] == pytest.approx(v.m, rel=1e-12)
+
+
+# -- studies and benchmarks ----------------------------------------------------------------
+def test_linear_study_of_all_vehicles(tmp_path):
+    status, stdout = run_main("scripts/linear_study.py", ["--quick", "--out", str(tmp_path)])
+    assert status == 0 and f"to {tmp_path}" in stdout
+    summary = _rows(tmp_path / "summary.csv")
+    assert [r["vehicle"] for r in summary] == ["base", "v1", "v2", "v3", "v4", "v5"]
+    base = summary[0]
+    # docs/linear_study.md: base pitch resonance 1.788 Hz, s = -0.86 (quick grid: 0.02 Hz).
+    assert float(base["resonance_hz"]) == pytest.approx(1.788, abs=0.02)
+    assert float(base["coupling_s_1_m_s2"]) == pytest.approx(-0.86, abs=0.005)
+    stems = ("amplitude_map", "amplitude_curves", "pitch_psd_map")
+    expected = {f"{s}_{r['vehicle']}.png" for s in stems for r in summary}
+    check_pngs_with_csv(tmp_path, expected | {"comparison_fig4.png", "comparison_fig5.png"})
+
+
+def test_linear_study_of_own_vehicle_file(documented_linear_study):
+    # docs/linear_study.md's `--vehicle base --vehicle my/truck.toml --out out/mine`, --quick
+    # (tests/conftest.py; test_linear_study.py checks its numbers against the library).
+    out = documented_linear_study
+    assert out.parts[-2:] == ("out", "mine")
+    assert [r["vehicle"] for r in _rows(out / "summary.csv")] == ["base", "v1"]
+    check_pngs_with_csv(out, {"amplitude_map_v1.png", "comparison_fig4.png"})
+
+
+def test_sensitivity(tmp_path):
+    argv = quick_argv(
+        "python scripts/sensitivity.py [--vehicle base] [--out DIR] [--quick]",
+        {"DIR": str(tmp_path)},
+    )
+    status, stdout = run_main("scripts/sensitivity.py", argv)
+    assert status == 0
+    for name in (
+        "elasticity_table_base.csv",
+        "band_elasticities_base.csv",
+        "simulation_check_base.csv",
+        "verdict_base.txt",
+    ):
+        assert (tmp_path / name).stat().st_size > 0, name
+    check_pngs_with_csv(tmp_path, {"elasticities_base.png", "ranking_base.png"})
+    ranking = {r["parameter"]: r for r in _rows(tmp_path / "ranking_base.csv")}
+    # The paper's conclusion (docs/sensitivity.md): J matters far more than s and m.
+    peak = {p: float(r["mean_abs_elasticity_peak_psd"]) for p, r in ranking.items()}
+    assert peak["J"] > 5 * peak["s"] > 5 * peak["m"]
+    assert "J" in (tmp_path / "verdict_base.txt").read_text()
+
+
+@pytest.mark.parametrize(
+    ("script", "expected"),
+    [
+        ("benchmarks/bench_transmittance.py", r"transmittance on 200 x 200 .* best [0-9.]+ ms"),
+        ("benchmarks/bench_ride.py", r"ride 15 s simulated .* ratio [0-9.]+"),
+        ("benchmarks/bench_roads.py", r"random road 180 m .* generation [0-9.]+ ms"),
+    ],
+)
+def test_benchmark_quick(script, expected):
+    # Exit status 1 means a speed target was missed (a loaded machine), not a failure.
+    status, stdout = run_main(script, ["--quick", "--repeat", "1"])
+    assert status in (0, 1)
+    assert re.search(expected, stdout), stdout
+
+
+# -- Python in the docs --------------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("where", "source"), documented_snippets(), ids=[w for w, _ in documented_snippets()]
+)
+def test_documented_python_runs(where, source, quick_campaign, tmp_path, monkeypatch):
+    # Run where a user would: out/paper/ holds a campaign's results (the quick one's).
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "paper").symlink_to(quick_campaign[0], target_is_directory=True)
+    monkeypatch.chdir(tmp_path)
+    exec(compile(source, where, "exec"), {"__name__": "__doc_snippet__"})  # noqa: S102
