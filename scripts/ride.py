@@ -146,6 +146,7 @@ def main(argv=None) -> int:
     integrator = Integrator[args.integrator]
     with _cli.refuse_bad_values(parser, "--road", **OPTIONS):
         road, start = _road(parser, args, vehicle.wheelbase_m)
+    with _cli.refuse_bad_values(parser, **OPTIONS):
         config = RideConfig(
             vehicle=vehicle,
             road=road,

@@ -240,3 +240,19 @@ def test_validation_errors_are_told_from_bugs():
         int("x")
     assert not _cli.is_validation_error(bug.value)
     assert not _cli.is_validation_error(KeyError("x"))
+
+
+def test_diverging_ride_is_one_line_naming_the_time_step(tmp_path, capsys):
+    # Tyres of 1e9 N/m: a 68 Hz mode, unstable for RK4 at 10 ms (limit about 4.7 ms).
+    from porpoise.scripts import ride
+
+    base = (ROOT / "models" / "vehicles" / "base.toml").read_text()
+    stiff = tmp_path / "stiff.toml"
+    stiff.write_text(base.replace("tyre_stiffness_n_m = 1.1e6", "tyre_stiffness_n_m = 1.0e9"))
+    argv = ["--vehicle", str(stiff), "--timestep", "0.01", "--output-rate", "100", "--quick"]
+    with pytest.raises(SystemExit) as stop:
+        ride.main([*argv, "--out", str(tmp_path / "x.h5")])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and "argument --timestep: ride diverged" in err
+    assert "67.71 Hz" in err and not (tmp_path / "x.h5").exists()
