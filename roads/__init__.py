@@ -11,6 +11,9 @@
   the road a ride of duration T at speed V needs.
 - :func:`disc_envelope`, :func:`wheel_path` -> :class:`WheelPath`, :class:`WheelContact`: the
   geometric filtering of a road by a rigid wheel and where it touches (drive mode).
+- How a ride meets its road: :class:`Start` and :func:`started_road`, :class:`RampedRoad`
+  (faded in over a half-cosine ramp), :class:`SplicedRoad` and :func:`sweep_continuation`
+  (a phase-continuous frequency sweep).
 - :class:`MeasuredRoad`: a measured profile from a CSV of distance [m], height [m]
   (:func:`read_profile_csv`, :func:`write_profile_csv`, :class:`RoadFileError`).
 """
@@ -27,6 +30,7 @@ from .random_road import (
     ride_length_m,
     wavelength_band_m,
 )
+from .transitions import RampedRoad, SplicedRoad, Start, started_road, sweep_continuation
 
 __all__ = [
     "DEFAULT_AMPLITUDE_M",
@@ -35,16 +39,21 @@ __all__ = [
     "HarmonicRoad",
     "IsoClass",
     "MeasuredRoad",
+    "RampedRoad",
     "RandomRoad",
     "Road",
     "RoadFileError",
     "RoadSpectrum",
+    "SplicedRoad",
+    "Start",
     "WheelContact",
     "WheelPath",
     "band_variance_m2",
     "disc_envelope",
     "read_profile_csv",
     "ride_length_m",
+    "started_road",
+    "sweep_continuation",
     "wavelength_band_m",
     "wheel_path",
     "write_profile_csv",

@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 from porpoise.models import bundled_vehicle_names, load_vehicle
-from porpoise.postproc.linear_study import StudyGrid, format_table, run_linear_study
+from porpoise.postproc.studies import StudyGrid, format_table, run_linear_study
 from porpoise.scripts import _cli
 
 

@@ -16,7 +16,7 @@ import sys
 import time
 from pathlib import Path
 
-from porpoise.postproc.campaign_report import format_summary, report_campaign
+from porpoise.postproc.studies import format_summary, report_campaign
 from porpoise.scripts import _cli
 from porpoise.sim.campaign import campaign_path, load_campaign
 from porpoise.sim.campaign_run import run_campaign

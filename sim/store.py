@@ -117,6 +117,57 @@ class ResultsStore:
         """Every case whose result is safely on disk."""
         return self.consolidated_keys() | self.pending_keys()
 
+    def read_series(self, key: str, name: str) -> np.ndarray:
+        """One stored dataset of a finished case (from its case file or ``results.h5``)."""
+        shard = self.case_dir / f"{key}.h5"
+        if shard.exists():
+            with h5py.File(shard, "r") as f:
+                return f["case"][name][()]
+        with h5py.File(self.path, "r") as f:
+            return f["cases"][key][name][()]
+
+    def read_attrs(self, key: str) -> dict:
+        """The attributes of a finished case (JSON values as stored, i.e. as text)."""
+        shard = self.case_dir / f"{key}.h5"
+        if shard.exists():
+            with h5py.File(shard, "r") as f:
+                return dict(f["case"].attrs)
+        with h5py.File(self.path, "r") as f:
+            return dict(f["cases"][key].attrs)
+
+    # -- reading ------------------------------------------------------------------------
+    def read_cases(self, keys, names=None):
+        """Yield ``(attrs, series)`` of each case of ``keys``, in that order, from ``results.h5``.
+
+        Parameters
+        ----------
+        keys : iterable of str
+            Case keys (:attr:`sim.campaign.Case.key`).
+        names : sequence of str, optional
+            The series to read (default all of the case's datasets).
+
+        Yields
+        ------
+        attrs : dict
+            The case group's attributes as stored (nested values are JSON strings).
+        series : dict of str -> ndarray
+
+        Raises
+        ------
+        KeyError
+            If a case is not in ``results.h5`` (not run, or not consolidated yet).
+        """
+        with h5py.File(self.path, "r") as f:
+            cases = f["cases"] if "cases" in f else {}
+            for key in keys:
+                if key not in cases:
+                    raise KeyError(f"case {key} is not in {self.path}; run the campaign first")
+                g = cases[key]
+                wanted = (
+                    [n for n in g if isinstance(g[n], h5py.Dataset)] if names is None else names
+                )
+                yield dict(g.attrs), {n: g[n][()] for n in wanted}
+
     # -- writing ------------------------------------------------------------------------
     def write_case(self, key: str, attrs: dict, series: dict, units: dict) -> None:
         """Store one finished case atomically (a kill leaves all of it or none)."""

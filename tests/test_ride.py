@@ -16,7 +16,7 @@ from porpoise.models import (
     simulate_nonlinear,
     transmittance,
 )
-from porpoise.postproc.steady_state import fit_steady_sine, settling_time_s
+from porpoise.postproc import fit_steady_sine, settling_time_s
 from porpoise.roads import HarmonicRoad, RandomRoad
 from porpoise.sim import (
     COMMON_DATASETS,
