@@ -96,7 +96,11 @@ COVERED = {
 
 # -- reading the documents -----------------------------------------------------------------
 def _code(text: str):
-    """(line, kind, code) of each code element: "block" lines, "inline" spans, "python"."""
+    """(line, kind, code) of each code element of a Markdown text.
+
+    Kinds: "block" (an indented line), "inline" (a backticked span, whitespace joined),
+    "fenced" (a fenced block's lines, a list) and "python" (a ```python block's lines).
+    """
     kept, fence = [], None
     for number, line in enumerate(text.splitlines(), 1):
         if line.lstrip().startswith("```"):
@@ -134,8 +138,9 @@ def documented_commands() -> dict[str, list[str]]:
     found: dict[str, list[str]] = {}
     for doc in DOCUMENTS:
         for line, kind, code in _code(doc.read_text()):
-            lines = code if kind == "fenced" else [] if kind == "python" else [code]
-            for text in lines:
+            if kind == "python":
+                continue
+            for text in code if kind == "fenced" else [code]:
                 for cmd in _commands_in(text):
                     found.setdefault(cmd, []).append(f"{doc.name}:{line}")
     return found
@@ -362,6 +367,25 @@ def _cut_down_ablation(tmp_path: Path) -> Path:
         f"[ablation]\nsteps = {json.dumps(full['ablation']['steps'])}\n"
     )
     return path
+
+
+@pytest.mark.xfail(
+    strict=True,
+    raises=ValueError,
+    reason="issue 9 item 4: CampaignAnalysis.peak_shift takes argmax of an empty frequency "
+    "grid when a (vehicle, speed) has one harmonic frequency; the report then crashes after "
+    "every ride (postproc/analysis/cross_validation.py)",
+)
+def test_report_of_one_harmonic_frequency():
+    from porpoise.postproc.analysis import CampaignAnalysis, HarmonicTable
+
+    one, pair = np.ones(1), np.ones((1, 2))
+    table = HarmonicTable(
+        ["k"], ["base"], 8.0 * one, 1.0 * one, 1e-3 * one, 1e-3 * one, 0 * one, 1e-3 * one,
+        one.astype(bool), 1e-3 * one, 0 * one, 0 * pair, 0 * pair, pair, 0.1 * pair,
+    )  # fmt: skip
+    analysis = CampaignAnalysis({"base": load_vehicle("base")}, table)
+    assert len(analysis.peak_shift()) == 1
 
 
 # Dask's own start-up and shut-down may leave sockets to the garbage collector, and warns if
