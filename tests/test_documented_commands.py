@@ -369,23 +369,24 @@ def _cut_down_ablation(tmp_path: Path) -> Path:
     return path
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=ValueError,
-    reason="issue 9 item 4: CampaignAnalysis.peak_shift takes argmax of an empty frequency "
-    "grid when a (vehicle, speed) has one harmonic frequency; the report then crashes after "
-    "every ride (postproc/analysis/cross_validation.py)",
-)
 def test_report_of_one_harmonic_frequency():
+    # Issue 9 item 4: one harmonic frequency per speed crashed the report (argmax of an empty
+    # grid in peak_shift); a single frequency is its own peak.
     from porpoise.postproc.analysis import CampaignAnalysis, HarmonicTable
 
     one, pair = np.ones(1), np.ones((1, 2))
     table = HarmonicTable(
-        ["k"], ["base"], 8.0 * one, 1.0 * one, 1e-3 * one, 1e-3 * one, 0 * one, 1e-3 * one,
-        one.astype(bool), 1e-3 * one, 0 * one, 0 * pair, 0 * pair, pair, 0.1 * pair,
+        key=["k"], vehicle=["base"], start=["abrupt"], branch=["single"], speed_m_s=8.0 * one,
+        freq_hz=1.0 * one, amplitude_m=1e-3 * one, sim_amplitude_rad=1e-3 * one,
+        sim_phase_rad=0 * one, sim_half_range_rad=1e-3 * one, sim_peak_rad=1e-3 * one,
+        bounce_amplitude_m=1e-3 * one, strobe_spread=0 * one, steady=one.astype(bool),
+        lin_amplitude_rad=1e-3 * one, lin_phase_rad=0 * one, share_off_ground=0 * pair,
+        longest_flight_s=0 * pair, min_force_ratio=pair, max_force_ratio=pair,
+        lin_force_ratio=0.1 * pair,
     )  # fmt: skip
     analysis = CampaignAnalysis({"base": load_vehicle("base")}, table)
-    assert len(analysis.peak_shift()) == 1
+    (peak,) = analysis.peak_shift()
+    assert peak.sim_peak_hz == 1.0 and peak.lin_peak_hz == pytest.approx(1.0)
 
 
 # Dask's own start-up and shut-down may leave sockets to the garbage collector, and warns if
