@@ -24,6 +24,7 @@ from .harmonic import DEFAULT_AMPLITUDE_M, HarmonicRoad
 from .iso8608 import PAPER_GD0_M3, IsoClass, RoadSpectrum
 from .profile import MeasuredRoad, RoadFileError, read_profile_csv, write_profile_csv
 from .random_road import (
+    DEFAULT_MAX_WAVELENGTH_M,
     Amplitudes,
     RandomRoad,
     band_variance_m2,
@@ -33,6 +34,7 @@ from .random_road import (
 from .transitions import RampedRoad, SplicedRoad, Start, started_road, sweep_continuation
 
 __all__ = [
+    "DEFAULT_MAX_WAVELENGTH_M",
     "DEFAULT_AMPLITUDE_M",
     "PAPER_GD0_M3",
     "Amplitudes",

@@ -30,12 +30,12 @@ from porpoise.models import (
 from porpoise.postproc import summarize_ride
 from porpoise.roads import (
     DEFAULT_AMPLITUDE_M,
+    DEFAULT_MAX_WAVELENGTH_M,
     HarmonicRoad,
     MeasuredRoad,
     RandomRoad,
     ride_length_m,
 )
-from porpoise.roads.random_road import DEFAULT_MAX_WAVELENGTH_M
 from porpoise.scripts import _cli
 from porpoise.sim import DEFAULT_OUTPUT_RATE_HZ, RideConfig, RideDivergedError, run_ride, write_ride
 

@@ -18,15 +18,16 @@ from pathlib import Path
 
 from porpoise.postproc.studies import format_summary, report_campaign
 from porpoise.scripts import _cli
-from porpoise.sim.campaign import campaign_path, load_campaign
-from porpoise.sim.campaign_run import run_campaign
-from porpoise.sim.executor import (
+from porpoise.sim import (
+    ResultsStore,
     SchedulerError,
+    campaign_path,
     check_scheduler_address,
     connect_scheduler,
     default_workers,
+    load_campaign,
+    run_campaign,
 )
-from porpoise.sim.store import ResultsStore
 
 
 def _scheduler_address(text: str) -> str:

@@ -37,7 +37,7 @@ from .campaign_run import (
     simulate_task,
 )
 from .divergence import RideDivergedError
-from .executor import SchedulerError, connect_scheduler, default_workers
+from .executor import SchedulerError, check_scheduler_address, connect_scheduler, default_workers
 from .liftoff import LiftOffStats
 from .onset import OnsetResult, OnsetSpec, OnsetStatus
 from .ride import (
@@ -79,6 +79,7 @@ __all__ = [
     "SchedulerError",
     "bundled_campaign_names",
     "campaign_path",
+    "check_scheduler_address",
     "code_version",
     "connect_scheduler",
     "default_campaign_path",
