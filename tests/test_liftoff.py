@@ -3,9 +3,10 @@
 import numpy as np
 import pytest
 
+from porpoise.models import critical_amplitude_m as linear_onset_amplitude_m
+from porpoise.models import dynamic_force_ratio as linear_force_ratio
 from porpoise.models import load_vehicle
 from porpoise.models.linear import bounce_transmittance, transmittance, tyre_force_transmittance
-from porpoise.postproc import linear_force_ratio, linear_onset_amplitude_m
 
 
 @pytest.mark.parametrize("name", ["base", "v1", "v4"])

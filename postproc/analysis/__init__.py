@@ -19,13 +19,12 @@ Third-octave bands and confidence (:mod:`~postproc.analysis.third_octave`, ``con
 - :func:`band_dof`, :func:`band_rms_confidence` -> :class:`BandConfidence`,
   :func:`record_length_for_rms_error_s` -- chi-square confidence of band RMS values.
 
-The linear model's predictions (:mod:`~postproc.analysis.linear_prediction`, ``liftoff``)
-=========================================================================================
+The linear model's predictions (:mod:`~postproc.analysis.linear_prediction`)
+============================================================================
 - :func:`pitch_psd`, :func:`pitch_acceleration_psd` -- eq. (6) on a road spectrum.
 - :func:`predict_band_rms` -> :class:`BandPrediction`; :func:`amplitude_map`,
   :func:`pitch_psd_map` -> :class:`FrequencySpeedMap`; :func:`peak_table` ->
   :class:`PeakTable`.
-- :func:`linear_force_ratio`, :func:`linear_onset_amplitude_m` -- predicted lift-off onset.
 
 One ride (:mod:`~postproc.analysis.ride_summary`)
 =================================================
@@ -44,7 +43,7 @@ Cross-validation of a campaign (:mod:`~postproc.analysis.cross_validation`, ``me
   :data:`AMPLITUDE_RTOL`.
 
 Nonlinear steady states (:mod:`~postproc.analysis.branches`)
-===========================================================
+============================================================
 - :func:`stroboscopic_spread` -- once-per-period samples: is the response periodic?
 - :class:`SteadyState`, :func:`states_differ` -- two rides of one input on different
   branches; :func:`coexistence` -> :class:`Coexistence` (intervals and sweep jumps);
@@ -106,7 +105,6 @@ from .cross_validation import (
     compare_harmonic,
     compare_random,
 )
-from .liftoff import linear_force_ratio, linear_onset_amplitude_m
 from .linear_prediction import (
     BandPrediction,
     FrequencySpeedMap,
@@ -194,8 +192,6 @@ __all__ = [
     "elasticities",
     "fit_steady_sine",
     "ladder_sentences",
-    "linear_force_ratio",
-    "linear_onset_amplitude_m",
     "onset_agreement",
     "overall_metrics",
     "peak_table",

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 from scipy.signal import welch
 
-from porpoise.models import Vehicle, static_axle_loads, transmittance
+from porpoise.models import Vehicle, dynamic_force_ratio, static_axle_loads, transmittance
 from porpoise.roads import RandomRoad
 
 from .branches import (
@@ -32,7 +32,6 @@ from .branches import (
     stroboscopic_spread,
 )
 from .confidence import band_dof, band_rms_confidence, record_length_for_rms_error_s
-from .liftoff import linear_force_ratio
 from .linear_prediction import pitch_acceleration_psd, pitch_psd
 from .steady_state import SteadyStateError, fit_steady_sine, settling_time_s
 from .third_octave import ThirdOctaveBands, band_rms_from_function, band_rms_from_signal
@@ -464,7 +463,7 @@ def compare_harmonic(
         longest_flight_s=np.array([liftoff.longest_flight_s]),
         min_force_ratio=np.array([liftoff.min_force_ratio(vehicle)]),
         max_force_ratio=np.array([liftoff.max_force_ratio(vehicle)]),
-        lin_force_ratio=np.array([linear_force_ratio(vehicle, f, speed_m_s, amp)]),
+        lin_force_ratio=np.array([dynamic_force_ratio(vehicle, f, speed_m_s, amp)]),
     )
 
 

@@ -11,9 +11,9 @@ import numpy as np
 from matplotlib import colormaps
 from matplotlib.figure import Figure
 
-from porpoise.models import transmittance
+from porpoise.models import dynamic_force_ratio, transmittance
 
-from ..analysis import CampaignAnalysis, linear_force_ratio
+from ..analysis import CampaignAnalysis
 from ._files import DataFigure, Table, panel_grid
 
 __all__ = [
@@ -258,7 +258,7 @@ def liftoff_map_figure(an: CampaignAnalysis, vehicle: str) -> DataFigure:
         _, _, coex = _grid(h, sel, coexisting)
         fs = np.linspace(freqs.min(), freqs.max(), 300)
         vs = np.linspace(speeds.min(), speeds.max(), 200)
-        ratio = np.max(linear_force_ratio(v, fs[:, None], vs[None, :], amp), axis=-1)
+        ratio = np.max(dynamic_force_ratio(v, fs[:, None], vs[None, :], amp), axis=-1)
         m = ax.pcolormesh(
             speeds, freqs, 100 * grid, shading="nearest", cmap="magma_r", vmin=0, vmax=vmax
         )
@@ -270,7 +270,7 @@ def liftoff_map_figure(an: CampaignAnalysis, vehicle: str) -> DataFigure:
         ax.set_xlabel("speed [m/s]")
         ax.set_title(_BRANCH_MARKERS[(branch, start)][1], fontsize=9)
         # Per cell, as drawn: the worse tyre's linear force ratio at the case's own (f, V).
-        lin = np.array([[np.max(linear_force_ratio(v, f, s, amp)) for s in speeds] for f in freqs])
+        lin = np.array([[np.max(dynamic_force_ratio(v, f, s, amp)) for s in speeds] for f in freqs])
         header = ("speed_m_s", "freq_hz", "sim_share_off_ground", "coexisting", "lin_force_ratio")
         suffix = "" if len(tables) == 0 else f"_{branch}_{start}"
         table = _grid_table(header, speeds, freqs, grid, coex, lin)
