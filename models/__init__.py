@@ -4,7 +4,8 @@
   :func:`bundled_vehicle_names`, :class:`VehicleFileError` (TOML parameter files).
 - :mod:`porpoise.models.linear`: the paper's linear 2-DOF model: :func:`transmittance`
   T(jw) = phi/x1 (eq. 5), :func:`axle_transfer_functions` (eqs. 1-2),
-  :func:`bounce_transmittance`, :func:`tyre_force_transmittance`, natural :func:`modes`,
+  :func:`bounce_transmittance`, :func:`tyre_force_transmittance`, natural :func:`modes`
+  (of :func:`stiffness_matrix`; :func:`damping_matrix` beside it),
   :func:`static_axle_loads`, the coupling coefficient :func:`coupling_coefficient` (eq. 7),
   :func:`slowest_time_constant_s`, :func:`wheelbase_zero_frequencies_hz`, the lift-off
   onset :func:`dynamic_force_ratio` and :func:`critical_amplitude_m` A_crit(f, V).
@@ -26,6 +27,7 @@ from .linear import (
     bounce_transmittance,
     coupling_coefficient,
     critical_amplitude_m,
+    damping_matrix,
     dynamic_force_ratio,
     modes,
     slowest_time_constant_s,
@@ -98,6 +100,7 @@ __all__ = [
     "slowest_time_constant_s",
     "static_axle_loads",
     "stiffness_matrix",
+    "damping_matrix",
     "transmittance",
     "tyre_control",
     "tyre_force_transmittance",

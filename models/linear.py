@@ -33,6 +33,7 @@ __all__ = [
     "modes",
     "slowest_time_constant_s",
     "stiffness_matrix",
+    "damping_matrix",
     "static_axle_loads",
     "static_limit",
     "transmittance",
@@ -225,6 +226,12 @@ def stiffness_matrix(vehicle: Vehicle) -> np.ndarray:
     return np.array([[k1 + k2, k1 * a - k2 * b], [k1 * a - k2 * b, k1 * a * a + k2 * b * b]])
 
 
+def damping_matrix(vehicle: Vehicle) -> np.ndarray:
+    """C of the coordinates (z, phi) [N s/m, N s, N m s/rad]: the tyre dampers, as K."""
+    c1, c2, a, b = vehicle.c1, vehicle.c2, vehicle.a, vehicle.b
+    return np.array([[c1 + c2, c1 * a - c2 * b], [c1 * a - c2 * b, c1 * a * a + c2 * b * b]])
+
+
 def modes(vehicle: Vehicle) -> Modes:
     """Natural frequencies and mode shapes from the 2x2 eigenproblem K v = w^2 M v."""
     from scipy.linalg import eigh
@@ -253,14 +260,10 @@ def modes(vehicle: Vehicle) -> Modes:
 def slowest_time_constant_s(vehicle: Vehicle) -> float:
     """Longest modal decay time 1/|Re(lambda)| [s] of the damped 2-DOF model (tyres in contact)."""
     v = vehicle
-    damping = np.array(
-        [
-            [v.c1 + v.c2, v.c1 * v.a - v.c2 * v.b],
-            [v.c1 * v.a - v.c2 * v.b, v.c1 * v.a**2 + v.c2 * v.b**2],
-        ]
-    )
     minv = np.diag([1.0 / v.m, 1.0 / v.J])
-    a = np.block([[np.zeros((2, 2)), np.eye(2)], [-minv @ stiffness_matrix(v), -minv @ damping]])
+    a = np.block(
+        [[np.zeros((2, 2)), np.eye(2)], [-minv @ stiffness_matrix(v), -minv @ damping_matrix(v)]]
+    )
     decay = -np.real(np.linalg.eigvals(a))
     return float(1.0 / decay.min())
 

@@ -11,13 +11,17 @@ and exits with status 2, before any ride. Anything else is a bug and keeps its t
   block into that one line, naming the option each value came from.
 - :func:`check_output_file`, :func:`check_output_dir`: an output path that cannot be written
   is refused at once, not after the rides.
+- :func:`one_line_warnings`: the library's warnings about questionable settings (a coarse
+  step, a resource) print as ``prog: warning: ...``, one line each, and never stop a run.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import sys
 import tempfile
+import warnings
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -31,6 +35,7 @@ __all__ = [
     "check_output_dir",
     "check_output_file",
     "is_validation_error",
+    "one_line_warnings",
     "positive",
     "refuse_bad_values",
 ]
@@ -173,3 +178,16 @@ def check_output_dir(parser: argparse.ArgumentParser, option: str, path: Path) -
             "folder, existing or to be created"
         )
     _probe(parser, option, path, existing)
+
+
+@contextmanager
+def one_line_warnings(parser: argparse.ArgumentParser):
+    """Inside, a warning prints as one line ``prog: warning: message`` on stderr (no source
+    line); the warning filters are left as they are."""
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        print(f"{parser.prog}: warning: {_one_line(message)}", file=file or sys.stderr)
+
+    with warnings.catch_warnings():
+        warnings.showwarning = show
+        yield

@@ -16,6 +16,7 @@ each tyre was off the ground). ``--quick`` runs 2 s (the CI smoke test).
 from __future__ import annotations
 
 import sys
+import warnings
 from pathlib import Path
 
 from porpoise.models import (
@@ -37,7 +38,17 @@ from porpoise.roads import (
     ride_length_m,
 )
 from porpoise.scripts import _cli
-from porpoise.sim import DEFAULT_OUTPUT_RATE_HZ, RideConfig, RideDivergedError, run_ride, write_ride
+from porpoise.sim import (
+    DEFAULT_OUTPUT_RATE_HZ,
+    DivergenceCause,
+    RideConfig,
+    RideDivergedError,
+    SettingWarning,
+    run_ride,
+    setting_warnings,
+    step_check,
+    write_ride,
+)
 
 #: Where each field of the ride's dataclasses comes from on the command line.
 OPTIONS = {
@@ -124,7 +135,27 @@ def _road(parser, args, wheelbase_m: float):
 
 def main(argv=None) -> int:
     parser = _parser()
-    args = parser.parse_args(argv)
+    with _cli.one_line_warnings(parser):
+        return _main(parser, parser.parse_args(argv))
+
+
+def _check_step(parser, args, vehicle, integrator, mode, road) -> None:
+    """Refuse a step the vehicle is unstable at; warn about a questionable one."""
+    check = step_check(vehicle, args.timestep, integrator, mode)
+    if not check.stable:
+        parser.error(
+            f"argument --timestep: {args.timestep!r} is unstable for vehicle {vehicle.name} "
+            f"with {integrator.name}: {check.describe()}; allowed: --timestep <= "
+            f"{check.stable_below_s:.3g}"
+        )
+    freq = [args.speed / road.wavelength_m] if isinstance(road, HarmonicRoad) else []
+    for text in setting_warnings(
+        vehicle, args.timestep, integrator, mode, freq, output_rate_hz=args.output_rate
+    ):
+        warnings.warn(text, SettingWarning, stacklevel=2)
+
+
+def _main(parser, args) -> int:
     if args.quick:
         args.duration = 2.0
     mode = Mode(args.mode)
@@ -159,13 +190,15 @@ def main(argv=None) -> int:
             mode=mode,
             drive=drive,
         )
+    _check_step(parser, args, vehicle, integrator, mode, road)
     if args.write_mjcf:
         xml = build_mjcf(vehicle, args.timestep, integrator, mode=mode, drive=drive)
         args.write_mjcf.write_text(xml)
     try:
         result = run_ride(config)
     except RideDivergedError as exc:
-        parser.error(f"argument --timestep: {exc}")
+        option = "--timestep" if exc.cause is DivergenceCause.STEP else "--road"
+        parser.error(f"argument {option}: {exc}")
     if args.out:
         write_ride(args.out, result)
     print(summarize_ride(result).line())

@@ -3,7 +3,9 @@
 - :class:`RideConfig` -> :func:`run_ride` / :func:`run_rides` (one engine for every
   :class:`~porpoise.models.Mode`, batched native rollouts) -> :class:`RideResult` (series at
   the output rate, :data:`DATASET_UNITS`) with :class:`LiftOffStats` (step rate);
-  :class:`RideDivergedError` for runs that diverge.
+  :class:`RideDivergedError` for runs that diverge (its :class:`DivergenceCause`);
+  :func:`step_check` (-> :class:`StepCheck`) and :func:`setting_warnings` judge the time step
+  against the vehicle before a ride (:class:`SettingWarning`).
 - :func:`write_ride`, :func:`read_ride` -> :class:`RideFile`: one ride in HDF5
   (docs/ride_hdf5.md); :func:`code_version`, recorded in every file.
 - :func:`load_campaign` -> :class:`CampaignConfig` (TOML, validated) -> :class:`Case` list,
@@ -36,7 +38,7 @@ from .campaign_run import (
     simulate_case,
     simulate_task,
 )
-from .divergence import RideDivergedError
+from .divergence import DivergenceCause, RideDivergedError
 from .executor import SchedulerError, check_scheduler_address, connect_scheduler, default_workers
 from .liftoff import LiftOffStats
 from .onset import OnsetResult, OnsetSpec, OnsetStatus
@@ -50,6 +52,7 @@ from .ride import (
     run_rides,
 )
 from .ride_io import RideFile, read_ride, write_ride
+from .stepping import SettingWarning, StepCheck, setting_warnings, step_check
 from .store import ResultsStore
 from .version import code_version
 
@@ -74,6 +77,11 @@ __all__ = [
     "ResultsStore",
     "RideConfig",
     "RideDivergedError",
+    "DivergenceCause",
+    "SettingWarning",
+    "StepCheck",
+    "setting_warnings",
+    "step_check",
     "RideFile",
     "RideResult",
     "SchedulerError",

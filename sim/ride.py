@@ -38,7 +38,7 @@ from porpoise.models import (
 )
 from porpoise.roads import Road
 
-from .divergence import check_chunk
+from .divergence import check_chunk, quiet_mujoco_log
 from .liftoff import LiftOffCounter, LiftOffStats
 from .road_input import control_time_s, road_input
 
@@ -324,6 +324,7 @@ def run_rides(configs, nthread: int | None = None, initial_states=None) -> list[
     if not configs:
         return []
     _check_batch(configs)
+    quiet_mujoco_log()  # no MUJOCO_LOG.TXT in the working directory
     c0 = configs[0]
     nb = len(configs)
     nthread = min(nb, os.cpu_count() or 1) if nthread is None else max(1, min(nthread, nb))

@@ -243,7 +243,8 @@ def test_validation_errors_are_told_from_bugs():
 
 
 def test_diverging_ride_is_one_line_naming_the_time_step(tmp_path, capsys):
-    # Tyres of 1e9 N/m: a 68 Hz mode, unstable for RK4 at 10 ms (limit about 4.7 ms).
+    # Tyres of 1e9 N/m: a 68 Hz mode, unstable for RK4 at 10 ms (limit about 6.7 ms): refused
+    # before the ride (sim.step_check), naming the mode.
     from porpoise.scripts import ride
 
     base = (ROOT / "models" / "vehicles" / "base.toml").read_text()
@@ -254,5 +255,6 @@ def test_diverging_ride_is_one_line_naming_the_time_step(tmp_path, capsys):
         ride.main([*argv, "--out", str(tmp_path / "x.h5")])
     assert stop.value.code == 2
     err = capsys.readouterr().err
-    assert len(err.splitlines()) == 1 and "argument --timestep: ride diverged" in err
-    assert "67.71 Hz" in err and not (tmp_path / "x.h5").exists()
+    assert len(err.splitlines()) == 1 and "argument --timestep: 0.01 is unstable" in err
+    assert "67.71 Hz" in err and "allowed: --timestep <= 0.00666" in err
+    assert not (tmp_path / "x.h5").exists()
