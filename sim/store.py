@@ -1,7 +1,12 @@
-"""The campaign results store: one HDF5 file per campaign, resumable and crash-safe.
+"""The campaign results store: one folder per campaign, resumable, crash-safe, one writer.
 
-Layout of ``DIR/results.h5`` (plain arrays and attributes; no pickles, readable with h5py
-alone; documented in ``docs/results_hdf5.md``)::
+Layout of ``DIR`` (``docs/results_hdf5.md``)::
+
+    results.h5             every case of the campaign, its derived results and tables
+    results.h5.cases/      one checked file per finished case (the truth; kept)
+    results.h5.lock        the OS lock of the run writing the folder (its PID inside)
+
+``results.h5`` (plain arrays and attributes; no pickles, readable with h5py alone)::
 
     /                      attrs: campaign (JSON), format_version, code_version
     /cases/<key>/          one group per case; <key> = sha256 of what determines the case
@@ -10,57 +15,74 @@ alone; documented in ``docs/results_hdf5.md``)::
         derived/           post-processing results (written by postproc)
     /summary/              campaign tables (written by postproc), one dataset per column
 
-Crash safety. A finished case is first written to its own small file
-``DIR/results.h5.cases/<key>.h5`` through a temporary name and an atomic ``os.replace``, so a
-kill at any moment leaves either the whole case or nothing. ``results.h5`` itself is only
-ever replaced atomically by a new complete file (:meth:`ResultsStore.consolidate`), which
-folds the finished case files in; so it always stays readable, and a rerun finds every case
-that finished, in ``results.h5`` or in a case file.
+The shards are the truth. A finished case is written to its own file
+``DIR/results.h5.cases/<key>.h5`` (:mod:`porpoise.sim.shards`: built in memory, written to a
+temporary name, fsynced, renamed; with a checksum). A shard counts only if it opens, holds
+its series and matches its checksum; a bad one is moved aside as ``<key>.h5.corrupt`` with a
+:class:`StoreWarning` naming it, and its case runs again. ``results.h5`` is rebuilt from the
+shards (:meth:`ResultsStore.consolidate`) and replaced atomically, so it always stays
+readable; a missing or unreadable one is rebuilt (an unreadable one moved aside first).
+
+One writer per folder: :meth:`ResultsStore.locked` holds an OS lock
+(:class:`~porpoise.sim.folder_lock.FolderLock`); a second run fails at once naming the
+holder's PID. Temporary files are deleted only under the lock, and nothing else is deleted:
+results of another campaign are moved aside (:meth:`ResultsStore.set_aside`), never dropped.
 """
 
 from __future__ import annotations
 
 import json
-import os
 import shutil
-import tempfile
+import time
+import warnings
+from collections import Counter
+from contextlib import contextmanager
 from pathlib import Path
 
 import h5py
 import numpy as np
 
+from .folder_lock import FolderBusyError, FolderLock
+from .shards import h5_image, seal, shard_reason, write_atomic
 from .version import code_version
 
-__all__ = ["FORMAT_VERSION", "ResultsStore", "code_version"]
+__all__ = [
+    "FORMAT_VERSION",
+    "FolderBusyError",
+    "ResultsStore",
+    "StoreWarning",
+    "code_version",
+]
 
-FORMAT_VERSION = 1
+#: 2: shards are kept beside results.h5 and carry a checksum (1: shards were folded in and
+#: deleted).
+FORMAT_VERSION = 2
+
+#: The series a shard written before checksums (format 1) must hold to count.
+_LEGACY_SERIES = (
+    "t_s",
+    "bounce_m",
+    "pitch_rad",
+    "pitch_rate_rad_s",
+    "pitch_acc_rad_s2",
+    "road_m",
+    "tyre_force_n",
+    "in_contact",
+    "final_state",
+)
+#: Outputs of a campaign in its folder, moved together by :meth:`ResultsStore.set_aside`.
+_OUTPUTS = (
+    "results.h5",
+    "results.h5.cases",
+    "summary.csv",
+    "report.html",
+    "figures",
+    "linear_study",
+)
 
 
-def _fsync_dir(path: Path) -> None:
-    try:
-        fd = os.open(path, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
-def _atomic_h5(target: Path, fill) -> None:
-    """Write an HDF5 file through a temporary name, fsync it, and rename it onto ``target``."""
-    fd, tmp = tempfile.mkstemp(prefix=target.name + ".", suffix=".tmp", dir=target.parent)
-    os.close(fd)
-    try:
-        with h5py.File(tmp, "w") as f:
-            fill(f)
-        with open(tmp, "rb+") as fh:
-            os.fsync(fh.fileno())
-        os.replace(tmp, target)
-        _fsync_dir(target.parent)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+class StoreWarning(UserWarning):
+    """Something in the store was not whole and was moved aside (the message names it)."""
 
 
 def write_case_group(group: h5py.Group, attrs: dict, series: dict, units: dict) -> None:
@@ -82,8 +104,22 @@ def write_case_group(group: h5py.Group, attrs: dict, series: dict, units: dict) 
             ds.attrs["units"] = units[name]
 
 
+def _aside(path: Path, suffix: str) -> Path:
+    """A free name ``path + suffix`` (``.1``, ``.2``, ... appended if taken)."""
+    target = path.with_name(path.name + suffix)
+    n = 1
+    while target.exists():
+        target = path.with_name(f"{path.name}{suffix}.{n}")
+        n += 1
+    return target
+
+
 class ResultsStore:
-    """The results of one campaign in ``out_dir/results.h5``.
+    """The results of one campaign in ``out_dir``.
+
+    Reading needs no lock. Writing (:meth:`write_case`, :meth:`consolidate`,
+    :meth:`set_aside`) takes the folder's lock for its duration, or runs inside
+    :meth:`locked`.
 
     Parameters
     ----------
@@ -97,47 +133,155 @@ class ResultsStore:
         self.path = self.out_dir / "results.h5"
         self.case_dir = self.out_dir / "results.h5.cases"
         self.case_dir.mkdir(exist_ok=True)
-        for stale in self.case_dir.glob("*.tmp"):  # a write that a kill interrupted
-            stale.unlink(missing_ok=True)
-        for stale in self.out_dir.glob("results.h5.*.tmp"):
-            stale.unlink(missing_ok=True)
+        self._lock = FolderLock(self.out_dir)
+        self._checked: dict[str, tuple] = {}  # shard name -> (stat signature, reason)
+
+    # -- the lock -----------------------------------------------------------------------
+    @contextmanager
+    def locked(self):
+        """Hold the folder's lock inside (re-entrant). On taking it: delete temporary files
+        of killed writes, move aside unreadable shards and an unreadable ``results.h5``
+        (warning for each), and give every case found only in ``results.h5`` its shard.
+
+        Raises
+        ------
+        FolderBusyError
+            At once, if another run holds the folder.
+        """
+        first = not self._lock.held
+        self._lock.acquire()
+        try:
+            if first:
+                self._recover()
+            yield self
+        finally:
+            self._lock.release()
+
+    def _recover(self) -> None:
+        for stale in [*self.case_dir.glob("*.tmp"), *self.out_dir.glob("results.h5.*.tmp")]:
+            stale.unlink(missing_ok=True)  # a write that a kill interrupted
+        for p in sorted(self.case_dir.glob("*.h5")):
+            reason = self._reason(p)
+            if reason is not None:
+                target = _aside(p, ".corrupt")
+                p.rename(target)
+                warnings.warn(
+                    f"case file {p} is not a whole case ({reason}); moved aside to "
+                    f"{target.name}; its case runs again",
+                    StoreWarning,
+                    stacklevel=4,
+                )
+        if self.path.exists() and not self._readable():
+            target = _aside(self.path, ".corrupt")
+            self.path.rename(target)
+            warnings.warn(
+                f"{self.path} cannot be read; moved aside to {target.name}; it is rebuilt "
+                "from the case files",
+                StoreWarning,
+                stacklevel=4,
+            )
+        self._adopt()
+
+    def _readable(self) -> bool:
+        try:
+            with h5py.File(self.path, "r") as f:
+                list(f.get("cases", {}))
+                json.loads(f.attrs.get("campaign", "{}"))
+            return True
+        except (OSError, KeyError, ValueError, RuntimeError):
+            return False
+
+    def _adopt(self) -> None:
+        """Shards for cases found only in ``results.h5`` (written by format 1, which folded
+        the shards in and deleted them), and checksums for shards written without one."""
+        have = self._valid_shards()
+        if self.path.exists():
+            with h5py.File(self.path, "r") as f:
+                campaign = json.loads(f.attrs.get("campaign", "{}")).get("name")
+                for key in sorted(set(f.get("cases", {})) - set(have)):
+                    self._write_shard(key, lambda g, k=key: _copy_case(f["cases"][k], g), campaign)
+        for key, p in self._valid_shards().items():
+            with h5py.File(p, "r") as f:
+                sealed = "sha256" in f["case"].attrs
+                if not sealed:
+                    campaign = f["case"].attrs.get("campaign")
+                    data = {"src": f["case"]}
+                    self._write_shard(key, lambda g, d=data: _copy_case(d["src"], g), campaign)
 
     # -- what is there ------------------------------------------------------------------
+    def _reason(self, p: Path) -> str | None:
+        """Why shard ``p`` does not count (None if it does), cached per file version."""
+        try:
+            st = p.stat()
+        except FileNotFoundError:
+            return "it vanished"
+        sig = (st.st_ino, st.st_size, st.st_mtime_ns)
+        cached = self._checked.get(p.name)
+        if cached is not None and cached[0] == sig:
+            return cached[1]
+        reason = shard_reason(p, _LEGACY_SERIES)
+        self._checked[p.name] = (sig, reason)
+        return reason
+
+    def _valid_shards(self) -> dict[str, Path]:
+        return {p.stem: p for p in sorted(self.case_dir.glob("*.h5")) if self._reason(p) is None}
+
     def consolidated_keys(self) -> set[str]:
+        """Cases in a readable ``results.h5``."""
         if not self.path.exists():
             return set()
-        with h5py.File(self.path, "r") as f:
-            return set(f["cases"].keys()) if "cases" in f else set()
+        try:
+            with h5py.File(self.path, "r") as f:
+                return set(f["cases"].keys()) if "cases" in f else set()
+        except (OSError, RuntimeError):
+            return set()
 
     def pending_keys(self) -> set[str]:
-        """Finished cases not yet folded into ``results.h5``."""
-        return {p.stem for p in self.case_dir.glob("*.h5")}
+        """Cases whose shard counts (:mod:`porpoise.sim.shards`)."""
+        return set(self._valid_shards())
 
     def finished_keys(self) -> set[str]:
         """Every case whose result is safely on disk."""
         return self.consolidated_keys() | self.pending_keys()
 
-    def read_series(self, key: str, name: str) -> np.ndarray:
-        """One stored dataset of a finished case (from its case file or ``results.h5``)."""
+    def holder_campaign(self) -> str | None:
+        """Name of the campaign whose results the folder holds (None if it holds none)."""
+        if self.path.exists() and self._readable():
+            with h5py.File(self.path, "r") as f:
+                name = json.loads(f.attrs.get("campaign", "{}")).get("name")
+                if name is not None and len(f.get("cases", {})):
+                    return name
+        names = Counter()
+        for p in self._valid_shards().values():
+            with h5py.File(p, "r") as f:
+                names[f["case"].attrs.get("campaign", None)] += 1
+        names.pop(None, None)
+        return names.most_common(1)[0][0] if names else None
+
+    def _source(self, key: str):
+        """(file, group path) holding case ``key``: its shard if it counts, else results.h5."""
         shard = self.case_dir / f"{key}.h5"
-        if shard.exists():
-            with h5py.File(shard, "r") as f:
-                return f["case"][name][()]
-        with h5py.File(self.path, "r") as f:
-            return f["cases"][key][name][()]
+        if shard.exists() and self._reason(shard) is None:
+            return shard, "case"
+        return self.path, f"cases/{key}"
+
+    def read_series(self, key: str, name: str) -> np.ndarray:
+        """One stored dataset of a finished case (from its shard or ``results.h5``)."""
+        path, group = self._source(key)
+        with h5py.File(path, "r") as f:
+            return f[group][name][()]
 
     def read_attrs(self, key: str) -> dict:
         """The attributes of a finished case (JSON values as stored, i.e. as text)."""
-        shard = self.case_dir / f"{key}.h5"
-        if shard.exists():
-            with h5py.File(shard, "r") as f:
-                return dict(f["case"].attrs)
-        with h5py.File(self.path, "r") as f:
-            return dict(f["cases"][key].attrs)
+        path, group = self._source(key)
+        with h5py.File(path, "r") as f:
+            return dict(f[group].attrs)
 
     # -- reading ------------------------------------------------------------------------
     def read_cases(self, keys, names=None):
-        """Yield ``(attrs, series)`` of each case of ``keys``, in that order, from ``results.h5``.
+        """Yield ``(attrs, series)`` of each case of ``keys``, in that order.
+
+        From each case's shard if it counts, else from ``results.h5``.
 
         Parameters
         ----------
@@ -155,70 +299,103 @@ class ResultsStore:
         Raises
         ------
         KeyError
-            If a case is not in ``results.h5`` (not run, or not consolidated yet).
+            If a case is not stored (not run yet).
         """
-        with h5py.File(self.path, "r") as f:
-            cases = f["cases"] if "cases" in f else {}
-            for key in keys:
-                if key not in cases:
-                    raise KeyError(f"case {key} is not in {self.path}; run the campaign first")
-                g = cases[key]
+        for key in keys:
+            path, group = self._source(key)
+            try:
+                f = h5py.File(path, "r")
+            except FileNotFoundError:
+                raise KeyError(
+                    f"case {key} is not in {self.out_dir}; run the campaign first"
+                ) from None
+            with f:
+                if group not in f:
+                    raise KeyError(f"case {key} is not in {self.out_dir}; run the campaign first")
+                g = f[group]
                 wanted = (
                     [n for n in g if isinstance(g[n], h5py.Dataset)] if names is None else names
                 )
                 yield dict(g.attrs), {n: g[n][()] for n in wanted}
 
     # -- writing ------------------------------------------------------------------------
-    def write_case(self, key: str, attrs: dict, series: dict, units: dict) -> None:
-        """Store one finished case atomically (a kill leaves all of it or none)."""
-
+    def _write_shard(self, key: str, fill_case, campaign: str | None) -> None:
         def fill(f):
-            write_case_group(f.create_group("case"), attrs, series, units)
+            g = f.create_group("case")
+            fill_case(g)
+            if campaign is not None:
+                g.attrs["campaign"] = campaign
+            seal(g)
 
-        _atomic_h5(self.case_dir / f"{key}.h5", fill)
+        write_atomic(self.case_dir / f"{key}.h5", h5_image(fill))
+
+    def write_case(
+        self, key: str, attrs: dict, series: dict, units: dict, campaign: str | None = None
+    ) -> None:
+        """Store one finished case atomically (a kill leaves all of it or none).
+
+        ``campaign`` is the name of the campaign it belongs to (:meth:`holder_campaign`).
+        """
+        with self.locked():
+            self._write_shard(key, lambda g: write_case_group(g, attrs, series, units), campaign)
 
     def consolidate(
         self, campaign_attrs: dict, keep_keys: set[str] | None = None, extra=None
     ) -> None:
         """Replace ``results.h5`` atomically by a file with every finished case.
 
+        Built from the shards (and, for a case with no shard, from the old ``results.h5``);
+        nothing is deleted: a case not kept stays in its shard.
+
         Parameters
         ----------
         campaign_attrs : dict
             Campaign description stored as the root attribute ``campaign`` (JSON).
         keep_keys : set of str, optional
-            Cases to keep (the current campaign's); others are dropped. None keeps all.
+            Cases to put in (the current campaign's); None puts in every finished case.
         extra : callable(h5py.File), optional
             Adds more content (derived results, summary tables) to the new file.
         """
-        pending = sorted(self.pending_keys())
-        old = self.path if self.path.exists() else None
+        with self.locked():
+            shards = self._valid_shards()
+            old = self.path if self.path.exists() and self._readable() else None
 
-        def fill(f):
-            f.attrs["campaign"] = json.dumps(campaign_attrs, sort_keys=True)
-            f.attrs["format_version"] = FORMAT_VERSION
-            f.attrs["code_version"] = code_version()
-            cases = f.create_group("cases")
-            done = set()
-            for key in pending:
-                if keep_keys is not None and key not in keep_keys:
-                    continue
-                with h5py.File(self.case_dir / f"{key}.h5", "r") as src:
-                    src.copy(src["case"], cases, name=key)
-                done.add(key)
-            if old is not None:
-                with h5py.File(old, "r") as src:
-                    for key in src.get("cases", {}):
-                        if key in done or (keep_keys is not None and key not in keep_keys):
-                            continue
-                        src.copy(src["cases"][key], cases, name=key)
-                        # Derived results are recomputed by the caller (extra) when needed.
-            if extra is not None:
-                extra(f)
+            def fill(f):
+                f.attrs["campaign"] = json.dumps(campaign_attrs, sort_keys=True)
+                f.attrs["format_version"] = FORMAT_VERSION
+                f.attrs["code_version"] = code_version()
+                cases = f.create_group("cases")
+                for key, p in shards.items():
+                    if keep_keys is None or key in keep_keys:
+                        with h5py.File(p, "r") as src:
+                            src.copy(src["case"], cases, name=key)
+                if old is not None:
+                    with h5py.File(old, "r") as src:
+                        for key in src.get("cases", {}):
+                            if key in cases or (keep_keys is not None and key not in keep_keys):
+                                continue
+                            _copy_case(src["cases"][key], cases.create_group(key))
+                if extra is not None:
+                    extra(f)
 
-        _atomic_h5(self.path, fill)
-        for key in pending:
-            (self.case_dir / f"{key}.h5").unlink(missing_ok=True)
+            write_atomic(self.path, h5_image(fill))
+
+    def set_aside(self) -> Path | None:
+        """Move every output of the campaign in the folder into ``DIR/replaced/<name>-<UTC
+        time>/`` (nothing is deleted); return that folder (None if there was nothing)."""
+        with self.locked():
+            present = [self.out_dir / n for n in _OUTPUTS if (self.out_dir / n).exists()]
+            if not present:
+                return None
+            name = self.holder_campaign() or "unknown"
+            stamp = time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
+            target = _aside(self.out_dir / "replaced" / f"{name}-{stamp}", "")
+            target.mkdir(parents=True)
+            for p in present:
+                shutil.move(str(p), str(target / p.name))
+            self.case_dir.mkdir(exist_ok=True)
+            self._checked.clear()
+            return target
 
     def remove_case_dir_if_empty(self) -> None:
         try:
@@ -228,3 +405,13 @@ class ResultsStore:
 
     def copy_to(self, target: str | Path) -> None:
         shutil.copyfile(self.path, target)
+
+
+def _copy_case(src: h5py.Group, dst: h5py.Group) -> None:
+    """The case's own attributes and series (not its derived results, recomputed later)."""
+    for name, value in src.attrs.items():
+        if name not in ("sha256", "datasets"):
+            dst.attrs[name] = value
+    for name in src:
+        if isinstance(src[name], h5py.Dataset):
+            src.copy(src[name], dst, name=name)

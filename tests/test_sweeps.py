@@ -171,6 +171,7 @@ def test_sweep_serial_parallel_and_resume_identical(tmp_path):
     with h5py.File(store.path, "r+") as f:
         for c in chain[1:]:
             del f["cases"][c.key]
+            (store.case_dir / f"{c.key}.h5").unlink()  # the shards are the truth
     again = run_campaign(cut, store, workers=2, progress=False)
     assert (again.n_run, again.n_skipped) == (2, 10) and not again.failures
     c = _series(store.path)
