@@ -5,22 +5,29 @@ give the same numbers bit for bit (tests/test_campaign_run.py checks local again
 A finished task may release new ones (``on_done`` returns them): a frequency sweep is a chain
 whose next case starts from the previous case's final state, so chains run one case at a
 time while different chains run in parallel.
+
+Faults: a local worker that dies has its case retried once in a fresh worker, then reported
+as failed while the rest complete (:mod:`porpoise.sim.workers`; workers also die with their
+parent); a Dask scheduler that goes away ends the run within ``timeout_s`` with
+:class:`SchedulerLostError` (the cases already handed to ``on_done`` are the caller's).
 """
 
 from __future__ import annotations
 
 import math
-import multiprocessing
 import os
+import time
 from collections import deque
 from collections.abc import Callable
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from urllib.parse import urlsplit
+
+from .workers import run_local
 
 __all__ = [
     "CaseFailure",
     "SchedulerError",
+    "SchedulerLostError",
     "check_scheduler_address",
     "connect_scheduler",
     "default_workers",
@@ -30,6 +37,10 @@ __all__ = [
 
 class SchedulerError(RuntimeError):
     """The Dask scheduler address is malformed, unreachable, or distributed is missing."""
+
+
+class SchedulerLostError(RuntimeError):
+    """The Dask scheduler went away during a run (the message says what is kept)."""
 
 
 @dataclass(frozen=True)
@@ -46,21 +57,6 @@ def default_workers() -> int:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover - not Linux
         return os.cpu_count() or 1
-
-
-def _worker_context(fn):
-    """Worker processes forked from a server that has imported ``fn``'s module once.
-
-    "forkserver" avoids forking a parent that may hold threads (the progress bar's) and,
-    with the preload, spares each worker the ~1.5 s of importing numpy, scipy and MuJoCo
-    that "spawn" costs. Falls back to "spawn" where forkserver does not exist.
-    """
-    try:
-        ctx = multiprocessing.get_context("forkserver")
-    except ValueError:  # pragma: no cover - platforms without fork
-        return multiprocessing.get_context("spawn")
-    ctx.set_forkserver_preload([fn.__module__])
-    return ctx
 
 
 class _Queue:
@@ -80,38 +76,77 @@ class _Queue:
         return self.waiting.popleft() if self.waiting else None
 
 
-def _hand_over(fut, index: int, on_done, failures: list, queue: _Queue) -> None:
-    try:
-        result = fut.result()
-    except Exception as exc:  # noqa: BLE001 - reported per case, the run goes on
-        failures.append(CaseFailure(index, f"{type(exc).__name__}: {exc}"))
-        return
-    queue.add(on_done(index, result))
+#: How often the Dask path looks at its futures and the client's connection [s]: small
+#: against a ride (0.1-2 s), large against the cost of a look (microseconds).
+_POLL_S = 0.05
 
 
-def _run_on_client(fn, queue: _Queue, on_done, client, max_in_flight) -> list[CaseFailure]:
+def _lost(address, why: str, timeout_s: float) -> SchedulerLostError:
+    return SchedulerLostError(
+        f"lost the Dask scheduler{f' at {address}' if address else ''} ({why}; waited "
+        f"{timeout_s:g} s): the run stops; every case finished before is stored, the cases "
+        "in flight are not; rerun the same command (with a live --scheduler, or without it "
+        "for local workers): stored cases are skipped"
+    )
+
+
+def _run_on_client(fn, queue: _Queue, on_done, client, max_in_flight, timeout_s):
+    from concurrent.futures import CancelledError
+
     from distributed import as_completed
 
     failures: list[CaseFailure] = []
+    address = getattr(client, "scheduler", None) and client.scheduler.address
     limit = max_in_flight or 4 * max(1, sum(client.nthreads().values()))
-    index = {}
+    index, futures = {}, {}
+    pending = as_completed([], loop=client.loop)
 
-    def submit(item):
-        fut = client.submit(fn, item[1], pure=False)
-        index[fut.key] = item[0]
-        return fut
+    def fill():
+        while pending.count() < limit and client.status == "running":
+            item = queue.next()
+            if item is None:
+                return
+            fut = client.submit(fn, item[1], pure=False)
+            index[fut.key], futures[fut.key] = item[0], fut
+            pending.add(fut)
 
-    first = []
-    while len(first) < limit and (item := queue.next()) is not None:
-        first.append(submit(item))
-    if not first:
-        return failures
-    # as_completed takes the futures' own client (there may be no default client).
-    pending = as_completed(first, loop=client.loop)
-    for fut in pending:
-        _hand_over(fut, index.pop(fut.key), on_done, failures, queue)
-        while pending.count() < limit and (item := queue.next()) is not None:
-            pending.add(submit(item))
+    fill()
+    lost_since = None
+    try:
+        while not pending.is_empty():
+            batch = pending.next_batch(block=False)
+            if not batch:
+                status = client.status
+                if status == "running":
+                    lost_since = None
+                else:
+                    lost_since = lost_since or time.monotonic()
+                    if status in ("closing", "closed"):
+                        raise _lost(address, f"the client is {status}", timeout_s)
+                    if time.monotonic() - lost_since > timeout_s:
+                        raise _lost(address, f"no connection ({status})", timeout_s)
+                time.sleep(_POLL_S)
+                continue
+            for fut in batch:
+                i = index.pop(fut.key)
+                futures.pop(fut.key)
+                try:
+                    result = fut.result(timeout=timeout_s)
+                except CancelledError as exc:  # the scheduler cancels all on a lost link
+                    raise _lost(address, f"its futures were cancelled: {exc}", timeout_s) from None
+                except TimeoutError:
+                    raise _lost(address, "a finished result did not arrive", timeout_s) from None
+                except Exception as exc:  # noqa: BLE001 - reported per case, the run goes on
+                    failures.append(CaseFailure(i, f"{type(exc).__name__}: {exc}"))
+                else:
+                    queue.add(on_done(i, result))
+            fill()
+    except BaseException:
+        try:
+            client.cancel(list(futures.values()), force=True)  # best effort
+        except Exception:  # noqa: BLE001 - the client may be gone already
+            pass
+        raise
     return failures
 
 
@@ -186,6 +221,7 @@ def run_cases(
     workers: int = 1,
     client=None,
     max_in_flight: int | None = None,
+    scheduler_timeout_s: float = 10.0,
 ) -> list[CaseFailure]:
     """Run ``fn(case)`` for every case and hand each result to ``on_done(index, result)``.
 
@@ -205,19 +241,30 @@ def run_cases(
     client : distributed.Client, optional
         Run on this Dask cluster instead.
     max_in_flight : int, optional
-        At most this many cases submitted and unfinished at once (default 4 per worker), so
-        a kill loses little and memory stays bounded.
+        Dask: at most this many cases submitted and unfinished at once (default 4 per
+        worker thread), so a lost scheduler loses little. Local workers run one case each.
+    scheduler_timeout_s : float
+        Dask: how long [s] the client may be without its scheduler before the run stops.
 
     Returns
     -------
     list of CaseFailure
-        The tasks that raised (by number); every other task was handed to ``on_done``.
+        The tasks that raised or whose worker died twice (by number); every other task was
+        handed to ``on_done``.
+
+    Raises
+    ------
+    SchedulerLostError
+        If the Dask scheduler goes away; an exception of ``on_done`` (a full disk) stops the
+        run and its workers and is raised as it is.
     """
     if workers < 1:
         raise ValueError(f"workers = {workers!r} is out of range; allowed: >= 1")
     failures: list[CaseFailure] = []
     queue = _Queue(cases)
-    if client is None and workers == 1:
+    if client is not None:
+        return _run_on_client(fn, queue, on_done, client, max_in_flight, scheduler_timeout_s)
+    if workers == 1:
         while (item := queue.next()) is not None:
             i, case = item
             try:
@@ -227,22 +274,6 @@ def run_cases(
                 continue
             queue.add(on_done(i, result))
         return failures
-
-    if client is not None:
-        return _run_on_client(fn, queue, on_done, client, max_in_flight)
-    limit = max_in_flight or 4 * workers
-    in_flight: dict = {}
-    with ProcessPoolExecutor(workers, mp_context=_worker_context(fn)) as pool:
-        try:
-            while True:
-                while len(in_flight) < limit and (item := queue.next()) is not None:
-                    in_flight[pool.submit(fn, item[1])] = item[0]
-                if not in_flight:
-                    break
-                done, _ = wait(list(in_flight), return_when=FIRST_COMPLETED)
-                for fut in done:
-                    _hand_over(fut, in_flight.pop(fut), on_done, failures, queue)
-        finally:
-            for fut in in_flight:
-                fut.cancel()
+    run_local(fn, queue, on_done, workers, lambda i, text: failures.append(CaseFailure(i, text)))
+    failures.sort(key=lambda f: f.index)
     return failures

@@ -1,0 +1,196 @@
+"""Local worker processes: one task at a time each, deaths attributed, dying with the parent.
+
+Why not ``concurrent.futures.ProcessPoolExecutor``: when one of its workers dies (kill -9,
+the OOM killer) every task in flight fails with ``BrokenProcessPool`` and the pool is dead,
+with no way to tell which task killed it; and its workers, the forkserver and the resource
+tracker outlive a parent killed with ``kill -9`` or SIGTERM (each worker holds the write end
+of its own task queue, so it never sees the parent go).
+
+Here each worker has its own pipe and runs one task at a time, so a worker that dies names
+its task. That task is retried once in a fresh worker; if it kills that one too it is
+reported as failed (:class:`~porpoise.sim.executor.CaseFailure`) and the run goes on.
+
+Each worker watches its parent (the run's main process, not the forkserver it was forked
+from) through a pidfd and exits the moment the parent is gone, whatever killed it; with no
+worker left, the forkserver and the resource tracker see their last client go and exit too.
+Workers ignore SIGINT: Ctrl-C reaches the whole process group, and the main process decides
+(it stops the workers and keeps every finished case).
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import select
+import signal
+import threading
+import time
+from collections import deque
+from multiprocessing.connection import wait
+
+__all__ = ["run_local"]
+
+#: A task is run at most this many times when its worker dies under it (the issue: "retried
+#: once in a fresh worker").
+MAX_ATTEMPTS = 2
+#: How long a stopped worker may take to exit on its own before it is killed [s].
+_STOP_GRACE_S = 2.0
+
+
+def _watch_parent(parent_pid: int) -> None:
+    """Exit this process as soon as ``parent_pid`` ends (a daemon thread)."""
+    try:
+        fd = os.pidfd_open(parent_pid)
+    except ProcessLookupError:
+        os._exit(1)
+    except (AttributeError, OSError):  # no pidfd (old kernel): poll once a second
+        while True:
+            try:
+                os.kill(parent_pid, 0)
+            except ProcessLookupError:
+                os._exit(1)
+            time.sleep(1.0)
+    select.select([fd], [], [])  # readable once the process has exited
+    os._exit(1)
+
+
+def _worker_main(conn, fn, parent_pid: int) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True).start()
+    while True:
+        try:
+            task = conn.recv()
+        except (EOFError, OSError):
+            return
+        if task is None:
+            return
+        try:
+            reply = ("ok", fn(task))
+        except Exception as exc:  # noqa: BLE001 - reported per case, the run goes on
+            reply = ("err", f"{type(exc).__name__}: {exc}")
+        try:
+            conn.send(reply)
+        except (BrokenPipeError, OSError):
+            return
+        except Exception as exc:  # noqa: BLE001 - e.g. a result that does not pickle
+            conn.send(("err", f"{type(exc).__name__} sending the result: {exc}"))
+
+
+def _context(fn):
+    """Worker processes forked from a server that has imported ``fn``'s module once.
+
+    "forkserver" avoids forking a parent that may hold threads (the progress bar's) and,
+    with the preload, spares each worker the ~1.5 s of importing numpy, scipy and MuJoCo
+    that "spawn" costs. Falls back to "spawn" where forkserver does not exist.
+    """
+    try:
+        ctx = multiprocessing.get_context("forkserver")
+    except ValueError:  # pragma: no cover - platforms without fork
+        return multiprocessing.get_context("spawn")
+    ctx.set_forkserver_preload([fn.__module__])
+    return ctx
+
+
+class _Worker:
+    def __init__(self, ctx, fn):
+        self.conn, child = ctx.Pipe(duplex=True)
+        self.process = ctx.Process(
+            target=_worker_main, args=(child, fn, os.getpid()), daemon=True, name="porpoise-worker"
+        )
+        self.process.start()
+        child.close()
+        self.item = None  # (index, task) while busy
+
+    def give(self, item) -> None:
+        self.item = item
+        self.conn.send(item[1])
+
+    def stop(self, kill: bool) -> None:
+        if kill and self.process.is_alive():
+            self.process.kill()
+        else:
+            try:
+                self.conn.send(None)
+            except OSError:
+                pass
+        self.process.join(_STOP_GRACE_S)
+        if self.process.is_alive():
+            self.process.kill()
+            self.process.join()
+        self.conn.close()
+
+
+def _death(exitcode) -> str:
+    if exitcode is not None and exitcode < 0:
+        try:
+            return f"killed by {signal.Signals(-exitcode).name}"
+        except ValueError:
+            return f"killed by signal {-exitcode}"
+    return f"exit code {exitcode}"
+
+
+def run_local(fn, queue, on_done, workers: int, report_failure) -> None:
+    """Run the tasks of ``queue`` on ``workers`` local processes (see the module docstring).
+
+    ``queue`` has ``next()`` (an ``(index, task)`` or None) and ``add(tasks)``;
+    ``on_done(index, result)`` returns new tasks; ``report_failure(index, text)`` records a
+    task that raised or whose worker died twice.
+    """
+    ctx = _context(fn)
+    pool = [_Worker(ctx, fn) for _ in range(workers)]
+    retry: deque = deque()
+    attempts: dict[int, int] = {}
+    clean = False
+    try:
+        while True:
+            for w in pool:
+                if w.item is None:
+                    item = retry.popleft() if retry else queue.next()
+                    if item is None:
+                        break
+                    w.give(item)
+            busy = [w for w in pool if w.item is not None]
+            if not busy:
+                break
+            ready = wait([w.conn for w in busy] + [w.process.sentinel for w in pool])
+            for i, w in enumerate(list(pool)):
+                if w.conn not in ready and w.process.sentinel not in ready:
+                    continue
+                reply = None
+                if w.item is not None and w.conn in ready:
+                    try:
+                        reply = w.conn.recv()
+                    except (EOFError, OSError):
+                        reply = None
+                if reply is None:  # the worker died (busy or idle)
+                    w.process.join()
+                    item = w.item
+                    pool[i] = _Worker(ctx, fn)
+                    w.conn.close()
+                    if item is not None:
+                        attempts[item[0]] = attempts.get(item[0], 0) + 1
+                        if attempts[item[0]] < MAX_ATTEMPTS:
+                            retry.append(item)
+                        else:
+                            report_failure(
+                                item[0],
+                                f"WorkerDied: the worker process running it died "
+                                f"({_death(w.process.exitcode)}), also when retried in a "
+                                "fresh worker",
+                            )
+                    continue
+                index = w.item[0]
+                w.item = None
+                # Keep the worker busy while the result is stored.
+                nxt = retry.popleft() if retry else queue.next()
+                if nxt is not None:
+                    w.give(nxt)
+                status, value = reply
+                if status == "ok":
+                    queue.add(on_done(index, value))
+                else:
+                    report_failure(index, value)
+        clean = True
+    finally:
+        for w in pool:
+            w.stop(kill=not clean or w.item is not None)
