@@ -7,14 +7,22 @@ re-runs a ride; a ride runs again only when something that determines it changes
 A frequency sweep is a chain: each case starts from the final state of the case before it
 (stored with every case as ``final_state``), so it is submitted when that one is stored. A
 killed sweep resumes where it stopped: the next case starts from the stored state.
+
+A run holds its folder's lock throughout (:meth:`ResultsStore.locked`); a folder holding
+another campaign's results is refused (:class:`OtherCampaignError`) unless ``replace``
+moves them aside. A full disk stops the run with :class:`StoreFullError` after keeping every
+case already stored; a lost Dask scheduler with
+:class:`~porpoise.sim.executor.SchedulerLostError`, likewise.
 """
 
 from __future__ import annotations
 
+import errno
 import json
 import sys
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from .campaign import CampaignConfig, Case
 from .executor import CaseFailure, run_cases
@@ -22,6 +30,8 @@ from .store import ResultsStore, code_version
 
 __all__ = [
     "CampaignRun",
+    "OtherCampaignError",
+    "StoreFullError",
     "campaign_keys",
     "onset_results",
     "run_campaign",
@@ -31,6 +41,21 @@ __all__ = [
 
 # Fold finished case files into results.h5 at most this often [s] (and at the end).
 _CONSOLIDATE_EVERY_S = 15.0
+
+#: The errors of a write that found no room: no space, quota exhausted, file too large.
+DISK_FULL_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EFBIG})
+
+
+class OtherCampaignError(RuntimeError):
+    """The output folder holds another campaign's results (a run there needs ``replace``)."""
+
+
+class StoreFullError(OSError):
+    """The disk of the output folder is full; the message says what is stored."""
+
+
+def _disk_full(exc: BaseException) -> bool:
+    return isinstance(exc, OSError) and exc.errno in DISK_FULL_ERRNOS
 
 
 def simulate_task(task: tuple) -> dict:
@@ -180,6 +205,8 @@ class CampaignRun:
         Wall time of the whole run [s].
     case_wall_s : list of float
         Wall time of each ride run now [s] (in the worker).
+    replaced : Path or None
+        Where another campaign's results were moved (``replace=True``), else None.
     """
 
     n_cases: int
@@ -188,11 +215,27 @@ class CampaignRun:
     failures: list = field(default_factory=list)
     wall_s: float = 0.0
     case_wall_s: list = field(default_factory=list)
+    replaced: Path | None = None
 
     @property
     def parallel_speedup(self) -> float:
         """Sum of ride wall times over the run's wall time (1 for a serial run)."""
         return sum(self.case_wall_s) / self.wall_s if self.wall_s > 0 else float("nan")
+
+
+def _claim(store: ResultsStore, config: CampaignConfig, replace: bool) -> Path | None:
+    """Refuse (or with ``replace``, move aside) another campaign's results in the folder."""
+    holder = store.holder_campaign()
+    if holder is None or holder == config.name:
+        return None
+    if not replace:
+        raise OtherCampaignError(
+            f"{store.out_dir} holds the results of campaign {holder!r}; a run of campaign "
+            f"{config.name!r} there would drop them from results.h5; allowed: another output "
+            f"folder, or --replace (replace=True) to move campaign {holder!r}'s results aside "
+            f"into {store.out_dir / 'replaced'}"
+        )
+    return store.set_aside()
 
 
 def run_campaign(
@@ -203,6 +246,8 @@ def run_campaign(
     client=None,
     progress: bool = True,
     fn=simulate_task,
+    replace: bool = False,
+    scheduler_timeout_s: float = 10.0,
 ) -> CampaignRun:
     """Run every case of ``config`` that ``store`` does not hold yet.
 
@@ -210,7 +255,26 @@ def run_campaign(
     loses only the cases in flight; rerunning skips everything already stored. A sweep case
     runs when the case before it is stored, from its final state; if that one failed, it is
     reported as failed too (not run).
+
+    Raises
+    ------
+    FolderBusyError
+        At once, if another run holds the folder.
+    OtherCampaignError
+        If the folder holds another campaign's results and ``replace`` is False.
+    StoreFullError
+        If the disk fills up (every case stored before is kept).
+    SchedulerLostError
+        If the Dask scheduler goes away for ``scheduler_timeout_s`` [s].
     """
+    with store.locked():
+        replaced = _claim(store, config, replace)
+        run = _run(config, store, workers, client, progress, fn, scheduler_timeout_s)
+        run.replaced = replaced
+        return run
+
+
+def _run(config, store, workers, client, progress, fn, scheduler_timeout_s) -> CampaignRun:
     cases = config.cases()
     keys = [c.key for c in cases]
     finished = store.finished_keys()
@@ -257,7 +321,7 @@ def run_campaign(
 
     def on_done(i: int, out: dict) -> list:
         case = tasks[i][0]
-        store.write_case(case.key, out["attrs"], out["series"], out["units"])
+        store.write_case(case.key, out["attrs"], out["series"], out["units"], campaign=config.name)
         keep.add(case.key)
         done.add(case.key)
         run.n_run += 1
@@ -285,12 +349,40 @@ def run_campaign(
         tasks.append((nxt, out["series"]["final_state"]))
         return [tasks[-1]]
 
+    full = None
+    failures: list[CaseFailure] = []
     try:
-        failures: list[CaseFailure] = run_cases(fn, ready, on_done, workers=workers, client=client)
+        failures = run_cases(
+            fn,
+            ready,
+            on_done,
+            workers=workers,
+            client=client,
+            scheduler_timeout_s=scheduler_timeout_s,
+        )
+    except OSError as exc:
+        if not _disk_full(exc):
+            raise
+        full = exc
     finally:
         if bar is not None:
             bar.close()
-        store.consolidate(config.to_attrs(), keep_keys=keep)
+        try:
+            store.consolidate(config.to_attrs(), keep_keys=keep)
+        except OSError as exc:
+            if not _disk_full(exc):
+                raise
+            full = full or exc
+    if full is not None:
+        n_todo = run.n_cases - run.n_skipped
+        raise StoreFullError(
+            full.errno,
+            f"no space left on the disk of {store.out_dir} ({full.strerror}"
+            + (f" writing {full.filename}" if full.filename else "")
+            + f"): {run.n_run} of this run's {n_todo} case(s) are stored, "
+            f"{len(store.finished_keys() & keep)} of the campaign in all; free space there "
+            "and rerun the same command: stored cases are skipped",
+        ) from full
     run.failures = [(tasks[f.index][0], f.error) for f in failures]
     todo = [c for c in todo if c.step != "onset"]  # an onset search stops at its failed ride
     failed = {c.key for c, _ in run.failures}
