@@ -11,7 +11,10 @@
 - :func:`load_campaign` -> :class:`CampaignConfig` (TOML, validated) -> :class:`Case` list,
   each keyed by a hash of what determines it; :func:`run_campaign` runs them into a
   crash-safe :class:`ResultsStore` on local workers or a Dask cluster
-  (:func:`connect_scheduler`).
+  (:func:`connect_scheduler`). Its faults, each a clear error that keeps every stored case:
+  :class:`FolderBusyError` (another run holds the folder), :class:`OtherCampaignError`,
+  :class:`StoreFullError` (a full disk), :class:`SchedulerLostError`; :class:`StoreWarning`
+  names a case file moved aside.
 """
 
 from .campaign import (
@@ -32,6 +35,8 @@ from .campaign import (
 )
 from .campaign_run import (
     CampaignRun,
+    OtherCampaignError,
+    StoreFullError,
     campaign_keys,
     onset_results,
     run_campaign,
@@ -39,7 +44,14 @@ from .campaign_run import (
     simulate_task,
 )
 from .divergence import DivergenceCause, RideDivergedError
-from .executor import SchedulerError, check_scheduler_address, connect_scheduler, default_workers
+from .executor import (
+    SchedulerError,
+    SchedulerLostError,
+    check_scheduler_address,
+    connect_scheduler,
+    default_workers,
+)
+from .folder_lock import FolderBusyError
 from .liftoff import LiftOffStats
 from .onset import OnsetResult, OnsetSpec, OnsetStatus
 from .ride import (
@@ -53,7 +65,7 @@ from .ride import (
 )
 from .ride_io import RideFile, read_ride, write_ride
 from .stepping import SettingWarning, StepCheck, setting_warnings, step_check
-from .store import ResultsStore
+from .store import ResultsStore, StoreWarning
 from .version import code_version
 
 __all__ = [
@@ -85,6 +97,11 @@ __all__ = [
     "RideFile",
     "RideResult",
     "SchedulerError",
+    "SchedulerLostError",
+    "FolderBusyError",
+    "OtherCampaignError",
+    "StoreFullError",
+    "StoreWarning",
     "bundled_campaign_names",
     "campaign_path",
     "check_scheduler_address",

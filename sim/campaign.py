@@ -520,6 +520,11 @@ class CampaignConfig:
     onset: OnsetSpec | None = None
     source: str = "<in memory>"
 
+    def __post_init__(self) -> None:
+        from .preflight import check_campaign  # names, distinct vehicles, step, Nyquist
+
+        check_campaign(self)
+
     def cases(self) -> list[Case]:
         """All cases, harmonic first, in a stable order (per ablation step, if any)."""
         if not self.ablation:

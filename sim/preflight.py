@@ -1,0 +1,123 @@
+"""What a campaign must satisfy before its first ride, beyond each key's own range.
+
+:func:`check_campaign` (run by :class:`~porpoise.sim.CampaignConfig` as it is built) refuses,
+with the file, the key, the value and what is allowed:
+
+- a campaign name or a vehicle name that is not a safe file name (the name becomes
+  ``out/<name>`` and figure files ``fig6_amplitude_<vehicle>.png``: ``../../x`` or ``a/b``
+  would write outside them);
+- two vehicles of one name (tables, figures and the sensitivity section are per name: they
+  would be merged silently);
+- a time step at which the integrator is unstable for a vehicle on its tyres
+  (:func:`porpoise.sim.step_check`: every ride would diverge);
+- a harmonic input at or above the Nyquist frequency of the output rate (the stored series
+  alias it and the sine fit cannot see it; the output rate is at most the step rate, so the
+  step's Nyquist frequency is then respected too).
+
+:func:`campaign_warnings` lists settings that run but whose results are questionable (a
+step coarse against the fastest mode or an input frequency, :func:`setting_warnings`).
+What the post-processing needs of the records (the record length of a random ride for its
+lowest third-octave band) is checked by :mod:`porpoise.postproc` before the first ride.
+"""
+
+from __future__ import annotations
+
+import re
+
+from .stepping import setting_warnings, step_check
+
+__all__ = ["SAFE_NAME", "campaign_warnings", "check_campaign"]
+
+#: A name that is one path component on every platform: a letter, digit or underscore, then
+#: letters, digits, "_", "-", "." and spaces, at most 100 in all, not ending in "." or space.
+SAFE_NAME = re.compile(r"[A-Za-z0-9_](?:[A-Za-z0-9_. -]{0,98}[A-Za-z0-9_-])?")
+_SAFE_ALLOWED = (
+    "a file name: letters, digits, '_', '-', '.' and spaces, starting with a letter, digit "
+    "or '_', ending with a letter, digit, '_' or '-', at most 100 characters"
+)
+
+
+def _error(config, text: str):
+    from .campaign import CampaignConfigError
+
+    return CampaignConfigError(f"{config.source}: {text}")
+
+
+def _modes(config):
+    from .campaign import ABLATION_STEPS
+
+    return {ABLATION_STEPS[s][0] for s in config.ablation} or {config.mode}
+
+
+def _harmonic_inputs_hz(config) -> list[tuple[str, float]]:
+    """(key, input frequency [Hz]) of every harmonic input of the campaign."""
+    out = []
+    h = config.harmonic
+    if h is not None:
+        if h.frequencies_hz:
+            out += [("harmonic.frequencies_hz", f) for f in h.frequencies_hz]
+        else:
+            out += [
+                ("harmonic.wavelengths_m", v / lam)
+                for lam in h.wavelengths_m
+                for v in config.speeds_m_s
+            ]
+    if config.onset is not None:
+        out += [("onset.frequencies_hz", f) for f in config.onset.frequencies_hz]
+    return out
+
+
+def check_campaign(config) -> None:
+    """Raise ``CampaignConfigError`` for what would fail after the first ride (module
+    docstring)."""
+    if not isinstance(config.name, str) or not SAFE_NAME.fullmatch(config.name):
+        raise _error(config, f"name = {config.name!r} is not allowed; allowed: {_SAFE_ALLOWED}")
+    seen = {}
+    for v in config.vehicles:
+        if not SAFE_NAME.fullmatch(v.name):
+            raise _error(
+                config,
+                f"vehicles: vehicle name = {v.name!r} is not allowed; allowed: {_SAFE_ALLOWED}",
+            )
+        if v.name in seen:
+            same = "the same vehicle listed twice" if seen[v.name] == v else "two vehicles"
+            raise _error(
+                config,
+                f"vehicles: {same} named {v.name!r}; allowed: vehicles with distinct names "
+                "(tables and figures are per name)",
+            )
+        seen[v.name] = v
+    for v in config.vehicles:
+        for mode in _modes(config):
+            check = step_check(v, config.timestep_s, config.integrator, mode)
+            if not check.stable:
+                raise _error(
+                    config,
+                    f"timestep_s = {config.timestep_s!r} is unstable for vehicle {v.name}: "
+                    f"{check.describe()}; allowed: timestep_s <= {check.stable_below_s:.3g}",
+                )
+    nyquist = 0.5 * config.output_rate_hz
+    for key, f in _harmonic_inputs_hz(config):
+        if f >= nyquist:
+            what = f"an input of {f:.6g} Hz" + (
+                "" if key.endswith("_hz") else " (a wavelength at a speed)"
+            )
+            raise _error(
+                config,
+                f"{key} gives {what}, at or above the Nyquist frequency {nyquist:g} Hz of "
+                f"output_rate_hz = {config.output_rate_hz!r}; allowed: input frequencies below "
+                f"{nyquist:g} Hz (or a higher output_rate_hz)",
+            )
+
+
+def campaign_warnings(config) -> list[str]:
+    """Why the campaign's settings are questionable (:func:`setting_warnings` per vehicle
+    and mode over its harmonic inputs); empty if nothing is."""
+    freqs = [f for _, f in _harmonic_inputs_hz(config)]
+    out: list[str] = []
+    for v in config.vehicles:
+        for mode in sorted(_modes(config), key=lambda m: m.value):
+            for text in setting_warnings(v, config.timestep_s, config.integrator, mode, freqs):
+                if text not in out:
+                    out.append(text)
+    return [f"{config.source}: {w}" for w in out]
