@@ -7,24 +7,42 @@
 
 Rerunning the same command skips finished cases; killing it loses only the cases in flight.
 Writes DIR/results.h5, DIR/summary.csv, DIR/report.html and DIR/figures/.
+
+Exit status: 0 done; 1 some cases failed, the disk is full or the Dask scheduler was lost
+(every finished case is kept: rerun); 2 a bad value, refused before any ride; 130 / 143
+stopped by Ctrl-C / SIGTERM (finished cases kept).
 """
 
 from __future__ import annotations
 
 import argparse
+import shutil
+import signal
 import sys
+import threading
 import time
+import warnings
+from contextlib import contextmanager
 from pathlib import Path
 
-from porpoise.postproc.studies import format_summary, report_campaign
+from porpoise.postproc.studies import check_postprocessing, format_summary, report_campaign
 from porpoise.scripts import _cli
 from porpoise.sim import (
+    DISK_FULL_ERRNOS,
+    BudgetError,
+    FolderBusyError,
+    OtherCampaignError,
     ResultsStore,
     SchedulerError,
+    SchedulerLostError,
+    SettingWarning,
+    StoreFullError,
     campaign_path,
+    campaign_warnings,
     check_scheduler_address,
     connect_scheduler,
     default_workers,
+    estimate_budget,
     load_campaign,
     run_campaign,
 )
@@ -54,30 +72,80 @@ def _parser() -> _cli.ArgumentParser:
         "--scheduler-timeout",
         type=_cli.positive("s"),
         default=10.0,
-        help="seconds to wait for the scheduler before giving up (default 10)",
+        help="seconds to wait for the scheduler, at the start and when it goes away (default 10)",
     )
     p.add_argument(
         "--quick",
         action="store_true",
         help="cut-down campaign for smoke tests (campaigns/quick.toml)",
     )
+    p.add_argument(
+        "--replace",
+        action="store_true",
+        help="--out holds another campaign's results: move them into DIR/replaced/ and run",
+    )
+    p.add_argument(
+        "--force", action="store_true", help="run a campaign over the budget limits anyway"
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     return p
 
 
+class _Stopped(BaseException):
+    """SIGTERM: unwinds like Ctrl-C, so finished cases are consolidated and workers stopped."""
+
+
+@contextmanager
+def _sigterm_unwinds():
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def stop(signum, frame):
+        raise _Stopped()
+
+    old = signal.signal(signal.SIGTERM, stop)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
+@contextmanager
+def _holding(parser, store: ResultsStore):
+    """The folder's lock, or one line naming the run that holds it (exit 2)."""
+    lock = store.locked()
+    try:
+        lock.__enter__()
+    except FolderBusyError as exc:
+        parser.error(f"argument --out: {exc}")
+    try:
+        yield
+    finally:
+        lock.__exit__(None, None, None)
+
+
+def _fail(parser, text: str, status: int = 1) -> int:
+    print(f"{parser.prog}: error: {' '.join(text.split())}", file=sys.stderr)
+    return status
+
+
 def main(argv=None) -> int:
     parser = _parser()
-    args = parser.parse_args(argv)
+    with _cli.one_line_warnings(parser), _sigterm_unwinds():
+        return _main(parser, parser.parse_args(argv))
+
+
+def _main(parser, args) -> int:
     if args.quick and args.config:
         parser.error("argument --quick: not allowed with --config; allowed: one of them")
     source = "quick" if args.quick else args.config
     with _cli.refuse_bad_values(parser, "--config"):
         config = load_campaign(source)
-        cases = config.cases()
-    for case in cases:  # every road is constructible before anything runs
-        with _cli.refuse_bad_values(parser, f"--config {campaign_path(source)} ({case.label})"):
-            case.road()
-    out = args.out or Path("out") / config.name
+        check_postprocessing(config)
+    for text in campaign_warnings(config):
+        warnings.warn(text, SettingWarning, stacklevel=2)
+    out = args.out or Path("out") / config.name  # a safe file name (sim.preflight)
     _cli.check_output_dir(parser, "--out", out)
     client = None
     if args.scheduler is not None:
@@ -85,18 +153,63 @@ def main(argv=None) -> int:
             client = connect_scheduler(args.scheduler, timeout_s=args.scheduler_timeout)
         except SchedulerError as exc:
             parser.error(f"argument --scheduler: {exc}")
-    workers = args.workers if args.workers is not None else default_workers()
-    store = ResultsStore(out)
-    where = f"Dask scheduler {args.scheduler}" if client else f"{workers} worker(s)"
-    print(f"campaign {config.name}: {len(cases)} cases on {where} -> {out}")
-    t0 = time.perf_counter()
     try:
-        run = run_campaign(
-            config, store, workers=workers, client=client, progress=not args.no_progress
-        )
+        return _with_client(parser, args, config, source, out, client)
     finally:
         if client is not None:
             client.close()
+
+
+def _with_client(parser, args, config, source, out, client) -> int:
+    workers = args.workers if args.workers is not None else default_workers()
+    parallel = sum(client.nthreads().values()) if client is not None else workers
+    budget = estimate_budget(config, parallel, local=client is None)
+    try:
+        budget.check(str(campaign_path(source)), force=args.force)
+    except BudgetError as exc:
+        parser.error(f"argument --config: {exc}")
+    print(budget.line())
+    cases = config.cases()
+    for case in cases:  # every road is constructible before anything runs
+        with _cli.refuse_bad_values(parser, f"--config {campaign_path(source)} ({case.label})"):
+            case.road()
+    store = ResultsStore(out)
+    free = shutil.disk_usage(store.out_dir).free
+    if budget.stored_bytes > free:
+        warnings.warn(
+            f"--out {out}: the results may need up to {budget.stored_bytes / 2**20:.3g} MiB "
+            f"and {free / 2**20:.3g} MiB are free; a full disk stops the run (resumable)",
+            SettingWarning,
+            stacklevel=2,
+        )
+    with _holding(parser, store):
+        return _run(parser, args, config, store, workers, client, len(cases))
+
+
+def _run(parser, args, config, store, workers, client, n_cases) -> int:
+    where = f"Dask scheduler {args.scheduler}" if client else f"{workers} worker(s)"
+    print(f"campaign {config.name}: {n_cases} cases on {where} -> {store.out_dir}")
+    t0 = time.perf_counter()
+    try:
+        run = run_campaign(
+            config,
+            store,
+            workers=workers,
+            client=client,
+            progress=not args.no_progress,
+            replace=args.replace,
+            scheduler_timeout_s=args.scheduler_timeout,
+        )
+    except OtherCampaignError as exc:
+        parser.error(f"argument --out: {exc}")
+    except (StoreFullError, SchedulerLostError) as exc:
+        return _fail(parser, str(exc))
+    except KeyboardInterrupt:
+        return _fail(parser, _stopped(store, "Ctrl-C"), 130)
+    except _Stopped:
+        return _fail(parser, _stopped(store, "SIGTERM"), 143)
+    if run.replaced is not None:
+        print(f"the other campaign's results were moved to {run.replaced}")
     t_rides = time.perf_counter() - t0
     timings = {
         "cases": run.n_cases,
@@ -107,14 +220,24 @@ def main(argv=None) -> int:
     }
     if run.failures:
         for case, error in run.failures:
-            print(f"FAILED {case.label}: {error}", file=sys.stderr)
+            print(f"FAILED {case.label}: {' '.join(error.split())}", file=sys.stderr)
         print(
-            f"{len(run.failures)} case(s) failed; the others are stored in {store.path}. "
+            f"{len(run.failures)} case(s) failed; the others are stored in {store.out_dir}. "
             "Fix the cause and rerun: finished cases are skipped.",
             file=sys.stderr,
         )
         return 1
-    outputs = report_campaign(store, config, timings=timings)
+    try:
+        outputs = report_campaign(store, config, timings=timings)
+    except OSError as exc:
+        if exc.errno not in DISK_FULL_ERRNOS:
+            raise
+        return _fail(
+            parser,
+            f"no space left on the disk of {store.out_dir} writing the report "
+            f"({exc.filename or exc.strerror}): every ride is stored; free space and rerun "
+            "the same command: the rides are skipped and the report is written",
+        )
     print(format_summary(outputs.analysis))
     print(
         f"rides: {run.n_run} run, {run.n_skipped} skipped, {t_rides:.1f} s; total "
@@ -122,6 +245,14 @@ def main(argv=None) -> int:
     )
     print(f"report: {outputs.report}\nsummary: {outputs.summary_csv}\nresults: {store.path}")
     return 0
+
+
+def _stopped(store: ResultsStore, how: str) -> str:
+    n = len(store.pending_keys())
+    return (
+        f"stopped by {how}: {n} finished case(s) are stored in {store.out_dir}; rerun the "
+        "same command to go on (stored cases are skipped)"
+    )
 
 
 if __name__ == "__main__":

@@ -15,8 +15,14 @@
   :class:`FolderBusyError` (another run holds the folder), :class:`OtherCampaignError`,
   :class:`StoreFullError` (a full disk), :class:`SchedulerLostError`; :class:`StoreWarning`
   names a case file moved aside.
+- Before the first ride: :func:`check_campaign` (run by every :class:`CampaignConfig`: safe
+  names, distinct vehicles, a stable step, inputs below the output Nyquist frequency),
+  :func:`campaign_warnings` (questionable settings) and :func:`estimate_budget` ->
+  :class:`Budget` against :data:`BUDGET_LIMITS` (:class:`BudgetError`).
 """
 
+from .budget import LIMITS as BUDGET_LIMITS
+from .budget import Budget, BudgetError, count_cases, estimate_budget
 from .campaign import (
     Branch,
     CampaignConfig,
@@ -34,6 +40,7 @@ from .campaign import (
     parse_campaign,
 )
 from .campaign_run import (
+    DISK_FULL_ERRNOS,
     CampaignRun,
     OtherCampaignError,
     StoreFullError,
@@ -54,6 +61,7 @@ from .executor import (
 from .folder_lock import FolderBusyError
 from .liftoff import LiftOffStats
 from .onset import OnsetResult, OnsetSpec, OnsetStatus
+from .preflight import campaign_warnings, check_campaign
 from .ride import (
     COMMON_DATASETS,
     DATASET_UNITS,
@@ -102,6 +110,14 @@ __all__ = [
     "OtherCampaignError",
     "StoreFullError",
     "StoreWarning",
+    "BUDGET_LIMITS",
+    "Budget",
+    "BudgetError",
+    "DISK_FULL_ERRNOS",
+    "campaign_warnings",
+    "check_campaign",
+    "count_cases",
+    "estimate_budget",
     "bundled_campaign_names",
     "campaign_path",
     "check_scheduler_address",

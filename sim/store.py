@@ -43,7 +43,7 @@ import h5py
 import numpy as np
 
 from .folder_lock import FolderBusyError, FolderLock
-from .shards import h5_image, seal, shard_reason, write_atomic
+from .shards import digest, h5_image, seal, shard_reason, write_atomic
 from .version import code_version
 
 __all__ = [
@@ -160,17 +160,13 @@ class ResultsStore:
     def _recover(self) -> None:
         for stale in [*self.case_dir.glob("*.tmp"), *self.out_dir.glob("results.h5.*.tmp")]:
             stale.unlink(missing_ok=True)  # a write that a kill interrupted
+        bad = {}
         for p in sorted(self.case_dir.glob("*.h5")):
             reason = self._reason(p)
             if reason is not None:
                 target = _aside(p, ".corrupt")
                 p.rename(target)
-                warnings.warn(
-                    f"case file {p} is not a whole case ({reason}); moved aside to "
-                    f"{target.name}; its case runs again",
-                    StoreWarning,
-                    stacklevel=4,
-                )
+                bad[p.stem] = (p, target, reason)
         if self.path.exists() and not self._readable():
             target = _aside(self.path, ".corrupt")
             self.path.rename(target)
@@ -180,7 +176,19 @@ class ResultsStore:
                 StoreWarning,
                 stacklevel=4,
             )
-        self._adopt()
+        restored = self._adopt()
+        for key, (p, target, reason) in bad.items():
+            then = (
+                "restored from its checked copy in results.h5"
+                if key in restored
+                else "its case runs again"
+            )
+            warnings.warn(
+                f"case file {p} is not a whole case ({reason}); moved aside to {target.name}; "
+                f"{then}",
+                StoreWarning,
+                stacklevel=4,
+            )
 
     def _readable(self) -> bool:
         try:
@@ -191,22 +199,32 @@ class ResultsStore:
         except (OSError, KeyError, ValueError, RuntimeError):
             return False
 
-    def _adopt(self) -> None:
-        """Shards for cases found only in ``results.h5`` (written by format 1, which folded
-        the shards in and deleted them), and checksums for shards written without one."""
+    def _adopt(self) -> set[str]:
+        """Shards for cases found only in ``results.h5`` (format 1 folded the shards in and
+        deleted them; or a shard was moved aside), each copy checked against the checksum it
+        carries (if any); checksums for shards written without one. Returns the keys given a
+        shard from results.h5."""
         have = self._valid_shards()
+        restored = set()
         if self.path.exists():
             with h5py.File(self.path, "r") as f:
                 campaign = json.loads(f.attrs.get("campaign", "{}")).get("name")
                 for key in sorted(set(f.get("cases", {})) - set(have)):
-                    self._write_shard(key, lambda g, k=key: _copy_case(f["cases"][k], g), campaign)
+                    g = f["cases"][key]
+                    try:
+                        whole = "sha256" not in g.attrs or digest(g) == g.attrs["sha256"]
+                    except (OSError, RuntimeError, KeyError):
+                        whole = False
+                    if whole:
+                        self._write_shard(key, lambda d, g=g: _copy_case(g, d), campaign)
+                        restored.add(key)
         for key, p in self._valid_shards().items():
             with h5py.File(p, "r") as f:
-                sealed = "sha256" in f["case"].attrs
-                if not sealed:
+                if "sha256" not in f["case"].attrs:
                     campaign = f["case"].attrs.get("campaign")
-                    data = {"src": f["case"]}
-                    self._write_shard(key, lambda g, d=data: _copy_case(d["src"], g), campaign)
+                    src = f["case"]
+                    self._write_shard(key, lambda d, g=src: _copy_case(g, d), campaign)
+        return restored
 
     # -- what is there ------------------------------------------------------------------
     def _reason(self, p: Path) -> str | None:

@@ -18,6 +18,8 @@ The campaign report (:mod:`~postproc.studies.campaign_report`)
 - :func:`ablation_section`, :func:`write_ladder_csv` -- the assumption ladder's part
   (:mod:`~postproc.studies.ablation_section`).
 - :func:`write_report` -- the self-contained HTML page (:mod:`~postproc.studies.html_report`).
+- :func:`check_postprocessing` -- refuses, before the first ride, a campaign whose records
+  the report could not analyse (:mod:`~postproc.studies.preflight`).
 
 The linear study, the paper's section 3 (:mod:`~postproc.studies.linear_study`)
 ===============================================================================
@@ -37,6 +39,7 @@ from .campaign_report import CampaignOutputs, campaign_figures, format_summary, 
 from .campaign_store import analyse_cases, write_derived
 from .html_report import write_report
 from .linear_study import COMPARISONS, LinearStudyResult, StudyGrid, format_table, run_linear_study
+from .preflight import check_postprocessing
 from .sensitivity_sim import SimulatedElasticity, simulated_elasticity
 from .sensitivity_study import (
     SIM_POINTS,
@@ -57,6 +60,7 @@ __all__ = [
     "ablation_section",
     "analyse_cases",
     "campaign_figures",
+    "check_postprocessing",
     "format_simulation",
     "format_summary",
     "format_table",

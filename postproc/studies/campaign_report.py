@@ -41,6 +41,7 @@ from .campaign_store import analyse_cases, write_derived
 from .html_report import write_report
 from .linear_study import run_linear_study
 from .nonlinear_section import nonlinear_section
+from .preflight import check_postprocessing
 from .sensitivity_study import paper_verdict
 
 __all__ = ["CampaignOutputs", "campaign_figures", "format_summary", "report_campaign"]
@@ -212,7 +213,14 @@ def report_campaign(
     config : CampaignConfig
     timings : dict, optional
         Run figures shown in the report.
+
+    Raises
+    ------
+    CampaignConfigError
+        If the rides cannot be analysed (:func:`check_postprocessing`, also run before the
+        first ride by ``scripts/run_campaign.py``).
     """
+    check_postprocessing(config)  # what the analysis needs: refused clearly, not crashed
     attrs = config.to_attrs()
     # With an ablation the main figures show its first step (the rig with lift-off).
     first_step = next(iter(config.step_cases().values()))

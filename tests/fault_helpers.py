@@ -1,0 +1,89 @@
+"""Faults to inject into campaign runs (importable by worker processes: a top-level module).
+
+- :func:`arm` and :func:`dying_task`: the executor's task function, except that a worker
+  running a case with a chosen label kills itself with SIGKILL (as kill -9 or the OOM killer
+  would), every time or only the first time. The choice is a small JSON file named by the
+  PID of the run's main process (the workers' grandparent through the forkserver), read at
+  each task: the forkserver outlives a run and keeps the environment it started with.
+- :func:`descendants`, :func:`wait_gone`, :func:`kill_all`: the process tree of a run.
+"""
+
+import hashlib
+import json
+import os
+import signal
+import tempfile
+import time
+from pathlib import Path
+
+from porpoise.sim import simulate_task
+
+
+def control_path(pid: int) -> Path:
+    return Path(tempfile.gettempdir()) / f"porpoise-test-faults-{pid}.json"
+
+
+def arm(always=(), once=(), marker_dir=None) -> Path:
+    """Make the workers of this process's runs die on these labels; returns the file."""
+    path = control_path(os.getpid())
+    path.write_text(
+        json.dumps({"always": list(always), "once": list(once), "marker_dir": str(marker_dir)})
+    )
+    return path
+
+
+def _spec() -> dict:
+    import psutil
+
+    parent = os.getppid()
+    for pid in (parent, psutil.Process(parent).ppid()):
+        path = control_path(pid)
+        if path.exists():
+            return json.loads(path.read_text())
+    return {"always": [], "once": []}
+
+
+def dying_task(task):
+    label = task[0].label
+    spec = _spec()
+    if label in spec["always"]:
+        os.kill(os.getpid(), signal.SIGKILL)
+    if label in spec["once"]:
+        marker = Path(spec["marker_dir"]) / hashlib.sha256(label.encode()).hexdigest()[:16]
+        if not marker.exists():
+            marker.write_text(str(os.getpid()))
+            os.kill(os.getpid(), signal.SIGKILL)
+    return simulate_task(task)
+
+
+def descendants(pid: int) -> list:
+    """psutil processes below ``pid`` (children, grandchildren, ...)."""
+    import psutil
+
+    try:
+        return psutil.Process(pid).children(recursive=True)
+    except psutil.NoSuchProcess:
+        return []
+
+
+def wait_gone(procs, timeout_s: float) -> list:
+    """The processes of ``procs`` still running after ``timeout_s`` [s] (polled)."""
+    import psutil
+
+    deadline = time.monotonic() + timeout_s
+    alive = list(procs)
+    while alive and time.monotonic() < deadline:
+        alive = [p for p in alive if p.is_running() and p.status() != psutil.STATUS_ZOMBIE]
+        time.sleep(0.1)
+    return alive
+
+
+def kill_all(procs) -> None:
+    """SIGKILL each of ``procs`` still running (cleanup after a failed check)."""
+    import psutil
+
+    for p in procs:
+        try:
+            p.kill()
+        except psutil.NoSuchProcess:
+            pass

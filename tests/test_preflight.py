@@ -1,0 +1,277 @@
+"""Validated before the first ride (issue 9, items 4, 8, 9, 10 and the low warnings).
+
+Each input that passed validation on main and then crashed the report after every ride (or
+wrote outside out/, merged vehicles, asked for terabytes) is refused at once: one line
+naming the key, its value and what is allowed, exit 2, no ride.
+"""
+
+import time
+
+import numpy as np
+import pytest
+from conftest import ROOT
+
+from porpoise.postproc.studies import check_postprocessing
+from porpoise.scripts import run_campaign as script
+from porpoise.sim import (
+    BUDGET_LIMITS,
+    CampaignConfigError,
+    campaign_warnings,
+    count_cases,
+    estimate_budget,
+    load_campaign,
+    parse_campaign,
+)
+
+BASE = {
+    "name": "pre",
+    "vehicles": ["base"],
+    "speeds_m_s": [12.0],
+    "output_rate_hz": 100.0,
+    "harmonic": {"frequencies_hz": [1.0, 2.0], "steady_s": 4.0},
+}
+BASE_TOML = (ROOT / "models" / "vehicles" / "base.toml").read_text()
+
+
+@pytest.fixture
+def no_rides(monkeypatch):
+    """The script's run_campaign replaced by one that fails the test: 'before any ride'."""
+
+    def ride(*args, **kwargs):
+        raise AssertionError("a ride started")
+
+    monkeypatch.setattr(script, "run_campaign", ride)
+
+
+def _refused(tmp_path, capsys, toml_text: str, *extra) -> str:
+    toml = tmp_path / "c.toml"
+    toml.write_text(toml_text)
+    with pytest.raises(SystemExit) as stop:
+        script.main(["--config", str(toml), "--out", str(tmp_path / "o"), *extra])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
+    return err
+
+
+# -- item 4: what crashed the report after the rides ----------------------------------------
+def test_input_at_or_above_the_output_nyquist_is_refused(tmp_path, capsys, no_rides):
+    for f in ("50.0", "60.0"):
+        err = _refused(
+            tmp_path,
+            capsys,
+            f'name = "n"\nvehicles = ["base"]\nspeeds_m_s = [12.0]\noutput_rate_hz = 100.0\n'
+            f"[harmonic]\nfrequencies_hz = [{f}]\nsteady_s = 1.0\n",
+        )
+        assert f"harmonic.frequencies_hz gives an input of {float(f):g} Hz" in err
+        assert "Nyquist frequency 50 Hz" in err and "allowed: input frequencies below 50 Hz" in err
+    # Wavelengths: the frequency at the fastest speed counts; onset searches too.
+    with pytest.raises(CampaignConfigError, match=r"harmonic.wavelengths_m gives .* 60 Hz"):
+        parse_campaign(BASE | {"harmonic": {"wavelengths_m": [0.2], "steady_s": 1.0}})
+    with pytest.raises(CampaignConfigError, match="onset.frequencies_hz gives"):
+        parse_campaign(BASE | {"onset": {"frequencies_hz": [55.0], "steady_s": 1.0}})
+    parse_campaign(BASE | {"harmonic": {"frequencies_hz": [49.0], "steady_s": 1.0}})  # below
+
+
+def test_short_random_ride_is_refused(tmp_path, capsys, no_rides):
+    # A 1 s random ride crashed the report in third_octave.py (">= 2 samples").
+    err = _refused(
+        tmp_path,
+        capsys,
+        'name = "r"\nvehicles = ["base"]\nspeeds_m_s = [12.0]\n[random]\nduration_s = 1.0\n',
+    )
+    assert "random.duration_s = 1.0 leaves a record of 0 s" in err
+    assert "allowed: random.duration_s >= 22.7" in err
+    check_postprocessing(parse_campaign(BASE | {"random": {"duration_s": 22.7}}))
+
+
+def test_short_random_ride_is_analysed_at_the_limit(tmp_path):
+    from porpoise.postproc.studies import analyse_cases
+    from porpoise.sim import ResultsStore, run_campaign
+
+    cfg = parse_campaign(
+        {"name": "r", "vehicles": ["base"], "speeds_m_s": [12.0], "random": {"duration_s": 22.7}}
+    )
+    store = ResultsStore(tmp_path)
+    run_campaign(cfg, store, progress=False)
+    an = analyse_cases(store, cfg.cases(), cfg.postproc)
+    assert np.all(np.isfinite(an.random[0].sim_pitch_rms_rad))
+
+
+def test_vehicle_name_that_is_a_path_is_refused(tmp_path, capsys, no_rides):
+    # name = "a/b" crashed the report writing figures/fig6_amplitude_a/b.png.
+    (tmp_path / "slash.toml").write_text(BASE_TOML.replace('name = "base"', 'name = "a/b"'))
+    err = _refused(
+        tmp_path,
+        capsys,
+        f'name = "v"\nvehicles = ["{tmp_path / "slash.toml"}"]\nspeeds_m_s = [12.0]\n'
+        "[harmonic]\nfrequencies_hz = [1.0]\nsteady_s = 4.0\n",
+    )
+    assert "vehicle name = 'a/b' is not allowed; allowed: a file name" in err
+
+
+# -- item 8: the campaign name is never a path ----------------------------------------------
+@pytest.mark.parametrize("name", ["../../x", "/tmp/abs", "a/b", "..", ".hidden", ""])
+def test_campaign_name_that_is_a_path_is_refused(tmp_path, capsys, monkeypatch, no_rides, name):
+    monkeypatch.chdir(tmp_path)  # without --out the name would be out/<name>
+    toml = tmp_path / "c.toml"
+    toml.write_text(
+        f'name = "{name}"\nvehicles = ["base"]\nspeeds_m_s = [12.0]\n'
+        "[harmonic]\nfrequencies_hz = [1.0]\nsteady_s = 4.0\n"
+    )
+    with pytest.raises(SystemExit) as stop:
+        script.main(["--config", str(toml)])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert f"name = {name!r} is not allowed; allowed: a file name" in err
+    assert list(tmp_path.iterdir()) == [toml]  # nothing written anywhere
+
+
+def test_names_with_spaces_dots_and_dashes_are_fine():
+    for name in ("paper", "my campaign", "v1.2-final", "_x"):
+        assert parse_campaign(BASE | {"name": name}).name == name
+
+
+# -- item 9: vehicles that share a name ----------------------------------------------------
+def test_vehicles_sharing_a_name_are_refused(tmp_path):
+    with pytest.raises(CampaignConfigError, match="the same vehicle listed twice named 'base'"):
+        parse_campaign(BASE | {"vehicles": ["base", "base"]})
+    (tmp_path / "other.toml").write_text(BASE_TOML.replace("11053.0", "12000.0"))
+    with pytest.raises(CampaignConfigError, match="two vehicles named 'base'"):
+        parse_campaign(BASE | {"vehicles": ["base", str(tmp_path / "other.toml")]})
+
+
+# -- item 10: the budget ----------------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("change", "what"),
+    [
+        ({"speeds_m_s": [1e-6]}, "simulates about 828 h, over the limit of 1 h per case"),
+        ({"harmonic": {"frequencies_hz": [1.0], "steady_s": 1e9}}, "simulates about"),
+        ({"harmonic": None, "random": {"duration_s": 1e9}}, "needs a memory of about"),
+        ({"harmonic": None, "random": {"min_wavelength_m": 1e-7}}, "needs a memory of about"),
+    ],
+)
+def test_over_budget_is_refused_unless_forced(tmp_path, capsys, no_rides, change, what):
+    data = {k: v for k, v in (BASE | change).items() if v is not None}
+    cfg = parse_campaign(data)
+    with pytest.raises(ValueError, match=what):
+        estimate_budget(cfg, 2).check()
+    estimate_budget(cfg, 2).check(force=True)  # forced: no error
+
+
+def test_million_cases_refused_at_once(tmp_path, capsys, no_rides):
+    # Main expanded the million cases (minutes) and started a 43 h run without a question.
+    speeds = ", ".join(f"{v:.4f}" for v in np.linspace(1.0, 12.0, 1000))
+    freqs = ", ".join(f"{f:.5f}" for f in np.linspace(4.0, 5.0, 1000))
+    t0 = time.perf_counter()
+    err = _refused(
+        tmp_path,
+        capsys,
+        f'name = "big"\nvehicles = ["base"]\nspeeds_m_s = [{speeds}]\n'
+        f"[harmonic]\nfrequencies_hz = [{freqs}]\nsteady_s = 10.0\n",
+        "--workers",
+        "2",
+    )
+    assert time.perf_counter() - t0 < 30.0  # generous: it is a sum over 1000 speeds
+    assert "over budget: the campaign (1000000 cases) takes a wall time of about" in err
+    assert "--force" in err
+
+
+def test_budget_is_printed_and_forced_runs(tmp_path, monkeypatch, capsys):
+    # --force runs a campaign over a limit (here one made tiny on purpose).
+    from porpoise.sim import CampaignRun
+
+    monkeypatch.setitem(BUDGET_LIMITS, "total_wall_s", 1e-3)
+    toml = tmp_path / "c.toml"
+    toml.write_text(
+        'name = "f"\nvehicles = ["base"]\nspeeds_m_s = [8.0]\n[harmonic]\n'
+        "frequencies_hz = [1.5]\nsettle_s = 0.5\nsteady_s = 2.7\n"
+    )
+    argv = ["--config", str(toml), "--out", str(tmp_path / "o"), "--no-progress"]
+    with pytest.raises(SystemExit):
+        script.main(argv)
+    assert "over the limit of 0.001 s" in capsys.readouterr().err
+    started = []
+
+    def run(config, store, **kwargs):
+        started.append(config.name)
+        return CampaignRun(n_cases=1, n_skipped=0, failures=[(config.cases()[0], "stub")])
+
+    monkeypatch.setattr(script, "run_campaign", run)
+    assert script.main([*argv, "--force"]) == 1 and started == ["f"]
+    assert "budget: 1 cases" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("name", ["paper", "quick", "ablation"])
+def test_count_without_expanding_equals_the_expansion(name):
+    cfg = load_campaign(name)
+    assert count_cases(cfg) == len(cfg.cases())
+
+
+def test_count_of_sweeps_singles_ramps_and_ablation():
+    h = {"frequencies_hz": [1.0, 1.5, 2.0], "steady_s": 4.0, "start": ["abrupt", "ramp"]}
+    for harmonic in (
+        h,
+        h | {"sweep": "up-down"},
+        h | {"sweep": "up", "singles": [1.5]},
+        {"wavelengths_m": [6.0, 8.0], "steady_s": 6.0, "sweep": "down"},
+    ):
+        data = BASE | {"speeds_m_s": [6.0, 12.0], "harmonic": harmonic}
+        data |= {"random": {"duration_s": 30.0, "seeds": [1, 2]}}
+        for extra in ({}, {"ablation": {"steps": ["rig", "wheel_radius"]}}):
+            cfg = parse_campaign(data | extra)
+            assert count_cases(cfg) == len(cfg.cases()), (harmonic, extra)
+
+
+def test_paper_campaign_is_within_budget():
+    b = estimate_budget(load_campaign("paper"), 2)
+    assert not b.violations() and b.n_cases == 588
+    assert b.wall_s < 600.0  # measured 65 s on 2 cores; the estimate is rounded up
+
+
+# -- low: questionable settings warn, and the run goes on -----------------------------------
+def test_questionable_campaign_settings_warn(tmp_path):
+    assert campaign_warnings(parse_campaign(BASE)) == []
+    coarse = parse_campaign(
+        BASE | {"timestep_s": 0.05, "output_rate_hz": 20.0, "postproc": {"band_hi_hz": 8.0}}
+    )
+    assert any("steps per period" in w for w in campaign_warnings(coarse))
+    (tmp_path / "k9.toml").write_text(BASE_TOML.replace("1.1e6", "1e9"))
+    stiff = parse_campaign(BASE | {"vehicles": [str(tmp_path / "k9.toml")]})
+    assert any("steps per period" in w for w in campaign_warnings(stiff))
+    fast = parse_campaign(
+        BASE | {"output_rate_hz": 1000.0, "harmonic": {"frequencies_hz": [400.0], "steady_s": 1.0}}
+    )
+    assert any("amplitude is lost" in w for w in campaign_warnings(fast))
+
+
+def test_unstable_step_is_refused_before_any_ride(tmp_path):
+    (tmp_path / "c9.toml").write_text(BASE_TOML.replace("11400.0", "1e9"))
+    with pytest.raises(CampaignConfigError, match=r"timestep_s = 0.001 is unstable for vehicle"):
+        parse_campaign(BASE | {"vehicles": [str(tmp_path / "c9.toml")]})
+    # implicitfast integrates the tyre damping implicitly: allowed (with a warning).
+    parse_campaign(BASE | {"vehicles": [str(tmp_path / "c9.toml")], "integrator": "implicitfast"})
+
+
+@pytest.mark.filterwarnings("default::porpoise.sim.SettingWarning")
+def test_warning_is_one_line_on_the_command_line(tmp_path, capsys, monkeypatch):
+    # 25 ms: 17.8 steps per period of the base vehicle's 2.25 Hz bounce mode. The warning is
+    # one line and the run goes on (here into a stub that stops it).
+    camp = tmp_path / "w.toml"
+    camp.write_text(
+        'name = "w"\nvehicles = ["base"]\nspeeds_m_s = [8.0]\ntimestep_s = 0.025\n'
+        "output_rate_hz = 40.0\n[harmonic]\nfrequencies_hz = [1.5]\nsettle_s = 0.5\n"
+        "steady_s = 2.7\n[postproc]\nband_hi_hz = 15.0\n"
+    )
+
+    def stop(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(script, "run_campaign", stop)
+    status = script.main(["--config", str(camp), "--out", str(tmp_path / "o")])
+    assert status == 130
+    err = capsys.readouterr().err
+    warned = [line for line in err.splitlines() if "warning:" in line]
+    assert len(warned) == 1 and warned[0].startswith(f"{script._parser().prog}: warning: ")
+    assert "17.8 steps per period" in warned[0]
+    assert "Traceback" not in err and "warnings.warn" not in err

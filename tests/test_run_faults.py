@@ -1,0 +1,214 @@
+"""Faults keep the run going (issue 9, items 3 and 6), injected on tiny campaigns.
+
+- a worker killed with SIGKILL (kill -9, the OOM killer) under a case: the case is retried
+  once in a fresh worker; if it kills that one too it is reported failed (exit 1, listed)
+  while every other case completes;
+- kill -9 or SIGTERM of the main process: no forkserver, worker or resource tracker left
+  after 10 s (main left them for > 80 s); SIGTERM also keeps every finished case;
+- a Dask scheduler closed mid-run: the run ends within the timeout with a clear error, every
+  case finished before is stored, and a rerun completes the rest (main hung forever).
+"""
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import h5py
+import pytest
+from conftest import ROOT
+from fault_helpers import arm, descendants, dying_task, kill_all, wait_gone
+
+from porpoise.sim import (
+    ResultsStore,
+    SchedulerLostError,
+    connect_scheduler,
+    parse_campaign,
+    run_campaign,
+)
+
+TINY = {
+    "name": "tiny",
+    "vehicles": ["base"],
+    "speeds_m_s": [8.0],
+    "output_rate_hz": 100.0,
+    "harmonic": {"frequencies_hz": [1.5, 2.0, 3.0, 3.5], "settle_s": 0.5, "steady_s": 2.7},
+}
+#: The generous bound of "no orphans": the issue's 10 s.
+ORPHAN_BOUND_S = 10.0
+
+
+def test_dead_worker_case_is_retried_once_then_reported_failed(tmp_path):
+    # Main: one dead worker aborted the whole run with BrokenProcessPool.
+    cfg = parse_campaign(TINY)
+    labels = [c.label for c in cfg.cases()]
+    # Case 1 kills its worker every time, case 2 only the first time.
+    control = arm(always=[labels[1]], once=[labels[2]], marker_dir=tmp_path)
+    try:
+        store = ResultsStore(tmp_path / "out")
+        run = run_campaign(cfg, store, workers=2, progress=False, fn=dying_task)
+    finally:
+        control.unlink()
+    assert len(list(tmp_path.glob("*"))) == 2  # the once-marker and the store
+    assert run.n_run == 3 and [c.label for c, _ in run.failures] == [labels[1]]
+    error = run.failures[0][1]
+    assert "died (killed by SIGKILL), also when retried in a fresh worker" in error
+    with h5py.File(store.path, "r") as f:
+        assert len(f["cases"]) == 3
+
+
+def test_dead_worker_on_the_command_line_is_exit_1_with_the_list(tmp_path):
+    # The same through the script: exit 1, "FAILED <label>", the rest stored.
+    toml = tmp_path / "tiny.toml"
+    toml.write_text(
+        'name = "tiny"\nvehicles = ["base"]\nspeeds_m_s = [8.0]\n[harmonic]\n'
+        "frequencies_hz = [1.5, 2.0, 3.0]\nsettle_s = 0.5\nsteady_s = 2.7\n"
+    )
+    victim = parse_campaign(
+        TINY | {"harmonic": TINY["harmonic"] | {"frequencies_hz": [1.5, 2.0, 3.0]}}
+    ).cases()[0]
+    code = (
+        "import sys, fault_helpers;"
+        "from porpoise.scripts import run_campaign as rc;"
+        f"control = fault_helpers.arm(always=[{victim.label!r}]);"
+        "rc.run_campaign.__kwdefaults__['fn'] = fault_helpers.dying_task;"
+        "status = rc.main(sys.argv[1:]); control.unlink(); sys.exit(status)"
+    )
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "tests"))
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            code,
+            "--config",
+            str(toml),
+            "--out",
+            str(tmp_path / "o"),
+            "--workers",
+            "2",
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env=env,
+    )
+    assert proc.returncode == 1, proc.stderr
+    assert f"FAILED {victim.label}: WorkerDied" in proc.stderr
+    assert "1 case(s) failed; the others are stored" in proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert len(list((tmp_path / "o" / "results.h5.cases").glob("*.h5"))) == 2
+
+
+def _start_and_wait_for_workers(tmp_path, n_workers: int = 2):
+    """A campaign of 8 rides of 40 s on 2 workers, once both workers run a ride."""
+    toml = tmp_path / "long.toml"
+    toml.write_text(
+        'name = "long"\nvehicles = ["base"]\nspeeds_m_s = [6.0, 12.0]\n[harmonic]\n'
+        "frequencies_hz = [1.0, 1.5, 2.0, 2.5]\nsettle_s = 2.0\nsteady_s = 40.0\n"
+    )
+    out = tmp_path / "out"
+    cmd = [
+        sys.executable,
+        str(ROOT / "scripts" / "run_campaign.py"),
+        "--config",
+        str(toml),
+        "--out",
+        str(out),
+        "--workers",
+        str(n_workers),
+        "--no-progress",
+    ]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120.0
+    tree = []
+    while time.monotonic() < deadline:
+        tree = descendants(proc.pid)
+        workers = [p for p in tree if p.ppid() != proc.pid]  # forked by the forkserver
+        if len(workers) >= n_workers and any(out.glob("results.h5.cases/*.h5")):
+            break
+        time.sleep(0.1)
+    else:
+        proc.kill()
+        pytest.fail("the campaign did not start its workers within 120 s")
+    return proc, descendants(proc.pid), out
+
+
+@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
+def test_workers_die_with_the_main_process(tmp_path, sig):
+    proc, tree, out = _start_and_wait_for_workers(tmp_path)
+    names = " ".join(" ".join(p.cmdline()) for p in tree)
+    assert "forkserver" in names and "resource_tracker" in names
+    os.kill(proc.pid, sig)
+    stdout, stderr = proc.communicate(timeout=60)
+    alive = wait_gone(tree, ORPHAN_BOUND_S)
+    kill_all(alive)  # leave nothing behind, whatever the verdict
+    assert not alive, [" ".join(p.cmdline())[:80] for p in alive]
+    if sig == signal.SIGTERM:
+        # Unwound like Ctrl-C: one line, finished cases folded into results.h5.
+        assert proc.returncode == 143, stderr
+        assert "stopped by SIGTERM" in stderr and "Traceback" not in stderr
+        with h5py.File(out / "results.h5", "r") as f:
+            assert len(f["cases"]) == len(list((out / "results.h5.cases").glob("*.h5"))) >= 1
+
+
+# Dask's own start-up and shut-down warnings (sockets left to the garbage collector, a taken
+# dashboard port, and its log of the scheduler we close on purpose) are not the project's.
+@pytest.mark.filterwarnings(
+    "ignore::ResourceWarning",
+    "ignore::pytest.PytestUnraisableExceptionWarning",
+    "ignore:Port .* is already in use:UserWarning",
+)
+def test_scheduler_closed_mid_run_ends_the_run_and_keeps_finished_cases(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    import dask
+
+    cfg = parse_campaign(TINY)
+    store = ResultsStore(tmp_path / "dask")
+    outcome = {}
+    # In-process (inproc://): the client loses its scheduler as over TCP, and the cluster's
+    # worker gives up reconnecting after 2 s instead of dask's default 30 s.
+    timeouts = {"distributed.comm.timeouts.connect": "2s", "distributed.comm.timeouts.tcp": "2s"}
+    with (
+        dask.config.set(timeouts),
+        distributed.LocalCluster(
+            n_workers=1, threads_per_worker=1, processes=False, dashboard_address=":0"
+        ) as cluster,
+    ):
+        client = connect_scheduler(cluster.scheduler_address, timeout_s=5.0)
+        write = store.write_case
+
+        def write_then_close(*args, **kwargs):
+            write(*args, **kwargs)
+            if len(list(store.case_dir.glob("*.h5"))) == 2:
+                cluster.sync(cluster.scheduler.close)
+
+        store.write_case = write_then_close
+
+        def run():
+            try:
+                outcome["run"] = run_campaign(
+                    cfg, store, client=client, progress=False, scheduler_timeout_s=3.0
+                )
+            except BaseException as exc:  # noqa: BLE001 - inspected below
+                outcome["error"] = exc
+
+        # In a thread, so that a hang (main's behaviour) fails the test instead of the suite.
+        t0 = time.monotonic()
+        thread = threading.Thread(target=run, daemon=True)
+        thread.start()
+        thread.join(120.0)
+        elapsed = time.monotonic() - t0
+        client.close()
+    assert not thread.is_alive(), "the run hung after the scheduler was closed"
+    assert isinstance(outcome.get("error"), SchedulerLostError), outcome
+    assert "lost the Dask scheduler" in str(outcome["error"])
+    assert elapsed < 60.0
+    stored = ResultsStore(store.out_dir).pending_keys()
+    assert len(stored) == 2
+    with h5py.File(store.path, "r") as f:  # folded in before the error
+        assert set(f["cases"]) == stored
+    again = run_campaign(cfg, ResultsStore(store.out_dir), workers=1, progress=False)
+    assert (again.n_run, again.n_skipped) == (2, 2)
