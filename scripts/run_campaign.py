@@ -16,6 +16,7 @@ stopped by Ctrl-C / SIGTERM (finished cases kept).
 from __future__ import annotations
 
 import argparse
+import logging
 import shutil
 import signal
 import sys
@@ -33,6 +34,7 @@ from porpoise.sim import (
     FolderBusyError,
     OtherCampaignError,
     ResultsStore,
+    RunStopped,
     SchedulerError,
     SchedulerLostError,
     SettingWarning,
@@ -44,7 +46,9 @@ from porpoise.sim import (
     default_workers,
     estimate_budget,
     load_campaign,
+    request_stop,
     run_campaign,
+    stop_requested,
 )
 
 
@@ -92,23 +96,32 @@ def _parser() -> _cli.ArgumentParser:
 
 
 class _Stopped(BaseException):
-    """SIGTERM: unwinds like Ctrl-C, so finished cases are consolidated and workers stopped."""
+    """SIGTERM outside the rides (the report): unwinds like Ctrl-C."""
+
+
+_IN_RIDES = [False]
 
 
 @contextmanager
 def _sigterm_unwinds():
+    """SIGTERM stops the run like Ctrl-C: during the rides through the executor's stop flag
+    (its loop looks every 50 ms; finished cases are consolidated, workers stopped), else by
+    raising."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
 
     def stop(signum, frame):
-        raise _Stopped()
+        request_stop()
+        if not _IN_RIDES[0]:
+            raise _Stopped()
 
     old = signal.signal(signal.SIGTERM, stop)
     try:
         yield
     finally:
         signal.signal(signal.SIGTERM, old)
+        request_stop(False)
 
 
 @contextmanager
@@ -190,6 +203,7 @@ def _run(parser, args, config, store, workers, client, n_cases) -> int:
     where = f"Dask scheduler {args.scheduler}" if client else f"{workers} worker(s)"
     print(f"campaign {config.name}: {n_cases} cases on {where} -> {store.out_dir}")
     t0 = time.perf_counter()
+    _IN_RIDES[0] = True
     try:
         run = run_campaign(
             config,
@@ -202,11 +216,19 @@ def _run(parser, args, config, store, workers, client, n_cases) -> int:
         )
     except OtherCampaignError as exc:
         parser.error(f"argument --out: {exc}")
-    except (StoreFullError, SchedulerLostError) as exc:
+    except StoreFullError as exc:
+        return _fail(parser, str(exc))
+    except SchedulerLostError as exc:
+        # The client's reconnection attempts log tracebacks as it closes: the line says it.
+        logging.getLogger("distributed").setLevel(logging.CRITICAL)
         return _fail(parser, str(exc))
     except KeyboardInterrupt:
         return _fail(parser, _stopped(store, "Ctrl-C"), 130)
-    except _Stopped:
+    except (_Stopped, RunStopped):
+        return _fail(parser, _stopped(store, "SIGTERM"), 143)
+    finally:
+        _IN_RIDES[0] = False
+    if stop_requested():  # arrived as the last ride was stored
         return _fail(parser, _stopped(store, "SIGTERM"), 143)
     if run.replaced is not None:
         print(f"the other campaign's results were moved to {run.replaced}")
@@ -229,6 +251,8 @@ def _run(parser, args, config, store, workers, client, n_cases) -> int:
         return 1
     try:
         outputs = report_campaign(store, config, timings=timings)
+    except _Stopped:
+        return _fail(parser, _stopped(store, "SIGTERM"), 143)
     except OSError as exc:
         if exc.errno not in DISK_FULL_ERRNOS:
             raise

@@ -52,11 +52,14 @@ from .campaign_run import (
 )
 from .divergence import DivergenceCause, RideDivergedError
 from .executor import (
+    RunStopped,
     SchedulerError,
     SchedulerLostError,
     check_scheduler_address,
     connect_scheduler,
     default_workers,
+    request_stop,
+    stop_requested,
 )
 from .folder_lock import FolderBusyError
 from .liftoff import LiftOffStats
@@ -106,6 +109,9 @@ __all__ = [
     "RideResult",
     "SchedulerError",
     "SchedulerLostError",
+    "RunStopped",
+    "request_stop",
+    "stop_requested",
     "FolderBusyError",
     "OtherCampaignError",
     "StoreFullError",

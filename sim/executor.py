@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 import os
+import threading
 import time
 from collections import deque
 from collections.abc import Callable
@@ -26,12 +27,15 @@ from .workers import run_local
 
 __all__ = [
     "CaseFailure",
+    "RunStopped",
     "SchedulerError",
     "SchedulerLostError",
     "check_scheduler_address",
     "connect_scheduler",
     "default_workers",
+    "request_stop",
     "run_cases",
+    "stop_requested",
 ]
 
 
@@ -41,6 +45,32 @@ class SchedulerError(RuntimeError):
 
 class SchedulerLostError(RuntimeError):
     """The Dask scheduler went away during a run (the message says what is kept)."""
+
+
+class RunStopped(BaseException):
+    """A stop was requested (:func:`request_stop`, e.g. on SIGTERM): unwinds like Ctrl-C."""
+
+
+_STOP = threading.Event()
+
+
+def request_stop(stop: bool = True) -> None:
+    """Ask every running :func:`run_cases` to stop at its next look (within 0.05 s between
+    cases); safe to call from a signal handler, unlike raising there (an exception raised
+    in a handler that interrupts a finalizer is swallowed). ``stop=False`` clears it."""
+    if stop:
+        _STOP.set()
+    else:
+        _STOP.clear()
+
+
+def stop_requested() -> bool:
+    return _STOP.is_set()
+
+
+def _check_stop() -> None:
+    if _STOP.is_set():
+        raise RunStopped("stop requested")
 
 
 @dataclass(frozen=True)
@@ -114,6 +144,7 @@ def _run_on_client(fn, queue: _Queue, on_done, client, max_in_flight, timeout_s)
     lost_since = None
     try:
         while not pending.is_empty():
+            _check_stop()
             batch = pending.next_batch(block=False)
             if not batch:
                 status = client.status
@@ -132,8 +163,10 @@ def _run_on_client(fn, queue: _Queue, on_done, client, max_in_flight, timeout_s)
                 futures.pop(fut.key)
                 try:
                     result = fut.result(timeout=timeout_s)
-                except CancelledError as exc:  # the scheduler cancels all on a lost link
-                    raise _lost(address, f"its futures were cancelled: {exc}", timeout_s) from None
+                except CancelledError:  # the client cancels every future on a lost link
+                    raise _lost(
+                        address, "the connection broke, the futures were cancelled", timeout_s
+                    ) from None
                 except TimeoutError:
                     raise _lost(address, "a finished result did not arrive", timeout_s) from None
                 except Exception as exc:  # noqa: BLE001 - reported per case, the run goes on
@@ -264,8 +297,10 @@ def run_cases(
     queue = _Queue(cases)
     if client is not None:
         return _run_on_client(fn, queue, on_done, client, max_in_flight, scheduler_timeout_s)
+    _check_stop()
     if workers == 1:
         while (item := queue.next()) is not None:
+            _check_stop()
             i, case = item
             try:
                 result = fn(case)

@@ -35,6 +35,8 @@ __all__ = ["run_local"]
 MAX_ATTEMPTS = 2
 #: How long a stopped worker may take to exit on its own before it is killed [s].
 _STOP_GRACE_S = 2.0
+#: The longest wait for a worker before the run looks whether it was asked to stop [s].
+_LOOK_S = 0.05
 
 
 def _watch_parent(parent_pid: int) -> None:
@@ -129,12 +131,13 @@ def _death(exitcode) -> str:
     return f"exit code {exitcode}"
 
 
-def run_local(fn, queue, on_done, workers: int, report_failure) -> None:
+def run_local(fn, queue, on_done, workers: int, report_failure, check_stop=None) -> None:
     """Run the tasks of ``queue`` on ``workers`` local processes (see the module docstring).
 
     ``queue`` has ``next()`` (an ``(index, task)`` or None) and ``add(tasks)``;
     ``on_done(index, result)`` returns new tasks; ``report_failure(index, text)`` records a
-    task that raised or whose worker died twice.
+    task that raised or whose worker died twice; ``check_stop()``, called at least every
+    :data:`_LOOK_S`, raises to stop the run (the workers are killed).
     """
     ctx = _context(fn)
     pool = [_Worker(ctx, fn) for _ in range(workers)]
@@ -152,7 +155,9 @@ def run_local(fn, queue, on_done, workers: int, report_failure) -> None:
             busy = [w for w in pool if w.item is not None]
             if not busy:
                 break
-            ready = wait([w.conn for w in busy] + [w.process.sentinel for w in pool])
+            if check_stop is not None:
+                check_stop()
+            ready = wait([w.conn for w in busy] + [w.process.sentinel for w in pool], _LOOK_S)
             for i, w in enumerate(list(pool)):
                 if w.conn not in ready and w.process.sentinel not in ready:
                     continue

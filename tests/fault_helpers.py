@@ -66,16 +66,23 @@ def descendants(pid: int) -> list:
         return []
 
 
-def wait_gone(procs, timeout_s: float) -> list:
-    """The processes of ``procs`` still running after ``timeout_s`` [s] (polled)."""
+def _running(p) -> bool:
     import psutil
 
+    try:
+        return p.is_running() and p.status() != psutil.STATUS_ZOMBIE
+    except psutil.NoSuchProcess:
+        return False
+
+
+def wait_gone(procs, timeout_s: float) -> list:
+    """The processes of ``procs`` still running after ``timeout_s`` [s] (polled)."""
     deadline = time.monotonic() + timeout_s
     alive = list(procs)
     while alive and time.monotonic() < deadline:
-        alive = [p for p in alive if p.is_running() and p.status() != psutil.STATUS_ZOMBIE]
+        alive = [p for p in alive if _running(p)]
         time.sleep(0.1)
-    return alive
+    return [p for p in alive if _running(p)]
 
 
 def kill_all(procs) -> None:

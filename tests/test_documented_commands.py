@@ -88,6 +88,8 @@ COVERED = {
     "python scripts/ride.py --out": ("test_ride_as_documented",),
     "python benchmarks/bench_ride.py": ("test_benchmark_quick",),
     "python benchmarks/bench_roads.py": ("test_benchmark_quick",),
+    # README and docs/campaign_runs.md, docs/results_hdf5.md: the faults of a campaign run
+    "python benchmarks/fault_injection.py --quick": (CI,),
     "python scripts/sensitivity.py [--vehicle base] [--out out/sensitivity] [--quick]": (
         "test_sensitivity",
     ),
@@ -306,7 +308,12 @@ def test_ci_runs_the_install_commands():
     # The README's test command verbatim, in a fresh venv; then a non-editable install of the
     # wheel (what `pip install .` does) that runs the console scripts from an empty folder.
     assert "pip install -e '.[test]' && pytest" in ci
-    for step in ("pip wheel", "porpoise-campaign --quick --out", "porpoise-ride --quick --out"):
+    for step in (
+        "pip wheel",
+        "porpoise-campaign --quick --out",
+        "porpoise-ride --quick --out",
+        "python benchmarks/fault_injection.py --quick",
+    ):
         assert step in ci, step
     assert "pip show -f porpoise-check" in ci
 

@@ -141,10 +141,12 @@ def test_workers_die_with_the_main_process(tmp_path, sig):
     proc, tree, out = _start_and_wait_for_workers(tmp_path)
     names = " ".join(" ".join(p.cmdline()) for p in tree)
     assert "forkserver" in names and "resource_tracker" in names
-    os.kill(proc.pid, sig)
-    stdout, stderr = proc.communicate(timeout=60)
-    alive = wait_gone(tree, ORPHAN_BOUND_S)
-    kill_all(alive)  # leave nothing behind, whatever the verdict
+    try:
+        os.kill(proc.pid, sig)
+        stdout, stderr = proc.communicate(timeout=60)
+        alive = wait_gone(tree, ORPHAN_BOUND_S)
+    finally:
+        kill_all(tree)  # leave nothing behind, whatever the verdict
     assert not alive, [" ".join(p.cmdline())[:80] for p in alive]
     if sig == signal.SIGTERM:
         # Unwound like Ctrl-C: one line, finished cases folded into results.h5.

@@ -191,7 +191,7 @@ def test_one_writer_per_folder_names_the_holder_and_keeps_its_files(tmp_path, re
 def test_full_disk_is_one_clear_error_and_the_rerun_completes(tmp_path, reference, monkeypatch):
     # ENOSPC simulated in HDF5 itself: every file created after the first two fails as a
     # full disk does. Main: tracebacks, a stale *.tmp, and on a real full disk a
-    # segmentation fault (benchmarks/fault_injection.py fills a real 400 KiB tmpfs).
+    # segmentation fault (benchmarks/fault_injection.py fills a real tmpfs).
     cfg, expected = reference
     real = h5py.File
     created = []
