@@ -166,11 +166,48 @@ def _main(parser, args) -> int:
             client = connect_scheduler(args.scheduler, timeout_s=args.scheduler_timeout)
         except SchedulerError as exc:
             parser.error(f"argument --scheduler: {exc}")
+    with _one_line_dask_logs(parser, client is not None):
+        try:
+            return _with_client(parser, args, config, source, out, client)
+        finally:
+            if client is not None:
+                client.close()
+
+
+class _OneLineLog(logging.Formatter):
+    """A log record of Dask as one line: level, message and the exception's last line."""
+
+    def __init__(self, prog: str):
+        super().__init__()
+        self.prog = prog
+
+    def format(self, record: logging.LogRecord) -> str:
+        text = record.getMessage()
+        if record.exc_info and record.exc_info[1] is not None:
+            exc = record.exc_info[1]
+            text = f"{text} ({type(exc).__name__}: {exc})"
+        return f"{self.prog}: dask {record.levelname.lower()}: {' '.join(text.split())}"
+
+
+@contextmanager
+def _one_line_dask_logs(parser, active: bool):
+    """Dask's own log lines (a lost connection logs tracebacks) one line each, while on."""
+    if not active:
+        yield
+        return
+    formatter = _OneLineLog(parser.prog)
+    saved = []
+    for name in ["distributed", *logging.root.manager.loggerDict]:
+        if name.split(".")[0] != "distributed":
+            continue
+        for handler in logging.getLogger(name).handlers:
+            saved.append((handler, handler.formatter))
+            handler.setFormatter(formatter)
     try:
-        return _with_client(parser, args, config, source, out, client)
+        yield
     finally:
-        if client is not None:
-            client.close()
+        for handler, old in saved:
+            handler.setFormatter(old)
 
 
 def _with_client(parser, args, config, source, out, client) -> int:
@@ -219,8 +256,10 @@ def _run(parser, args, config, store, workers, client, n_cases) -> int:
     except StoreFullError as exc:
         return _fail(parser, str(exc))
     except SchedulerLostError as exc:
-        # The client's reconnection attempts log tracebacks as it closes: the line says it.
-        logging.getLogger("distributed").setLevel(logging.CRITICAL)
+        # The client's reconnection attempts go on logging as it closes: the line says it.
+        for name in ["distributed", *logging.root.manager.loggerDict]:
+            if name.split(".")[0] == "distributed":
+                logging.getLogger(name).setLevel(logging.CRITICAL)
         return _fail(parser, str(exc))
     except KeyboardInterrupt:
         return _fail(parser, _stopped(store, "Ctrl-C"), 130)

@@ -111,12 +111,12 @@ class _Queue:
 _POLL_S = 0.05
 
 
-def _lost(address, why: str, timeout_s: float) -> SchedulerLostError:
+def _lost(address, why: str) -> SchedulerLostError:
     return SchedulerLostError(
-        f"lost the Dask scheduler{f' at {address}' if address else ''} ({why}; waited "
-        f"{timeout_s:g} s): the run stops; every case finished before is stored, the cases "
-        "in flight are not; rerun the same command (with a live --scheduler, or without it "
-        "for local workers): stored cases are skipped"
+        f"lost the Dask scheduler{f' at {address}' if address else ''} ({why}): the run "
+        "stops; every case finished before is stored, the cases in flight are not; rerun the "
+        "same command (with a live --scheduler, or without it for local workers): stored "
+        "cases are skipped"
     )
 
 
@@ -153,9 +153,9 @@ def _run_on_client(fn, queue: _Queue, on_done, client, max_in_flight, timeout_s)
                 else:
                     lost_since = lost_since or time.monotonic()
                     if status in ("closing", "closed"):
-                        raise _lost(address, f"the client is {status}", timeout_s)
+                        raise _lost(address, f"the client is {status}")
                     if time.monotonic() - lost_since > timeout_s:
-                        raise _lost(address, f"no connection ({status})", timeout_s)
+                        raise _lost(address, f"no connection for {timeout_s:g} s ({status})")
                 time.sleep(_POLL_S)
                 continue
             for fut in batch:
@@ -165,10 +165,12 @@ def _run_on_client(fn, queue: _Queue, on_done, client, max_in_flight, timeout_s)
                     result = fut.result(timeout=timeout_s)
                 except CancelledError:  # the client cancels every future on a lost link
                     raise _lost(
-                        address, "the connection broke, the futures were cancelled", timeout_s
+                        address, "the connection broke; its futures were cancelled"
                     ) from None
                 except TimeoutError:
-                    raise _lost(address, "a finished result did not arrive", timeout_s) from None
+                    raise _lost(
+                        address, f"a finished result did not arrive within {timeout_s:g} s"
+                    ) from None
                 except Exception as exc:  # noqa: BLE001 - reported per case, the run goes on
                     failures.append(CaseFailure(i, f"{type(exc).__name__}: {exc}"))
                 else:
