@@ -346,7 +346,7 @@ def _(env):
         assert live_tmp.exists(), "the second run deleted the live run's temporary file"
     finally:
         first.send_signal(signal.SIGTERM)
-        first.communicate(timeout=120)
+        first.wait(120)
     proc = campaign("--config", env.long, "--out", out, "--workers", 2)
     assert proc.returncode == 0, proc.stderr[-300:]
     assert not live_tmp.exists()  # cleaned by the next run holding the lock
@@ -412,8 +412,9 @@ def _(env):
         wait_for(lambda: shards(out), 180.0, "a case stored through Dask")
         sched.kill()
         t0 = time.monotonic()
-        stdout, stderr = proc.communicate(timeout=120)
+        proc.wait(120)
         ended = time.monotonic() - t0
+        stdout, stderr = proc.communicate(timeout=30)
         MEASURED["run ended after the scheduler died [s]"] = round(ended, 2)
         clean_fault(
             subprocess.CompletedProcess(cmd, proc.returncode, stdout, stderr),
@@ -469,7 +470,8 @@ def _(env):
     proc = started(env, out)
     worker = next(p for p in tree(proc.pid) if p.ppid() != proc.pid)
     worker.kill()
-    stdout, stderr = proc.communicate(timeout=600)
+    proc.wait(600)
+    stdout, stderr = proc.communicate(timeout=30)
     assert proc.returncode == 0, stderr[-400:]
     assert len(series(out)) == len(shards(out)) == env.n_long
 
@@ -513,8 +515,10 @@ def _(env):
     proc = started(env, out)
     procs = tree(proc.pid)
     proc.kill()
-    proc.communicate()
+    proc.wait(60)
+    # Orphans would hold the output pipes: count them before reading those.
     MEASURED["processes gone after kill -9 of main [s]"] = round(gone_after(procs, 10.0), 2)
+    proc.communicate(timeout=30)
     rerun = campaign("--config", env.long, "--out", out, "--workers", 2)
     assert rerun.returncode == 0, rerun.stderr[-300:]
     ref = env.out("kill9ref")
@@ -528,8 +532,9 @@ def _(env):
     proc = started(env, out)
     procs = tree(proc.pid)
     proc.send_signal(signal.SIGTERM)
-    stdout, stderr = proc.communicate(timeout=120)
+    proc.wait(120)
     MEASURED["processes gone after SIGTERM of main [s]"] = round(gone_after(procs, 10.0), 2)
+    stdout, stderr = proc.communicate(timeout=30)
     clean_fault(
         subprocess.CompletedProcess([], proc.returncode, stdout, stderr), 143, "stopped by SIGTERM"
     )
@@ -542,8 +547,9 @@ def _(env):
     proc = started(env, out)
     procs = tree(proc.pid)
     proc.send_signal(signal.SIGSEGV)
-    proc.communicate(timeout=60)
+    proc.wait(60)
     MEASURED["processes gone after a crash of main [s]"] = round(gone_after(procs, 10.0), 2)
+    proc.communicate(timeout=30)
 
 
 # -- medium 7: a full disk -------------------------------------------------------------------

@@ -39,8 +39,11 @@ __all__ = [
     "simulate_task",
 ]
 
-# Fold finished case files into results.h5 at most this often [s] (and at the end).
+# Fold finished case files into results.h5 at most this often [s] (and at the end), and at
+# most a fifth of the time: results.h5 is rebuilt from every case file (1 s for the paper's
+# 588 cases), so a large campaign's main process would otherwise do little else.
 _CONSOLIDATE_EVERY_S = 15.0
+_CONSOLIDATE_SHARE = 5.0
 
 #: The errors of a write that found no room: no space, quota exhausted, file too large.
 DISK_FULL_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EFBIG})
@@ -314,7 +317,7 @@ def _run(config, store, workers, client, progress, fn, scheduler_timeout_s) -> C
             dynamic_ncols=True,
             bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} sim-s [{elapsed}<{remaining}]",
         )
-    last_consolidate = [time.perf_counter()]
+    last_consolidate = [time.perf_counter(), 0.0]  # when, and how long it took [s]
     keep = set(keys) | _onset_keys(config, store, finished)
     tasks = list(ready)  # grows as sweep cases are released, in the executor's numbering
     done: set[str] = set()
@@ -328,9 +331,11 @@ def _run(config, store, workers, client, progress, fn, scheduler_timeout_s) -> C
         run.case_wall_s.append(out["wall_s"])
         if bar is not None:
             bar.update(case.duration_s)
-        if time.perf_counter() - last_consolidate[0] > _CONSOLIDATE_EVERY_S:
+        since = time.perf_counter() - last_consolidate[0]
+        if since > max(_CONSOLIDATE_EVERY_S, _CONSOLIDATE_SHARE * last_consolidate[1]):
+            t0 = time.perf_counter()
             store.consolidate(config.to_attrs(), keep_keys=keep)
-            last_consolidate[0] = time.perf_counter()
+            last_consolidate[:] = [time.perf_counter(), time.perf_counter() - t0]
         search = searching.pop(case.key, None)
         if search is not None:
             search.record(case.amplitude_m, _lifted(out["attrs"]["liftoff"]))

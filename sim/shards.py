@@ -56,14 +56,21 @@ def _canon(value) -> bytes:
     return a.dtype.str.encode() + str(a.shape).encode() + np.ascontiguousarray(a).tobytes()
 
 
-def digest(group: h5py.Group) -> str:
-    """SHA-256 hex of a case group's series and attributes (module docstring)."""
+def digest(group: h5py.Group, arrays: dict | None = None) -> str:
+    """SHA-256 hex of a case group's series and attributes (module docstring).
+
+    ``arrays``: the series as just written (name -> array), hashed in the dataset's dtype
+    instead of being read back and decompressed (HDF5 stores them losslessly).
+    """
     h = hashlib.sha256()
     for name in sorted(group):
         obj = group[name]
         if not isinstance(obj, h5py.Dataset):
             continue
-        a = np.ascontiguousarray(obj[()])
+        if arrays is not None and name in arrays:
+            a = np.ascontiguousarray(np.asarray(arrays[name], dtype=obj.dtype))
+        else:
+            a = np.ascontiguousarray(obj[()])
         for part in (name.encode(), a.dtype.str.encode(), str(a.shape).encode(), a.tobytes()):
             h.update(len(part).to_bytes(8, "little"))
             h.update(part)
@@ -76,12 +83,13 @@ def digest(group: h5py.Group) -> str:
     return h.hexdigest()
 
 
-def seal(group: h5py.Group) -> None:
-    """Add ``datasets`` and ``sha256`` to a filled case group (read back from the file)."""
+def seal(group: h5py.Group, arrays: dict | None = None) -> None:
+    """Add ``datasets`` and ``sha256`` to a filled case group (attributes read back from the
+    file; series from ``arrays`` if given, else read back)."""
     group.attrs["datasets"] = json.dumps(
         sorted(n for n in group if isinstance(group[n], h5py.Dataset))
     )
-    group.attrs["sha256"] = digest(group)
+    group.attrs["sha256"] = digest(group, arrays)
 
 
 def shard_reason(path: Path, required=()) -> str | None:

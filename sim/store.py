@@ -219,11 +219,12 @@ class ResultsStore:
                         self._write_shard(key, lambda d, g=g: _copy_case(g, d), campaign)
                         restored.add(key)
         for key, p in self._valid_shards().items():
+            if self._checked[p.name][2]:  # sealed
+                continue
             with h5py.File(p, "r") as f:
-                if "sha256" not in f["case"].attrs:
-                    campaign = f["case"].attrs.get("campaign")
-                    src = f["case"]
-                    self._write_shard(key, lambda d, g=src: _copy_case(g, d), campaign)
+                campaign = f["case"].attrs.get("campaign")
+                src = f["case"]
+                self._write_shard(key, lambda d, g=src: _copy_case(g, d), campaign)
         return restored
 
     # -- what is there ------------------------------------------------------------------
@@ -238,7 +239,11 @@ class ResultsStore:
         if cached is not None and cached[0] == sig:
             return cached[1]
         reason = shard_reason(p, _LEGACY_SERIES)
-        self._checked[p.name] = (sig, reason)
+        sealed = False
+        if reason is None:
+            with h5py.File(p, "r") as f:
+                sealed = "sha256" in f["case"].attrs
+        self._checked[p.name] = (sig, reason, sealed)
         return reason
 
     def _valid_shards(self) -> dict[str, Path]:
@@ -337,13 +342,13 @@ class ResultsStore:
                 yield dict(g.attrs), {n: g[n][()] for n in wanted}
 
     # -- writing ------------------------------------------------------------------------
-    def _write_shard(self, key: str, fill_case, campaign: str | None) -> None:
+    def _write_shard(self, key: str, fill_case, campaign: str | None, arrays=None) -> None:
         def fill(f):
             g = f.create_group("case")
             fill_case(g)
             if campaign is not None:
                 g.attrs["campaign"] = campaign
-            seal(g)
+            seal(g, arrays)
 
         write_atomic(self.case_dir / f"{key}.h5", h5_image(fill))
 
@@ -355,7 +360,9 @@ class ResultsStore:
         ``campaign`` is the name of the campaign it belongs to (:meth:`holder_campaign`).
         """
         with self.locked():
-            self._write_shard(key, lambda g: write_case_group(g, attrs, series, units), campaign)
+            self._write_shard(
+                key, lambda g: write_case_group(g, attrs, series, units), campaign, series
+            )
 
     def consolidate(
         self, campaign_attrs: dict, keep_keys: set[str] | None = None, extra=None

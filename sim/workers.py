@@ -1,4 +1,4 @@
-"""Local worker processes: one task at a time each, deaths attributed, dying with the parent.
+"""Local worker processes: tasks run in order, deaths attributed, dying with the parent.
 
 Why not ``concurrent.futures.ProcessPoolExecutor``: when one of its workers dies (kill -9,
 the OOM killer) every task in flight fails with ``BrokenProcessPool`` and the pool is dead,
@@ -6,9 +6,11 @@ with no way to tell which task killed it; and its workers, the forkserver and th
 tracker outlive a parent killed with ``kill -9`` or SIGTERM (each worker holds the write end
 of its own task queue, so it never sees the parent go).
 
-Here each worker has its own pipe and runs one task at a time, so a worker that dies names
-its task. That task is retried once in a fresh worker; if it kills that one too it is
-reported as failed (:class:`~porpoise.sim.executor.CaseFailure`) and the run goes on.
+Here each worker has its own pipe and runs its tasks one at a time, in the order sent (it
+holds at most two: the one it runs and the next), so a worker that dies names its task: the
+first it had not answered. That task is retried once in a fresh worker (the others it held
+are sent again as they were); if it kills that one too it is reported as failed
+(:class:`~porpoise.sim.executor.CaseFailure`) and the run goes on.
 
 Each worker watches its parent (the run's main process, not the forkserver it was forked
 from) through a pidfd and exits the moment the parent is gone, whatever killed it; with no
@@ -37,6 +39,9 @@ MAX_ATTEMPTS = 2
 _STOP_GRACE_S = 2.0
 #: The longest wait for a worker before the run looks whether it was asked to stop [s].
 _LOOK_S = 0.05
+#: Tasks sent to a worker at once: the one it runs and the next, so it never waits for the
+#: main process to store a result. It runs them in order, so a death is still attributed.
+_PER_WORKER = 2
 
 
 def _watch_parent(parent_pid: int) -> None:
@@ -101,10 +106,10 @@ class _Worker:
         )
         self.process.start()
         child.close()
-        self.item = None  # (index, task) while busy
+        self.items: deque = deque()  # (index, task) sent and not answered, in order
 
     def give(self, item) -> None:
-        self.item = item
+        self.items.append(item)
         self.conn.send(item[1])
 
     def stop(self, kill: bool) -> None:
@@ -141,55 +146,53 @@ def run_local(fn, queue, on_done, workers: int, report_failure, check_stop=None)
     """
     ctx = _context(fn)
     pool = [_Worker(ctx, fn) for _ in range(workers)]
-    retry: deque = deque()
+    retry: deque = deque()  # tasks of a dead worker that it had not started
     attempts: dict[int, int] = {}
     clean = False
     try:
         while True:
             for w in pool:
-                if w.item is None:
+                while len(w.items) < _PER_WORKER:
                     item = retry.popleft() if retry else queue.next()
                     if item is None:
                         break
                     w.give(item)
-            busy = [w for w in pool if w.item is not None]
-            if not busy:
+            if not any(w.items for w in pool):
                 break
             if check_stop is not None:
                 check_stop()
-            ready = wait([w.conn for w in busy] + [w.process.sentinel for w in pool], _LOOK_S)
+            busy = [w.conn for w in pool if w.items]
+            ready = wait(busy + [w.process.sentinel for w in pool], _LOOK_S)
             for i, w in enumerate(list(pool)):
                 if w.conn not in ready and w.process.sentinel not in ready:
                     continue
                 reply = None
-                if w.item is not None and w.conn in ready:
+                if w.items and w.conn in ready:
                     try:
                         reply = w.conn.recv()
                     except (EOFError, OSError):
                         reply = None
                 if reply is None:  # the worker died (busy or idle)
                     w.process.join()
-                    item = w.item
-                    pool[i] = _Worker(ctx, fn)
+                    pool[i] = fresh = _Worker(ctx, fn)
                     w.conn.close()
-                    if item is not None:
-                        attempts[item[0]] = attempts.get(item[0], 0) + 1
-                        if attempts[item[0]] < MAX_ATTEMPTS:
-                            retry.append(item)
-                        else:
-                            report_failure(
-                                item[0],
-                                f"WorkerDied: the worker process running it died "
-                                f"({_death(w.process.exitcode)}), also when retried in a "
-                                "fresh worker",
-                            )
+                    if not w.items:
+                        continue
+                    # It runs its tasks in order: the first unanswered one killed it.
+                    culprit, *unstarted = w.items
+                    retry.extendleft(reversed(unstarted))
+                    attempts[culprit[0]] = attempts.get(culprit[0], 0) + 1
+                    if attempts[culprit[0]] < MAX_ATTEMPTS:
+                        fresh.give(culprit)  # retried in a fresh worker
+                    else:
+                        report_failure(
+                            culprit[0],
+                            f"WorkerDied: the worker process running it died "
+                            f"({_death(w.process.exitcode)}), also when retried in a "
+                            "fresh worker",
+                        )
                     continue
-                index = w.item[0]
-                w.item = None
-                # Keep the worker busy while the result is stored.
-                nxt = retry.popleft() if retry else queue.next()
-                if nxt is not None:
-                    w.give(nxt)
+                index = w.items.popleft()[0]
                 status, value = reply
                 if status == "ok":
                     queue.add(on_done(index, value))
@@ -198,4 +201,4 @@ def run_local(fn, queue, on_done, workers: int, report_failure, check_stop=None)
         clean = True
     finally:
         for w in pool:
-            w.stop(kill=not clean or w.item is not None)
+            w.stop(kill=not clean or bool(w.items))
