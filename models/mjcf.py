@@ -76,6 +76,7 @@ from .mjcf_options import (
     DEFAULT_INTEGRATOR,
     DEFAULT_TIMESTEP_S,
     SERVO_TIME_CONSTANT_S,
+    DrivenAxles,
     DriveOptions,
     Integrator,
     Mode,
@@ -89,6 +90,7 @@ __all__ = [
     "build_mjcf",
     "build_model",
     "element_names",
+    "sensor_column",
     "tyre_control",
     "tyre_gains",
 ]
@@ -97,6 +99,8 @@ __all__ = [
 # forcerange needs two finite numbers. Divergence is caught by sim.ride, not by this cap.
 _FORCE_CAP_N = 1e12
 _SIDES = ("front", "rear")
+# A spinning wheel body without unsprung mass still needs a mass [kg] (taken off the chassis).
+_WHEEL_TOKEN_KG = 1.0
 
 
 @dataclass(frozen=True)
@@ -112,36 +116,78 @@ class Sensor:
     target : str
         Its attribute, e.g. ``joint="bounce"``.
     units : str
-    drive_only : bool
-        Only in the drive-mode model.
+    modes : tuple of Mode
+        The models that have it.
     """
 
     name: str
     element: str
     target: str
     units: str
-    drive_only: bool = False
+    modes: tuple = (Mode.RIG, Mode.DRIVE, Mode.FIALA)
 
 
-#: The sensors of the vehicle, in model order (rig: the first seven).
+_TRAVEL = (Mode.DRIVE, Mode.FIALA)
+_FIALA = (Mode.FIALA,)
+_NOT_FIALA = (Mode.RIG, Mode.DRIVE)
+
+#: The sensors of the vehicle, in model order. The Fiala mode's tyre forces are columns of its
+#: plugin's sensor ``tyres`` (:data:`porpoise.models.tyre.SENSOR_COLUMNS`).
 SENSORS = (
     Sensor("bounce_m", "jointpos", 'joint="bounce"', "m"),
     Sensor("pitch_rad", "jointpos", 'joint="pitch"', "rad"),
     Sensor("bounce_rate_m_s", "jointvel", 'joint="bounce"', "m/s"),
     Sensor("pitch_rate_rad_s", "jointvel", 'joint="pitch"', "rad/s"),
     Sensor("chassis_angacc_rad_s2", "frameangacc", 'objtype="body" objname="chassis"', "rad/s^2"),
-    Sensor("front_tyre_force_n", "actuatorfrc", 'actuator="front_tyre"', "N"),
-    Sensor("rear_tyre_force_n", "actuatorfrc", 'actuator="rear_tyre"', "N"),
-    Sensor("drive_force_n", "actuatorfrc", 'actuator="drive"', "N", drive_only=True),
-    Sensor("position_m", "jointpos", 'joint="drive"', "m", drive_only=True),
-    Sensor("speed_m_s", "jointvel", 'joint="drive"', "m/s", drive_only=True),
+    Sensor(
+        "front_tyre_force_n", "actuatorfrc", 'actuator="front_tyre"', "N", (Mode.RIG, Mode.DRIVE)
+    ),
+    Sensor("rear_tyre_force_n", "actuatorfrc", 'actuator="rear_tyre"', "N", _NOT_FIALA),
+    Sensor("drive_force_n", "actuatorfrc", 'actuator="drive"', "N", _TRAVEL),
+    Sensor("position_m", "jointpos", 'joint="drive"', "m", _TRAVEL),
+    Sensor("speed_m_s", "jointvel", 'joint="drive"', "m/s", _TRAVEL),
+    Sensor("front_spin_rad_s", "jointvel", 'joint="front_spin"', "rad/s", _FIALA),
+    Sensor("rear_spin_rad_s", "jointvel", 'joint="rear_spin"', "rad/s", _FIALA),
+    Sensor("tyres", "plugin", 'instance="tyres"', "see porpoise.models.tyre", _FIALA),
 )
+
+
+def sensor_column(model: mujoco.MjModel, name: str) -> int:
+    """Column of ``model``'s sensordata holding the quantity ``name``: a sensor of
+    :data:`SENSORS`, or in the Fiala mode a column of the tyre plugin's sensor."""
+    from .tyre import SENSOR_COLUMNS
+
+    try:
+        return int(model.sensor_adr[model.sensor(name).id])
+    except KeyError:
+        columns = [c for c, _ in SENSOR_COLUMNS]
+        if name not in columns:
+            raise
+        return int(model.sensor_adr[model.sensor("tyres").id]) + columns.index(name)
 
 
 def element_names(mode: Mode = Mode.RIG, drive: DriveOptions | None = None) -> dict:
     """Names of every element of the model, by MuJoCo object type, in model order."""
     drive = drive or DriveOptions()
-    sensors = tuple(s.name for s in SENSORS if mode is Mode.DRIVE or not s.drive_only)
+    sensors = tuple(s.name for s in SENSORS if mode in s.modes)
+    if mode is Mode.FIALA:
+        return {
+            "body": (
+                "world",
+                "front_contact",
+                "rear_contact",
+                "carriage",
+                "chassis",
+                "front_wheel",
+                "rear_wheel",
+            ),
+            "joint": ("drive", "bounce", "pitch", "front_spin", "rear_spin"),
+            "geom": ("chassis_box", "front_wheel", "rear_wheel"),
+            "site": ("front_contact", "rear_contact", "front_wheel_centre", "rear_wheel_centre"),
+            "tendon": (),
+            "actuator": ("drive",),
+            "sensor": sensors,
+        }
     if mode is Mode.RIG:
         return {
             "body": ("world", "chassis", "front_axle", "rear_axle"),
@@ -186,13 +232,27 @@ def _num(x: float) -> str:
     return repr(float(x))
 
 
-def _chassis_inertial(vehicle: Vehicle):
-    """Chassis-only mass [kg], CoM (x, z) [m] and pitch inertia about its CoM [kg m^2]."""
+def _wheel_parts(vehicle: Vehicle, spinning: bool) -> list[tuple[float, float, float, float]]:
+    """(mass [kg], x [m], z [m], own Iyy [kg m^2]) of each axle's body relative to the CG.
+
+    Welded axles (rig, drive) are solid cylinders of the unsprung mass; spinning wheels (the
+    Fiala mode) carry the unsprung mass (at least :data:`_WHEEL_TOKEN_KG`, so MuJoCo accepts a
+    moving body) and the file's spin inertia."""
     parts = []
     for axle, x in ((vehicle.front, vehicle.a), (vehicle.rear, -vehicle.b)):
         z = axle.wheel_radius_m - vehicle.cg_height_m
-        iyy = axle_inertia_kg_m2(axle.unsprung_mass_kg, axle.wheel_radius_m)[1]
-        parts.append((axle.unsprung_mass_kg, x, z, iyy))
+        if spinning:
+            mass = max(axle.unsprung_mass_kg, _WHEEL_TOKEN_KG)
+            parts.append((mass, x, z, axle.wheel_inertia_kg_m2))
+        else:
+            iyy = axle_inertia_kg_m2(axle.unsprung_mass_kg, axle.wheel_radius_m)[1]
+            parts.append((axle.unsprung_mass_kg, x, z, iyy))
+    return parts
+
+
+def _chassis_inertial(vehicle: Vehicle, spinning: bool = False):
+    """Chassis-only mass [kg], CoM (x, z) [m] and pitch inertia about its CoM [kg m^2]."""
+    parts = _wheel_parts(vehicle, spinning)
     mass_c = vehicle.m - sum(p[0] for p in parts)
     # Total CoM at the origin: mass_c * r_c + sum(m_i r_i) = 0.
     x_c = -sum(p[0] * p[1] for p in parts) / mass_c
@@ -250,6 +310,42 @@ def _chassis_body(v: Vehicle, sites: bool) -> str:
     </body>"""
 
 
+def _fiala_chassis(v: Vehicle) -> str:
+    """The Fiala mode's chassis: spinning wheels on hinges (axis +y: positive = rolling
+    forward), each with the unsprung mass and the file's spin inertia, and the tyre plugin."""
+    mass_c, x_c, z_c, j_c = _chassis_inertial(v, spinning=True)
+    h = v.cg_height_m
+    box_len = v.wheelbase_m + v.front.wheel_radius_m + v.rear.wheel_radius_m
+    wheels = []
+    for (side, axle, x), (mass, _, _, iyy) in zip(
+        (("front", v.front, v.a), ("rear", v.rear, -v.b)), _wheel_parts(v, True), strict=True
+    ):
+        r = axle.wheel_radius_m
+        # A disc's inertia about a diameter is half that about its axis (roll and yaw are not
+        # degrees of freedom here; this only keeps MuJoCo's triangle inequality).
+        wheels.append(
+            f"""
+        <body name="{side}_wheel" pos="{_num(x)} 0 {_num(r - h)}">
+          <joint name="{side}_spin" type="hinge" axis="0 1 0"/>
+          <inertial pos="0 0 0" mass="{_num(mass)}"
+                    diaginertia="{_num(iyy / 2)} {_num(iyy)} {_num(iyy / 2)}"/>
+          <geom name="{side}_wheel" type="cylinder" size="{_num(r)} {_num(0.25 * r)}"
+                zaxis="0 1 0" rgba="0.15 0.15 0.15 1"/>
+          <site name="{side}_wheel_centre" size="0.02"/>
+        </body>"""
+        )
+    return f"""
+      <body name="chassis" pos="0 0 {_num(h)}">
+        <joint name="bounce" type="slide" axis="0 0 1"/>
+        <joint name="pitch" type="hinge" axis="0 -1 0"/>
+        <inertial pos="{_num(x_c)} 0 {_num(z_c)}" mass="{_num(mass_c)}"
+                  diaginertia="{_num(j_c)} {_num(j_c)} {_num(j_c)}"/>
+        <geom name="chassis_box" type="box" size="{_num(box_len / 2)} 1 0.3"
+              pos="{_num((v.a - v.b) / 2)} 0 0.3" rgba="0.9 0.6 0.1 1"/>
+        <plugin instance="tyres"/>{"".join(wheels)}
+      </body>"""
+
+
 def _fixed_tendon(name: str, coefs: dict[str, float]) -> str:
     joints = "".join(f'<joint joint="{j}" coef="{_num(c)}"/>' for j, c in coefs.items())
     return f'<fixed name="{name}">{joints}</fixed>'
@@ -281,7 +377,20 @@ def _check_args(timestep_s, integrator, gravity_m_s2, mode, drive) -> None:
     if not isinstance(drive, DriveOptions):
         raise TypeError(f"drive = {drive!r} is not a DriveOptions")
     if mode is Mode.RIG and drive != DriveOptions():
-        raise ValueError(f"drive = {drive!r} needs mode = Mode.DRIVE; allowed: the defaults")
+        raise ValueError(
+            f"drive = {drive!r} is not allowed with mode = Mode.RIG; allowed: the defaults"
+        )
+    if mode is Mode.DRIVE and not drive.fiala_defaults():
+        raise ValueError(
+            f"driven_axles, touch_only and drawbar_pull_n of drive = {drive!r} act in "
+            "Mode.FIALA only; allowed with Mode.DRIVE: their defaults"
+        )
+    if mode is Mode.FIALA and not drive.drive_defaults():
+        raise ValueError(
+            f"wheel_radius, horizontal_forces and drive_at_ground of drive = {drive!r} are "
+            "Mode.DRIVE switches (Mode.FIALA always uses the disc contact and exact geometry); "
+            "allowed with Mode.FIALA: their defaults"
+        )
 
 
 def build_mjcf(
@@ -304,9 +413,10 @@ def build_mjcf(
     gravity_m_s2 : float
         Gravitational acceleration [m/s^2], > 0; also sets the static tyre loads.
     mode : Mode
-        ``Mode.RIG`` (default) or ``Mode.DRIVE``.
+        ``Mode.RIG`` (default), ``Mode.DRIVE`` or ``Mode.FIALA``.
     drive : DriveOptions, optional
-        Switches of the drive mode (default all off; must stay default for the rig).
+        Switches of the drive and Fiala modes (default all off; must stay default for the
+        rig; each mode refuses the other's switches).
 
     Returns
     -------
@@ -322,14 +432,19 @@ def build_mjcf(
         ("front", v.front, v.a, loads.front_n, v.k1, v.c1),
         ("rear", v.rear, -v.b, loads.rear_n, v.k2, v.c2),
     )
-    chassis = _chassis_body(v, sites=mode is Mode.DRIVE)
-    tendons, actuators, bodies = [], [], []
+    if mode is Mode.FIALA:
+        chassis = _fiala_chassis(v)
+    else:
+        chassis = _chassis_body(v, sites=mode is Mode.DRIVE)
+    tendons, actuators, bodies, extension, size = [], [], [], "", ""
     for side, axle, x, load, k, c in sides:
-        if mode is Mode.DRIVE:
+        if mode is not Mode.RIG:
             bodies.append(
                 f'<body name="{side}_contact" mocap="true" pos="{_num(x)} 0 0">'
                 f'<site name="{side}_contact" size="0.02" rgba="0.8 0.1 0.1 1"/></body>'
             )
+        if mode is Mode.FIALA:
+            continue  # the tyres are the plugin's
         if mode is Mode.DRIVE and drive.horizontal_forces:
             site = f'site="{side}_wheel_centre" refsite="{side}_contact" gear="0 0 1 0 0 0"'
             actuators.append(_tyre(side, site, load + k * axle.wheel_radius_m, k, c))
@@ -345,10 +460,24 @@ def build_mjcf(
     else:
         kd = v.m / SERVO_TIME_CONSTANT_S
         kp = v.m / (4.0 * SERVO_TIME_CONSTANT_S**2)
+        if mode is Mode.FIALA and drive.driven_axles is not DrivenAxles.CG:
+            # The target only: the plugin's controller drives the wheels (or nothing does).
+            kp = kd = 0.0
         servo = (
             f'dyntype="integrator" gainprm="{_num(kp)}" biastype="affine" '
             f'biasprm="0 {_num(-kp)} {_num(-kd)}" ctrllimited="false"'
         )
+        if mode is Mode.FIALA:
+            from .tyre import PLUGIN_NAME, load_plugin, plugin_config
+
+            load_plugin()
+            config = plugin_config(v, drive, loads, userdata_adr=0)
+            keys = "".join(f'<config key="{k}" value="{x}"/>' for k, x in config.items())
+            extension = (
+                f'<extension><plugin plugin="{PLUGIN_NAME}"><instance name="tyres">{keys}'
+                "</instance></plugin></extension>"
+            )
+            size = '<size nuserdata="2"/>'
         if drive.drive_at_ground:
             tendons.append(_fixed_tendon("drive_point", {"drive": 1.0, "pitch": v.cg_height_m}))
             actuators.append(f'<general name="drive" tendon="drive_point" {servo}/>')
@@ -362,9 +491,7 @@ def build_mjcf(
             f"{chassis}\n    </body>"
         )
     sensors = "\n    ".join(
-        f'<{s.element} name="{s.name}" {s.target}/>'
-        for s in SENSORS
-        if mode is Mode.DRIVE or not s.drive_only
+        f'<{s.element} name="{s.name}" {s.target}/>' for s in SENSORS if mode in s.modes
     )
     nl = "\n    "
     tendon_block = f"<tendon>\n    {nl.join(tendons)}\n  </tendon>" if tendons else ""
@@ -377,6 +504,8 @@ def build_mjcf(
     <!-- No contacts or constraints: the tyres are actuators (a third faster per step). -->
     <flag contact="disable" constraint="disable"/>
   </option>
+  {size}
+  {extension}
   <default>
     <geom contype="0" conaffinity="0" group="1"/>
   </default>

@@ -1,9 +1,11 @@
 """Options of the MuJoCo vehicle: how the road reaches the tyres, the drive switches, integration.
 
-- :class:`Mode`: ``RIG`` (each tyre driven from below by the road at its axle) or ``DRIVE``
-  (the vehicle travels; each tyre pushes from a contact point on the road).
+- :class:`Mode`: ``RIG`` (each tyre driven from below by the road at its axle), ``DRIVE``
+  (the vehicle travels; each tyre pushes from a contact point on the road) or ``FIALA`` (the
+  full multibody check: rolling wheels on a Fiala tyre, driven by torque, on the exact road).
 - :class:`DriveOptions`: the switches of the drive mode (wheel radius, exact geometry, speed
-  servo at the ground).
+  servo at the ground) and of the Fiala mode (:class:`DrivenAxles`, touch-only tyre law,
+  drawbar pull).
 - :class:`Integrator`, :data:`DEFAULT_TIMESTEP_S`, :data:`DEFAULT_INTEGRATOR`.
 
 Default time step and integrator, by measurement (2-core machine, 1 mm harmonic input,
@@ -28,7 +30,9 @@ __all__ = [
     "DEFAULT_INTEGRATOR",
     "DEFAULT_TIMESTEP_S",
     "SERVO_TIME_CONSTANT_S",
+    "SPEED_CONTROL_HZ",
     "DriveOptions",
+    "DrivenAxles",
     "Integrator",
     "Mode",
 ]
@@ -49,6 +53,23 @@ class Mode(enum.Enum):
     RIG = "rig"
     #: The vehicle travels; each tyre pushes from a contact point computed from the road.
     DRIVE = "drive"
+    #: The vehicle travels on rolling wheels (spin inertia) with Fiala tyres (touch-only normal
+    #: force, longitudinal slip force, rolling resistance) at the rigid-disc contact on the
+    #: exact road, driven by torque at the wheels (models/tyre/fiala.c).
+    FIALA = "fiala"
+
+
+class DrivenAxles(enum.Enum):
+    """Where the Fiala mode's speed controller acts (value = the campaign key's value)."""
+
+    #: A servo at the centre of gravity (as the drive mode); the wheels roll freely.
+    CG = "cg"
+    FRONT = "front"
+    REAR = "rear"
+    #: Both axles, the torque split in proportion to the static axle loads.
+    BOTH = "both"
+    #: No drive at all: the vehicle coasts on free-rolling wheels (a coast-down test).
+    NONE = "none"
 
 
 DEFAULT_TIMESTEP_S = 1e-3
@@ -58,6 +79,13 @@ DEFAULT_INTEGRATOR = Integrator.RK4
 #: PD on the nominal position x0 + V t, kd = m / tau, kp = m / (4 tau^2) (no drift from a mean
 #: force).
 SERVO_TIME_CONSTANT_S = 0.002
+
+#: Natural frequency of the Fiala mode's PI speed controller at the driven wheels [Hz],
+#: critically damped on the vehicle mass: F = m (2 w (V - v) + w^2 (x_target - x)),
+#: w = 2 pi SPEED_CONTROL_HZ. A driver or engine governor holds the speed slowly: 0.2 Hz is
+#: below every ride mode (the bounce and pitch modes are near 2 Hz) and far below the
+#: tyres' slip dynamics, so the controller neither fights the pitch motion nor the slip.
+SPEED_CONTROL_HZ = 0.2
 
 
 @dataclass(frozen=True)
@@ -79,20 +107,57 @@ class DriveOptions:
         that point's speed; else at the centre of gravity.
     spacing_m : float
         Grid of the disc-contact search [m], > 0 (:func:`porpoise.roads.wheel_path`).
+    driven_axles : DrivenAxles
+        Fiala mode: where the speed controller acts (torque at the wheels, or ``CG``).
+    touch_only : bool
+        Fiala mode: the normal force k d + c d' acts only while the tyre is compressed (the
+        Fiala tyre); False: max(0, k d + c d'), the rig's law (for the ablation).
+    drawbar_pull_n : float
+        Fiala mode: a horizontal pull backwards on the body [N], >= 0 (a tractor's implement).
+    drawbar_height_m : float
+        Its height above the road at static equilibrium [m], >= 0.
     """
 
     wheel_radius: bool = False
     horizontal_forces: bool = False
     drive_at_ground: bool = False
     spacing_m: float = 0.005
+    driven_axles: DrivenAxles = DrivenAxles.CG
+    touch_only: bool = True
+    drawbar_pull_n: float = 0.0
+    drawbar_height_m: float = 0.5
 
     def __post_init__(self) -> None:
-        for name in ("wheel_radius", "horizontal_forces", "drive_at_ground"):
+        for name in ("wheel_radius", "horizontal_forces", "drive_at_ground", "touch_only"):
             if not isinstance(getattr(self, name), bool):
                 raise TypeError(f"{name} = {getattr(self, name)!r} is not a bool")
         s = self.spacing_m
         if isinstance(s, bool) or not (isinstance(s, int | float) and math.isfinite(s) and s > 0):
             raise ValueError(f"spacing_m = {s!r} is out of range; allowed: finite and > 0 m")
+        if not isinstance(self.driven_axles, DrivenAxles):
+            raise TypeError(
+                f"driven_axles = {self.driven_axles!r} is not a DrivenAxles; allowed: "
+                f"{', '.join(d.value for d in DrivenAxles)}"
+            )
+        for name in ("drawbar_pull_n", "drawbar_height_m"):
+            x = getattr(self, name)
+            if isinstance(x, bool) or not (
+                isinstance(x, int | float) and math.isfinite(x) and x >= 0
+            ):
+                raise ValueError(f"{name} = {x!r} is out of range; allowed: finite and >= 0")
+
+    def fiala_defaults(self) -> bool:
+        """The Fiala-only switches are at their defaults (as the rig and drive modes need)."""
+        d = DriveOptions()
+        return (self.driven_axles, self.touch_only, self.drawbar_pull_n) == (
+            d.driven_axles,
+            d.touch_only,
+            d.drawbar_pull_n,
+        )
+
+    def drive_defaults(self) -> bool:
+        """The drive-mode switches are off (as the rig and Fiala modes need)."""
+        return not (self.wheel_radius or self.horizontal_forces or self.drive_at_ground)
 
     def to_attrs(self) -> dict:
         """Plain values for result metadata."""
@@ -101,4 +166,8 @@ class DriveOptions:
             "horizontal_forces": self.horizontal_forces,
             "drive_at_ground": self.drive_at_ground,
             "spacing_m": float(self.spacing_m),
+            "driven_axles": self.driven_axles.value,
+            "touch_only": self.touch_only,
+            "drawbar_pull_n": float(self.drawbar_pull_n),
+            "drawbar_height_m": float(self.drawbar_height_m),
         }

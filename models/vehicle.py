@@ -31,6 +31,23 @@ Optional keys and their defaults (used only by the MuJoCo model, never by the li
     axle moves with the body: this mass is *part of* ``body.mass_kg`` and of the inertia about
     the centre of gravity, and the MuJoCo model keeps the totals exactly as in the file.
 
+The tyre of the full multibody model (``Mode.FIALA``, models/tyre/fiala.c), per axle (both
+wheels of the axle together, as the other axle keys):
+
+``front/rear.wheel_inertia_kg_m2`` (default 150 kg m^2)
+    Spin inertia of the axle's wheels about their axle. Two 17.5R25 earthmover wheels (tyre
+    and rim about 300 kg each, radius of gyration about 0.6 R at R = 0.8 m): 2 x 300 x 0.48^2
+    = 138 kg m^2. Part of ``body.pitch_inertia_kg_m2`` like the unsprung mass.
+``front/rear.longitudinal_slip_stiffness_n`` (default 5e5 N)
+    dF_x / d(slip) at zero slip; about 9 times the base vehicle's static axle load of 54 kN,
+    the lower end of what truck and earthmover tyres show (8-20 F_z).
+``front/rear.friction_static``, ``friction_sliding`` (defaults 0.8 and 0.6)
+    Tyre-road friction at zero and at full slip (Fiala: mu falls linearly with the slip);
+    dry gravel or asphalt; sliding <= static.
+``front/rear.rolling_resistance`` (default 0.02)
+    Rolling resistance coefficient f: moment f F_z R against the spin (large radial tyres on
+    firm ground: 0.015-0.03).
+
 Sign convention of the whole package (stated once, here): z is up, pitch phi is positive
 nose-up, the front axle is a distance a ahead of the centre of gravity and the rear axle b
 behind it, so the front tyre's top moves by z + a*phi and the rear by z - b*phi.
@@ -58,6 +75,11 @@ _VEHICLE_DIR = Path(__file__).parent / "vehicles"
 DEFAULT_CG_HEIGHT_M = 1.2
 DEFAULT_WHEEL_RADIUS_M = 0.8
 DEFAULT_UNSPRUNG_MASS_KG = 0.0
+DEFAULT_WHEEL_INERTIA_KG_M2 = 150.0
+DEFAULT_SLIP_STIFFNESS_N = 5e5
+DEFAULT_FRICTION_STATIC = 0.8
+DEFAULT_FRICTION_SLIDING = 0.6
+DEFAULT_ROLLING_RESISTANCE = 0.02
 
 
 class VehicleFileError(ValueError):
@@ -88,6 +110,14 @@ class Axle:
         Loaded wheel radius [m], > 0.
     unsprung_mass_kg : float
         Mass of axle and wheels [kg], >= 0, counted inside the body mass.
+    wheel_inertia_kg_m2 : float
+        Spin inertia of the axle's wheels [kg m^2], > 0, counted inside the pitch inertia.
+    longitudinal_slip_stiffness_n : float
+        Longitudinal force per unit slip at zero slip [N], > 0.
+    friction_static, friction_sliding : float
+        Tyre-road friction coefficient at zero and full slip [1], 0 < sliding <= static.
+    rolling_resistance : float
+        Rolling resistance coefficient [1], >= 0 and < 1.
     """
 
     distance_m: float
@@ -95,6 +125,11 @@ class Axle:
     tyre_damping_n_s_m: float
     wheel_radius_m: float = DEFAULT_WHEEL_RADIUS_M
     unsprung_mass_kg: float = DEFAULT_UNSPRUNG_MASS_KG
+    wheel_inertia_kg_m2: float = DEFAULT_WHEEL_INERTIA_KG_M2
+    longitudinal_slip_stiffness_n: float = DEFAULT_SLIP_STIFFNESS_N
+    friction_static: float = DEFAULT_FRICTION_STATIC
+    friction_sliding: float = DEFAULT_FRICTION_SLIDING
+    rolling_resistance: float = DEFAULT_ROLLING_RESISTANCE
     where: str = field(default="axle", compare=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -104,6 +139,23 @@ class Axle:
         _check_range(w, "tyre_damping_n_s_m", self.tyre_damping_n_s_m, positive=False)
         _check_range(w, "wheel_radius_m", self.wheel_radius_m, positive=True)
         _check_range(w, "unsprung_mass_kg", self.unsprung_mass_kg, positive=False)
+        _check_range(w, "wheel_inertia_kg_m2", self.wheel_inertia_kg_m2, positive=True)
+        _check_range(
+            w, "longitudinal_slip_stiffness_n", self.longitudinal_slip_stiffness_n, positive=True
+        )
+        _check_range(w, "friction_static", self.friction_static, positive=True)
+        _check_range(w, "friction_sliding", self.friction_sliding, positive=True)
+        if self.friction_sliding > self.friction_static:
+            raise VehicleFileError(
+                f"{w}: friction_sliding = {self.friction_sliding!r} is out of range; allowed: "
+                f"<= friction_static = {self.friction_static!r}"
+            )
+        _check_range(w, "rolling_resistance", self.rolling_resistance, positive=False)
+        if not self.rolling_resistance < 1.0:
+            raise VehicleFileError(
+                f"{w}: rolling_resistance = {self.rolling_resistance!r} is out of range; "
+                "allowed: 0 <= rolling_resistance < 1"
+            )
 
 
 @dataclass(frozen=True)
@@ -199,6 +251,11 @@ class Vehicle:
                 "tyre_damping_n_s_m": x.tyre_damping_n_s_m,
                 "wheel_radius_m": x.wheel_radius_m,
                 "unsprung_mass_kg": x.unsprung_mass_kg,
+                "wheel_inertia_kg_m2": x.wheel_inertia_kg_m2,
+                "longitudinal_slip_stiffness_n": x.longitudinal_slip_stiffness_n,
+                "friction_static": x.friction_static,
+                "friction_sliding": x.friction_sliding,
+                "rolling_resistance": x.rolling_resistance,
             }
 
         return {
@@ -226,6 +283,11 @@ _AXLE_REQUIRED = ("distance_m", "tyre_stiffness_n_m", "tyre_damping_n_s_m")
 _AXLE_OPTIONAL = {
     "wheel_radius_m": DEFAULT_WHEEL_RADIUS_M,
     "unsprung_mass_kg": DEFAULT_UNSPRUNG_MASS_KG,
+    "wheel_inertia_kg_m2": DEFAULT_WHEEL_INERTIA_KG_M2,
+    "longitudinal_slip_stiffness_n": DEFAULT_SLIP_STIFFNESS_N,
+    "friction_static": DEFAULT_FRICTION_STATIC,
+    "friction_sliding": DEFAULT_FRICTION_SLIDING,
+    "rolling_resistance": DEFAULT_ROLLING_RESISTANCE,
 }
 
 

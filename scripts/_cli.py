@@ -72,6 +72,21 @@ def positive(unit: str):
     return parse
 
 
+def non_negative(unit: str):
+    """argparse type: a finite number >= 0, in ``unit`` (named in the message)."""
+
+    def parse(text: str) -> float:
+        value = _number(text)
+        if not (math.isfinite(value) and value >= 0.0):
+            what = "is not allowed" if math.isnan(value) else "is out of range"
+            raise argparse.ArgumentTypeError(
+                f"{text!r} {what}; allowed: a finite number >= 0 {unit}".rstrip()
+            )
+        return value
+
+    return parse
+
+
 def at_least(lo: int):
     """argparse type: a whole number >= ``lo``."""
 

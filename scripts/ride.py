@@ -8,6 +8,8 @@ Examples::
     python scripts/ride.py --vehicle v4 --speed 8 --road measured.csv --duration 60
     python scripts/ride.py --vehicle base --write-mjcf base.xml --quick
     python scripts/ride.py --mode drive --wheel-radius --horizontal-forces --road random
+    python scripts/ride.py --mode fiala --driven-axles rear --drawbar-pull 20000 --out f.h5
+    python scripts/ride.py --frequency 1.6 --start ramp --ramp-s 20 --duration 45
 
 Prints a one-line summary (pitch RMS, steady amplitude for harmonic input, share of time
 each tyre was off the ground). ``--quick`` runs 2 s (the CI smoke test).
@@ -21,6 +23,7 @@ from pathlib import Path
 from porpoise.models import (
     DEFAULT_INTEGRATOR,
     DEFAULT_TIMESTEP_S,
+    DrivenAxles,
     DriveOptions,
     Integrator,
     Mode,
@@ -34,7 +37,9 @@ from porpoise.roads import (
     HarmonicRoad,
     MeasuredRoad,
     RandomRoad,
+    Start,
     ride_length_m,
+    started_road,
 )
 from porpoise.scripts import _cli
 from porpoise.sim import DEFAULT_OUTPUT_RATE_HZ, RideConfig, RideDivergedError, run_ride, write_ride
@@ -80,12 +85,43 @@ def _parser() -> _cli.ArgumentParser:
         default=DEFAULT_OUTPUT_RATE_HZ,
         help="output sample rate [Hz]; must divide 1/timestep",
     )
-    p.add_argument("--mode", choices=[m.value for m in Mode], default="rig", help="rig or drive")
+    p.add_argument(
+        "--mode", choices=[m.value for m in Mode], default="rig", help="rig, drive or fiala"
+    )
+    p.add_argument(
+        "--start",
+        choices=[s.value for s in Start],
+        default=Start.ABRUPT.value,
+        help="harmonic road entered abruptly or faded in over --ramp-s (default abrupt)",
+    )
+    p.add_argument(
+        "--ramp-s", type=_cli.positive("s"), default=20.0, help="ramp duration [s] (default 20)"
+    )
     p.add_argument("--wheel-radius", action="store_true", help="drive: rigid-disc contact")
     p.add_argument(
         "--horizontal-forces", action="store_true", help="drive: exact geometry (road normal)"
     )
     p.add_argument("--drive-at-ground", action="store_true", help="drive: speed servo at the road")
+    p.add_argument(
+        "--driven-axles",
+        choices=[d.value for d in DrivenAxles],
+        default=DrivenAxles.CG.value,
+        help="fiala: speed controller torque at front, rear or both wheels, cg servo, or none",
+    )
+    p.add_argument(
+        "--drawbar-pull", type=_cli.non_negative("N"), default=0.0, help="fiala: drawbar pull [N]"
+    )
+    p.add_argument(
+        "--drawbar-height",
+        type=_cli.non_negative("m"),
+        default=DriveOptions().drawbar_height_m,
+        help="fiala: drawbar height above the road [m]",
+    )
+    p.add_argument(
+        "--rig-tyre-law",
+        action="store_true",
+        help="fiala: max(0, k d + c d') instead of the touch-only Fiala law",
+    )
     p.add_argument("--out", type=Path, help="HDF5 file to write")
     p.add_argument("--write-mjcf", type=Path, help="also write the MJCF model to this file")
     p.add_argument("--quick", action="store_true", help="2 s ride (smoke test)")
@@ -96,9 +132,16 @@ def _road(parser, args, wheelbase_m: float):
     """The road and the front wheel's start distance [m]."""
     if args.road == "harmonic":
         if args.wavelength is not None:
-            return HarmonicRoad(args.wavelength, args.amplitude), 0.0
-        freq = args.frequency if args.frequency is not None else 1.79
-        return HarmonicRoad.from_frequency(freq, args.speed, args.amplitude), 0.0
+            road = HarmonicRoad(args.wavelength, args.amplitude)
+        else:
+            freq = args.frequency if args.frequency is not None else 1.79
+            road = HarmonicRoad.from_frequency(freq, args.speed, args.amplitude)
+        return started_road(road, Start(args.start), args.ramp_s, args.speed), 0.0
+    if args.start != Start.ABRUPT.value:
+        parser.error(
+            f"argument --start: {args.start!r} is not allowed with --road {args.road}; "
+            "allowed: --start ramp with the harmonic road"
+        )
     # Roads on [0, L]: the rear wheel starts at 0, the front (a + b) ahead of it.
     if args.road == "random":
         # Long enough for the ride, and for the default band's longest wavelength.
@@ -128,15 +171,29 @@ def main(argv=None) -> int:
     if args.quick:
         args.duration = 2.0
     mode = Mode(args.mode)
-    drive = DriveOptions(
-        wheel_radius=args.wheel_radius,
-        horizontal_forces=args.horizontal_forces,
-        drive_at_ground=args.drive_at_ground,
-    )
-    if mode is Mode.RIG and drive != DriveOptions():
+    with _cli.refuse_bad_values(
+        parser, drawbar_pull_n="--drawbar-pull", drawbar_height_m="--drawbar-height"
+    ):
+        drive = DriveOptions(
+            wheel_radius=args.wheel_radius,
+            horizontal_forces=args.horizontal_forces,
+            drive_at_ground=args.drive_at_ground,
+            driven_axles=DrivenAxles(args.driven_axles),
+            touch_only=not args.rig_tyre_law,
+            drawbar_pull_n=args.drawbar_pull,
+            drawbar_height_m=args.drawbar_height,
+        )
+    drive_switches = not drive.drive_defaults()
+    fiala_switches = not drive.fiala_defaults() or args.drawbar_height != drive.drawbar_height_m
+    if mode is not Mode.DRIVE and drive_switches:
         parser.error(
-            "argument --mode: 'rig' does not take --wheel-radius, --horizontal-forces or "
-            "--drive-at-ground; allowed: --mode drive with them"
+            f"argument --mode: {mode.value!r} does not take --wheel-radius, --horizontal-forces "
+            "or --drive-at-ground; allowed: --mode drive with them"
+        )
+    if mode is not Mode.FIALA and fiala_switches:
+        parser.error(
+            f"argument --mode: {mode.value!r} does not take --driven-axles, --drawbar-pull or "
+            "--rig-tyre-law; allowed: --mode fiala with them"
         )
     for option, path in (("--out", args.out), ("--write-mjcf", args.write_mjcf)):
         if path is not None:

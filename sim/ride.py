@@ -35,6 +35,7 @@ from porpoise.models import (
     Integrator,
     Mode,
     Vehicle,
+    sensor_column,
 )
 from porpoise.roads import Road
 
@@ -74,6 +75,11 @@ DATASET_UNITS = {
     "surface_m": "m",
     "contact_x_m": "m",
     "tyre_fx_n": "N",
+    # Fiala mode only:
+    "tyre_slip": "1",
+    "wheel_torque_n_m": "N m",
+    "wheel_spin_rad_s": "rad/s",
+    "rolling_moment_n_m": "N m",
 }
 #: The datasets every ride has (the rest are its mode's extras).
 COMMON_DATASETS = (
@@ -333,7 +339,7 @@ def run_rides(configs, nthread: int | None = None, initial_states=None) -> list[
     m0 = models[0]
     state0 = _initial_states(inputs, initial_states)
     datas = [mujoco.MjData(m0) for _ in range(nthread)]
-    tyre_cols = [m0.sensor_adr[m0.sensor(f"{s}_tyre_force_n").id] for s in ("front", "rear")]
+    tyre_cols = [sensor_column(m0, f"{s}_tyre_force_n") for s in ("front", "rear")]
     qadr = [m0.joint(j).qposadr[0] for j in ("bounce", "pitch")]
     n_out = c0.n_output
     recorded = np.empty((nb, n_out, m0.nsensordata))  # the sensors at the output samples
@@ -398,30 +404,25 @@ def _initial_states(inputs, given) -> np.ndarray:
 def _result(inp, recorded, t_out, liftoff: LiftOffStats, final_state) -> RideResult:
     """One ride's series from its recorded sensor rows (n_out, nsensordata)."""
     m = inp.model
-    series = {
-        s: recorded[:, m.sensor_adr[m.sensor(s).id]].copy()
-        for s in ("bounce_m", "pitch_rad", "pitch_rate_rad_s")
-        + (("position_m", "speed_m_s", "drive_force_n") if inp.config.mode is Mode.DRIVE else ())
-    }
+
+    def read(name: str) -> np.ndarray:
+        return recorded[:, sensor_column(m, name)].copy()
+
     # Global angular acceleration; the pitch axis is -y, so pitch_acc = -angacc_y.
-    series["pitch_acc_rad_s2"] = -recorded[
-        :, m.sensor_adr[m.sensor("chassis_angacc_rad_s2").id] + 1
-    ]
-    series["tyre_force_n"] = np.column_stack(
-        [recorded[:, m.sensor_adr[m.sensor(f"{s}_tyre_force_n").id]] for s in ("front", "rear")]
-    )
+    pitch_acc = -recorded[:, sensor_column(m, "chassis_angacc_rad_s2") + 1]
+    force = np.column_stack([read("front_tyre_force_n"), read("rear_tyre_force_n")])
     road_m, _ = inp.config.wheel_inputs(t_out)
     return RideResult(
         config=inp.config,
         t_s=t_out.copy(),
-        bounce_m=series["bounce_m"],
-        pitch_rad=series["pitch_rad"],
-        pitch_rate_rad_s=series["pitch_rate_rad_s"],
-        pitch_acc_rad_s2=series["pitch_acc_rad_s2"],
+        bounce_m=read("bounce_m"),
+        pitch_rad=read("pitch_rad"),
+        pitch_rate_rad_s=read("pitch_rate_rad_s"),
+        pitch_acc_rad_s2=pitch_acc,
         road_m=np.asarray(road_m, dtype=float),
-        tyre_force_n=series["tyre_force_n"],
-        in_contact=series["tyre_force_n"] > 0.0,
+        tyre_force_n=force,
+        in_contact=force > 0.0,
         liftoff=liftoff,
         final_state=np.array(final_state),
-        extra=inp.extra(series, t_out),
+        extra=inp.extra(read, t_out),
     )

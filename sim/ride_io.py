@@ -36,7 +36,18 @@ __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "RideFile", "code_version", "read_ri
 
 FORMAT_NAME = "porpoise-ride"
 FORMAT_VERSION = 1
-_TWO_COLUMNS = ("road_m", "tyre_force_n", "in_contact", "surface_m", "contact_x_m", "tyre_fx_n")
+_TWO_COLUMNS = (
+    "road_m",
+    "tyre_force_n",
+    "in_contact",
+    "surface_m",
+    "contact_x_m",
+    "tyre_fx_n",
+    "tyre_slip",
+    "wheel_torque_n_m",
+    "wheel_spin_rad_s",
+    "rolling_moment_n_m",
+)
 
 
 @dataclass(frozen=True)

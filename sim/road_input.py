@@ -36,15 +36,18 @@ import numpy as np
 
 from porpoise.models import (
     SERVO_TIME_CONSTANT_S,
+    SPEED_CONTROL_HZ,
+    DrivenAxles,
     Integrator,
     Mode,
     build_model,
+    static_axle_loads,
     tyre_control,
     tyre_gains,
 )
 from porpoise.roads import WheelContact
 
-__all__ = ["DriveInput", "RigInput", "control_time_s", "road_input"]
+__all__ = ["DriveInput", "FialaInput", "RigInput", "control_time_s", "road_input"]
 
 _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
@@ -98,7 +101,7 @@ class RigInput:
         out[:, self._act] = tyre_control(self.model, h, r)
         return out
 
-    def extra(self, series: dict, t_out: np.ndarray) -> dict:
+    def extra(self, read, t_out: np.ndarray) -> dict:
         """The rig records nothing beyond the common series."""
         return {}
 
@@ -113,16 +116,19 @@ class DriveInput:
         v, opts = config.vehicle, config.drive
         self.config = config
         self.model = build_model(
-            v, config.timestep_s, config.integrator, mode=Mode.DRIVE, drive=opts
+            v, config.timestep_s, config.integrator, mode=config.mode, drive=opts
         )
+        # The Fiala mode always rides the rigid disc with the exact geometry.
+        self.disc = opts.wheel_radius or config.mode is Mode.FIALA
+        self.exact = opts.horizontal_forces or config.mode is Mode.FIALA
         self.control_spec = mujoco.mjtState.mjSTATE_CTRL
-        if opts.horizontal_forces:
+        if self.exact:
             self.control_spec |= mujoco.mjtState.mjSTATE_MOCAP_POS
             self.control_spec |= mujoco.mjtState.mjSTATE_MOCAP_QUAT
         s0, v_ms = config.start_distance_m, config.speed_m_s
         lo = s0 - v.wheelbase_m - v_ms * config.timestep_s
         hi = s0 + v_ms * (config.duration_s + config.timestep_s)
-        radii = [a.wheel_radius_m if opts.wheel_radius else 0.0 for a in (v.front, v.rear)]
+        radii = [a.wheel_radius_m if self.disc else 0.0 for a in (v.front, v.rear)]
         shared = {r: WheelContact(config.road, r, lo, hi, opts.spacing_m) for r in set(radii)}
         self.contacts = [shared[r] for r in radii]
 
@@ -132,45 +138,57 @@ class DriveInput:
         s = c.start_distance_m + c.speed_m_s * np.asarray(time_s, dtype=float)
         return self.contacts[0].at(s), self.contacts[1].at(s - v.wheelbase_m)
 
+    def _width(self) -> int:
+        """Columns of a control row: ctrl, then mocap pos and quat (2 x 3, 2 x 4)."""
+        return self.model.nu + (14 if self.exact else 0)
+
     def controls(self, time_s) -> np.ndarray:
         """Per-step rows [ctrl (nu), mocap_pos (2 x 3), mocap_quat (2 x 4)], or [ctrl]."""
         c, model = self.config, self.model
         t = np.asarray(time_s, dtype=float)
-        horizontal = c.drive.horizontal_forces
-        out = np.zeros((t.size, model.nu + (14 if horizontal else 0)))
+        out = np.zeros((t.size, self._width()))
         out[:, model.actuator("drive").id] = c.speed_m_s  # rate of the servo's target
-        front, rear = self.paths(t)
-        tyres = [model.actuator(f"{s}_tyre").id for s in ("front", "rear")]
-        if not horizontal:
-            surface = np.column_stack([front.surface_m, rear.surface_m])
-            rate = c.speed_m_s * np.column_stack([front.slope, rear.slope])
+        paths = self.paths(t)
+        if not self.exact:
+            tyres = [model.actuator(f"{s}_tyre").id for s in ("front", "rear")]
+            surface = np.column_stack([p.surface_m for p in paths])
+            rate = c.speed_m_s * np.column_stack([p.slope for p in paths])
             out[:, tyres] = tyre_control(model, surface, rate)
             return out
-        _, damping = tyre_gains(model)
-        sides = zip(("front", "rear"), tyres, damping, (front, rear), strict=True)
-        for side, col, damp, path in sides:
+        for j, (side, path) in enumerate(zip(("front", "rear"), paths, strict=True)):
             nx, nz = path.normal
-            out[:, col] = damp * c.speed_m_s * (nx + nz * path.slope)
             mid = model.body(f"{side}_contact").mocapid[0]
             px, pz = path.contact_m
             pos = model.nu + 3 * mid
             out[:, pos] = px
             out[:, pos + 2] = pz
-            # Rotation about y by beta takes the frame's z axis to (sin beta, 0, cos beta) = n.
+            # Rotation about y by beta takes the frame's z axis to (sin beta, 0, cos beta) = n
+            # and its x axis to the road tangent (cos beta, 0, -sin beta).
             half = 0.5 * np.arctan2(nx, nz)
             quat = model.nu + 6 + 4 * mid
             out[:, quat] = np.cos(half)
             out[:, quat + 2] = np.sin(half)
+            self._contact_rate(out, j, side, c.speed_m_s * (nx + nz * path.slope))
         return out
+
+    def _contact_rate(self, out: np.ndarray, j: int, side: str, normal_rate_m_s) -> None:
+        """Feed the contact point's normal velocity n . v_P: as c n . v_P on the tyre's ctrl."""
+        _, damping = tyre_gains(self.model)
+        out[:, self.model.actuator(f"{side}_tyre").id] = damping[j] * normal_rate_m_s
+
+    def _start(self, d) -> None:
+        """At rest vertically on the effective road at t = 0, the carriage at V."""
+        c, v, model = self.config, self.config.vehicle, self.model
+        front, rear = self.paths(np.zeros(1))
+        d.qpos[model.joint("drive").qposadr[0]] = c.start_distance_m - v.a
+        d.qvel[model.joint("drive").dofadr[0]] = c.speed_m_s
+        _at_rest_on(model, d, (float(front.surface_m[0]), float(rear.surface_m[0])), v)
 
     def initial_state(self) -> np.ndarray:
         """At rest vertically on the effective road at t = 0, the carriage at V."""
         c, v, model = self.config, self.config.vehicle, self.model
-        front, rear = self.paths(np.zeros(1))
         d = mujoco.MjData(model)
-        d.qpos[model.joint("drive").qposadr[0]] = c.start_distance_m - v.a
-        d.qvel[model.joint("drive").dofadr[0]] = c.speed_m_s
-        _at_rest_on(model, d, (float(front.surface_m[0]), float(rear.surface_m[0])), v)
+        self._start(d)
         # Length of the servo's transmission at t = 0: x, or x + h phi at the ground point.
         length = c.start_distance_m - v.a
         if c.drive.drive_at_ground:
@@ -180,28 +198,93 @@ class DriveInput:
         d.act[act] = length + 4.0 * SERVO_TIME_CONSTANT_S * c.speed_m_s
         return _state(model, d)
 
-    def extra(self, series: dict, t_out: np.ndarray) -> dict:
-        """The drive mode's own series (units in porpoise.sim.DATASET_UNITS)."""
-        c, v = self.config, self.config.vehicle
+    def _travel(self, read, t_out: np.ndarray) -> dict:
+        """What every travelling mode records: carriage, drive force, contact geometry."""
         paths = self.paths(t_out)
+        return {
+            "position_m": read("position_m"),
+            "speed_m_s": read("speed_m_s"),
+            "drive_force_n": read("drive_force_n"),
+            "surface_m": np.column_stack([p.surface_m for p in paths]),
+            "contact_x_m": np.column_stack([p.contact_m[0] for p in paths]),
+        }
+
+    def extra(self, read, t_out: np.ndarray) -> dict:
+        """The drive mode's own series (units in porpoise.sim.DATASET_UNITS); ``read(name)``
+        gives a recorded quantity (:func:`porpoise.models.sensor_column`) at the outputs."""
+        c, v = self.config, self.config.vehicle
         road_m, _ = c.wheel_inputs(t_out)
-        bounce, pitch = series["bounce_m"], series["pitch_rad"]
+        bounce, pitch = read("bounce_m"), read("pitch_rad")
         cg_z = v.cg_height_m + bounce
         # Line of action: the centre of gravity, or the point cg_height_m below it (ground).
         point_z = cg_z - v.cg_height_m * np.cos(pitch) if c.drive.drive_at_ground else cg_z
-        force = series["tyre_force_n"]
-        nx = np.column_stack([p.normal[0] for p in paths])
-        return {
-            "position_m": series["position_m"],
-            "speed_m_s": series["speed_m_s"],
-            "drive_force_n": series["drive_force_n"],
+        force = np.column_stack([read("front_tyre_force_n"), read("rear_tyre_force_n")])
+        nx = np.column_stack([p.normal[0] for p in self.paths(t_out)])
+        return self._travel(read, t_out) | {
             "drive_height_m": point_z - road_m.mean(axis=1),
-            "surface_m": np.column_stack([p.surface_m for p in paths]),
-            "contact_x_m": np.column_stack([p.contact_m[0] for p in paths]),
-            "tyre_fx_n": force * nx if c.drive.horizontal_forces else np.zeros_like(force),
+            "tyre_fx_n": force * nx if self.exact else np.zeros_like(force),
         }
 
 
-def road_input(config) -> RigInput | DriveInput:
+class FialaInput(DriveInput):
+    """The full multibody model: rolling wheels on Fiala tyres at the disc contact on the exact
+    road (:mod:`porpoise.models.tyre`). The road reaches the plugin as the contact frames
+    (mocap) and the contact points' normal velocities (userdata); the drive actuator's ctrl
+    is V, the rate of the speed controller's target."""
+
+    def __init__(self, config):
+        super().__init__(config)
+        self.control_spec |= mujoco.mjtState.mjSTATE_USERDATA
+
+    def _width(self) -> int:
+        return super()._width() + self.model.nuserdata
+
+    def _contact_rate(self, out: np.ndarray, j: int, side: str, normal_rate_m_s) -> None:
+        out[:, self.model.nu + 14 + j] = normal_rate_m_s  # userdata[j]
+
+    def initial_state(self) -> np.ndarray:
+        """At rest vertically on the road at t = 0, rolling at V; the controller's target
+        preloaded with the steady resistance (rolling resistance and drawbar pull), so the
+        ride starts in equilibrium on a flat road."""
+        c, v, model = self.config, self.config.vehicle, self.model
+        d = mujoco.MjData(model)
+        self._start(d)
+        for side, axle in (("front", v.front), ("rear", v.rear)):
+            d.qvel[model.joint(f"{side}_spin").dofadr[0]] = c.speed_m_s / axle.wheel_radius_m
+        loads = static_axle_loads(v)
+        resistance = c.drive.drawbar_pull_n + (
+            v.front.rolling_resistance * loads.front_n + v.rear.rolling_resistance * loads.rear_n
+        )
+        x0 = c.start_distance_m - v.a
+        act = model.actuator_actadr[model.actuator("drive").id]
+        if c.drive.driven_axles is DrivenAxles.CG:
+            kp = model.actuator("drive").gainprm[0]
+            d.act[act] = x0 + 4.0 * SERVO_TIME_CONSTANT_S * c.speed_m_s + resistance / kp
+        elif c.drive.driven_axles is DrivenAxles.NONE:
+            d.act[act] = x0
+        else:
+            w = 2.0 * np.pi * SPEED_CONTROL_HZ
+            d.act[act] = x0 + resistance / (v.m * w * w)  # F = ki (x_target - x)
+        return _state(model, d)
+
+    def extra(self, read, t_out: np.ndarray) -> dict:
+        """The Fiala mode's own series (units in porpoise.sim.DATASET_UNITS)."""
+        pair = lambda name: np.column_stack([read(f"front_{name}"), read(f"rear_{name}")])  # noqa: E731
+        out = self._travel(read, t_out)
+        if self.config.drive.driven_axles not in (DrivenAxles.CG, DrivenAxles.NONE):
+            out["drive_force_n"] = read("wheel_drive_force_n")
+        # The wheels' angular velocity about their axle: the hinge's relative to the body plus
+        # the body's (pitch is about -y, spin about +y).
+        spin = pair("spin_rad_s") - read("pitch_rate_rad_s")[:, None]
+        return out | {
+            "tyre_fx_n": pair("tyre_fx_n"),
+            "tyre_slip": pair("slip"),
+            "wheel_torque_n_m": pair("wheel_torque_n_m"),
+            "wheel_spin_rad_s": spin,
+            "rolling_moment_n_m": pair("rolling_moment_n_m"),
+        }
+
+
+def road_input(config) -> RigInput | DriveInput | FialaInput:
     """The road input of a ride's mode."""
-    return DriveInput(config) if config.mode is Mode.DRIVE else RigInput(config)
+    return {Mode.RIG: RigInput, Mode.DRIVE: DriveInput, Mode.FIALA: FialaInput}[config.mode](config)

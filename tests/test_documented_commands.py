@@ -233,7 +233,11 @@ def check_ride_file(path: Path, *, mode: str = "RIG", drive: dict | None = None,
     ride = read_ride(path)
     cfg = ride.config
     assert cfg["mode"] == mode
-    switches = {k: v for k, v in cfg["drive_options"].items() if isinstance(v, bool)}
+    switches = {
+        k: v
+        for k, v in cfg["drive_options"].items()
+        if k in ("wheel_radius", "horizontal_forces", "drive_at_ground")
+    }
     assert switches == (drive or dict.fromkeys(switches, False))
     for key, value in expect.items():
         assert cfg[key] == pytest.approx(value), key

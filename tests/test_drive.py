@@ -190,6 +190,10 @@ def test_switches_recorded_and_rig_default():
         "horizontal_forces": True,
         "drive_at_ground": True,
         "spacing_m": 0.005,
+        "driven_axles": "cg",
+        "touch_only": True,
+        "drawbar_pull_n": 0.0,
+        "drawbar_height_m": 0.5,
     }
     with pytest.raises(TypeError, match="wheel_radius"):
         DriveOptions(wheel_radius=1)

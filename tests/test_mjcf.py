@@ -164,10 +164,11 @@ def test_free_vibration_frequencies(name):
 def test_one_sensor_list_for_every_mode(base, mode):
     model = build_model(base, mode=mode)
     names = tuple(model.sensor(i).name for i in range(model.nsensor))
-    assert names == tuple(s.name for s in SENSORS if mode is Mode.DRIVE or not s.drive_only)
+    assert names == tuple(s.name for s in SENSORS if mode in s.modes)
     assert names == element_names(mode)["sensor"]
-    k, c = tyre_gains(model)
-    assert list(k) == [base.k1, base.k2] and list(c) == [base.c1, base.c2]
+    if mode is not Mode.FIALA:  # the Fiala mode's tyres are its plugin's
+        k, c = tyre_gains(model)
+        assert list(k) == [base.k1, base.k2] and list(c) == [base.c1, base.c2]
 
 
 def test_rig_refuses_drive_switches(base):

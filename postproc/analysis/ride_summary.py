@@ -7,6 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from porpoise.roads import RampedRoad
+
 from .steady_state import SineFit, SteadyStateError, fit_steady_sine, settling_time_s
 
 __all__ = ["RideSummary", "summarize_ride"]
@@ -64,7 +66,10 @@ def summarize_ride(result) -> RideSummary:
     cfg = result.config
     pitch = np.asarray(result.pitch_rad)
     steady, note = None, "not a harmonic road"
-    freq = getattr(cfg.road, "input_frequency_hz", None)
+    road, ramp_s = cfg.road, 0.0
+    if isinstance(road, RampedRoad):  # the transient starts when the ramp ends
+        road, ramp_s = road.road, road.ramp_m / cfg.speed_m_s
+    freq = getattr(road, "input_frequency_hz", None)
     if freq is not None:
         f_hz = float(freq(cfg.speed_m_s))
         try:
@@ -72,7 +77,7 @@ def summarize_ride(result) -> RideSummary:
                 result.t_s,
                 pitch,
                 f_hz,
-                settling_time_s(cfg.vehicle, f_hz),
+                ramp_s + settling_time_s(cfg.vehicle, f_hz),
                 convergence_rtol=math.inf,
             )
             note = ""

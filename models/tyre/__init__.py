@@ -1,0 +1,27 @@
+"""The Fiala tyre of the full multibody model (``Mode.FIALA``): a native MuJoCo plugin.
+
+- ``fiala.c``: the plugin ``porpoise.fiala`` (C, MuJoCo's plugin API): per vehicle, the
+  touch-only normal force, the longitudinal slip force, rolling resistance, the PI speed
+  controller at the driven wheels and the drawbar pull, evaluated at every force evaluation
+  (each RK4 stage), and a sensor of what it applied.
+- :func:`load_plugin` builds it once per MuJoCo version into a cache folder with the system's C
+  compiler and loads it; :func:`plugin_config` writes the MJCF attributes of one vehicle.
+"""
+
+from .fiala import (
+    PLUGIN_NAME,
+    SENSOR_COLUMNS,
+    TyrePluginError,
+    load_plugin,
+    plugin_config,
+    plugin_library,
+)
+
+__all__ = [
+    "PLUGIN_NAME",
+    "SENSOR_COLUMNS",
+    "TyrePluginError",
+    "load_plugin",
+    "plugin_config",
+    "plugin_library",
+]

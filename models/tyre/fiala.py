@@ -1,0 +1,196 @@
+"""Building, loading and configuring the ``porpoise.fiala`` MuJoCo plugin (``fiala.c``).
+
+Why a native plugin. The Fiala tyre's laws are not expressible by MuJoCo's own elements: the
+normal force acts only while the tyre is compressed (an affine actuator clamped to >= 0 still
+pushes on a fast landing, before the tyre touches), the slip force is a saturating function of
+the slip ratio and of the normal force, and the drive torque at the wheels follows the speed
+error of another joint. Computed in Python once per step and fed as controls, these forces are
+held over the step (RK4 drops to first order in them, and a stiff slip law at 1 m/s is then
+unstable) and a Python loop per step costs 10-50 times the native step. The plugin is
+evaluated inside every RK4 stage at native speed, keeps the rollouts multi-threaded and
+needs no Python per step (measured in docs/fiala_mode.md and benchmarks/bench_ride.py).
+
+The library is compiled once per source and MuJoCo version with the system's C compiler
+(``CC``, else ``cc``) against the headers MuJoCo's wheel ships, into
+``$PORPOISE_CACHE`` (default ``~/.cache/porpoise``), through a temporary name and an atomic
+rename (parallel workers may race to build it).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import mujoco
+
+__all__ = [
+    "PLUGIN_NAME",
+    "SENSOR_COLUMNS",
+    "TyrePluginError",
+    "load_plugin",
+    "plugin_config",
+    "plugin_library",
+]
+
+PLUGIN_NAME = "porpoise.fiala"
+_SOURCE = Path(__file__).with_name("fiala.c")
+
+#: Columns of the plugin's sensor ``<prefix>tyres`` (dimension 11), in order, with units.
+SENSOR_COLUMNS = (
+    ("front_tyre_force_n", "N"),
+    ("rear_tyre_force_n", "N"),
+    ("front_tyre_fx_n", "N"),
+    ("rear_tyre_fx_n", "N"),
+    ("front_slip", "1"),
+    ("rear_slip", "1"),
+    ("front_wheel_torque_n_m", "N m"),
+    ("rear_wheel_torque_n_m", "N m"),
+    ("wheel_drive_force_n", "N"),
+    ("front_rolling_moment_n_m", "N m"),
+    ("rear_rolling_moment_n_m", "N m"),
+)
+
+# Slip ratio denominator floor [m/s]: below it the slip is the slip velocity over v_low, so
+# the law stays finite at standstill (every ride here runs at >= 1 m/s).
+_V_LOW_M_S = 0.5
+# Spin rate scale of the rolling-resistance moment's sign [rad/s]: tanh(w / w_eps) keeps it
+# continuous through zero spin (a rolling wheel at 1 m/s spins at > 1 rad/s).
+_W_EPS_RAD_S = 0.05
+
+_loaded: set[Path] = set()
+
+
+class TyrePluginError(RuntimeError):
+    """The Fiala tyre plugin could not be built or loaded (the message says what to install)."""
+
+
+def _cache_dir() -> Path:
+    return Path(os.environ.get("PORPOISE_CACHE", Path.home() / ".cache" / "porpoise"))
+
+
+def plugin_library() -> Path:
+    """Path of the compiled plugin for this source and MuJoCo version (built if missing).
+
+    Raises
+    ------
+    TyrePluginError
+        If no C compiler is found or the build fails.
+    """
+    source = _SOURCE.read_bytes()
+    tag = hashlib.sha256(source + mujoco.__version__.encode()).hexdigest()[:12]
+    target = _cache_dir() / f"libporpoise_fiala_{tag}.so"
+    if target.exists():
+        return target
+    mj_dir = Path(mujoco.__file__).parent
+    libs = sorted(mj_dir.glob("libmujoco.so*"))
+    cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+    if cc is None or not libs:
+        raise TyrePluginError(
+            "Mode.FIALA needs a C compiler to build its tyre plugin once (none found: set CC "
+            "or install gcc, e.g. apt-get install gcc)"
+        )
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=target.name + ".", suffix=".tmp", dir=target.parent)
+    os.close(fd)
+    cmd = [
+        cc,
+        "-O2",
+        "-std=c99",
+        "-shared",
+        "-fPIC",
+        f"-I{mj_dir / 'include'}",
+        str(_SOURCE),
+        "-o",
+        tmp,
+        str(libs[0]),
+        f"-Wl,-rpath,{mj_dir}",
+        "-lm",
+    ]
+    try:
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+        if proc.returncode != 0:
+            raise TyrePluginError(
+                f"building the Fiala tyre plugin failed ({' '.join(cmd)}): {proc.stderr.strip()}"
+            )
+        os.replace(tmp, target)
+    finally:
+        Path(tmp).unlink(missing_ok=True)
+    return target
+
+
+def load_plugin() -> None:
+    """Build (once) and load the plugin into this process (idempotent)."""
+    path = plugin_library()
+    if path in _loaded:
+        return
+    mujoco.mj_loadPluginLibrary(str(path))
+    _loaded.add(path)
+
+
+def plugin_config(vehicle, options, loads, userdata_adr: int, prefix: str = "") -> dict:
+    """The plugin instance's attributes for one vehicle, as strings.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    options : DriveOptions
+        ``driven_axles``, ``touch_only``, ``drawbar_pull_n``, ``drawbar_height_m``.
+    loads : AxleLoads
+        Static axle loads [N] (the tyres' preload).
+    userdata_adr : int
+        First of the vehicle's two userdata slots: the contact points' normal velocities.
+    prefix : str
+        Name prefix of the vehicle's elements.
+    """
+    from ..mjcf_options import SPEED_CONTROL_HZ, DrivenAxles
+
+    w = 2.0 * 3.141592653589793 * SPEED_CONTROL_HZ
+    drive = {
+        DrivenAxles.CG: 0,
+        DrivenAxles.NONE: 0,
+        DrivenAxles.FRONT: 1,
+        DrivenAxles.REAR: 2,
+        DrivenAxles.BOTH: 3,
+    }
+    total = loads.front_n + loads.rear_n
+    shares = {
+        DrivenAxles.CG: (0.0, 0.0),
+        DrivenAxles.NONE: (0.0, 0.0),
+        DrivenAxles.FRONT: (1.0, 0.0),
+        DrivenAxles.REAR: (0.0, 1.0),
+        DrivenAxles.BOTH: (loads.front_n / total, loads.rear_n / total),
+    }[options.driven_axles]
+    out = {
+        "prefix": prefix,
+        "userdata_adr": str(userdata_adr),
+        "touch_only": "1" if options.touch_only else "0",
+        "drive": str(drive[options.driven_axles]),
+        "v_low": repr(_V_LOW_M_S),
+        "w_eps": repr(_W_EPS_RAD_S),
+        "kp": repr(vehicle.m * 2.0 * w),
+        "ki": repr(vehicle.m * w * w),
+        "drawbar_n": repr(float(options.drawbar_pull_n)),
+        "drawbar_height_m": repr(float(options.drawbar_height_m)),
+        "cg_height_m": repr(float(vehicle.cg_height_m)),
+        "rear_distance_m": repr(float(vehicle.b)),
+    }
+    for side, axle, load, share in (
+        ("front", vehicle.front, loads.front_n, shares[0]),
+        ("rear", vehicle.rear, loads.rear_n, shares[1]),
+    ):
+        out |= {
+            f"k_{side}": repr(axle.tyre_stiffness_n_m),
+            f"c_{side}": repr(axle.tyre_damping_n_s_m),
+            f"load_{side}": repr(float(load)),
+            f"radius_{side}": repr(axle.wheel_radius_m),
+            f"slip_{side}": repr(axle.longitudinal_slip_stiffness_n),
+            f"mu_s_{side}": repr(axle.friction_static),
+            f"mu_k_{side}": repr(axle.friction_sliding),
+            f"rr_{side}": repr(axle.rolling_resistance),
+            f"share_{side}": repr(float(share)),
+        }
+    return out

@@ -1,0 +1,224 @@
+"""The full multibody model (Mode.FIALA): rolling wheels on Fiala tyres, driven by torque.
+
+Checked against drive mode in the limit the tyre reduces to it, against closed forms of the
+rigid body on rolling wheels (pitch response, drawbar load transfer, steady slip, coast-down)
+and against an independent multibody engine's lift-off case; and for robustness (1 m/s, a
+1 s flight)."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from test_drive import CASES, _exact_pitch_amplitude
+
+from porpoise.models import (
+    DrivenAxles,
+    DriveOptions,
+    Mode,
+    build_model,
+    element_names,
+    load_vehicle,
+    slowest_time_constant_s,
+    static_axle_loads,
+)
+from porpoise.postproc import fit_steady_sine
+from porpoise.roads import HarmonicRoad, RandomRoad
+from porpoise.sim import RideConfig, read_ride, run_ride, run_rides, write_ride
+
+EXACT = DriveOptions(wheel_radius=True, horizontal_forces=True)
+
+
+@pytest.fixture(scope="module")
+def base():
+    return load_vehicle("base")
+
+
+def _axles(vehicle, **kw):
+    return dataclasses.replace(
+        vehicle,
+        front=dataclasses.replace(vehicle.front, **kw),
+        rear=dataclasses.replace(vehicle.rear, **kw),
+    )
+
+
+def _ideal(vehicle):
+    """Rolling without slip, spin inertia or rolling resistance: the drive mode's physics."""
+    return _axles(
+        vehicle, wheel_inertia_kg_m2=1.0, longitudinal_slip_stiffness_n=5e6, rolling_resistance=0.0
+    )
+
+
+def _amp(r, f, settle_s):
+    return fit_steady_sine(r.t_s, r.pitch_rad, f, settle_s, convergence_rtol=math.inf).amplitude
+
+
+def test_names_mass_and_static_equilibrium(base):
+    m = build_model(base, mode=Mode.FIALA)
+    import mujoco
+
+    names = element_names(Mode.FIALA)
+    for kind, obj, n in (
+        ("body", mujoco.mjtObj.mjOBJ_BODY, m.nbody),
+        ("joint", mujoco.mjtObj.mjOBJ_JOINT, m.njnt),
+        ("sensor", mujoco.mjtObj.mjOBJ_SENSOR, m.nsensor),
+    ):
+        assert tuple(mujoco.mj_id2name(m, obj, i) for i in range(n)) == names[kind], kind
+    d = mujoco.MjData(m)
+    d.mocap_pos[:] = [[base.a, 0, 0], [-base.b, 0, 0]]
+    mujoco.mj_forward(m, d)
+    # Totals as the file: m in x and z, J about the CG (the wheels' spin inertia inside it).
+    full = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, full)
+    assert full[1, 1] == pytest.approx(base.m, rel=1e-12)
+    assert full[2, 2] == pytest.approx(base.J, rel=1e-12)
+    assert full[3, 3] == pytest.approx(base.front.wheel_inertia_kg_m2, rel=1e-12)
+    # At rest on a flat road: static equilibrium, tyre loads the file's.
+    assert np.max(np.abs(d.qacc[1:3])) < 1e-9
+    tyres = d.sensordata[m.sensor_adr[m.sensor("tyres").id] :][:2]
+    loads = static_axle_loads(base)
+    assert tyres == pytest.approx([loads.front_n, loads.rear_n], rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("f", "speed", "amp"), [(1.79, 12.0, 0.015), *[(f, v, 1e-3) for f, v in CASES]]
+)
+def test_stiff_slip_without_gate_equals_drive_mode(base, f, speed, amp):
+    # The Fiala tyre with the rig's law (gate off), rolling without slip, negligible spin
+    # inertia and no rolling resistance is the drive mode with exact geometry: measured
+    # within 1.6e-4 (the slip stiffness's residual compliance and the 1 kg m^2 spins).
+    road = HarmonicRoad.from_frequency(f, speed, amp)
+    kw = dict(stats_start_s=10.0)
+    drv = run_ride(RideConfig(base, road, speed, 24.0, 200.0, mode=Mode.DRIVE, drive=EXACT, **kw))
+    full = run_ride(
+        RideConfig(
+            _ideal(base), road, speed, 24.0, 200.0, mode=Mode.FIALA,
+            drive=DriveOptions(touch_only=False), **kw,
+        )
+    )  # fmt: skip
+    assert _amp(full, f, 10.0) == pytest.approx(_amp(drv, f, 10.0), rel=5e-4)
+
+
+@pytest.mark.parametrize(("f", "speed"), CASES)
+def test_small_amplitude_against_the_closed_form(base, f, speed):
+    # 1 mm, rolling without slip: the first-order closed form with the m g (h - R) pitch term
+    # and the slope moment (tests/test_drive.py). Measured 5e-4 at 1.8 Hz and 15 m/s (second
+    # order of the 1 mm input, as in drive mode); the bound is the issue's 0.1 %.
+    r = run_ride(
+        RideConfig(_ideal(base), HarmonicRoad.from_frequency(f, speed, 1e-3), speed, 16.0, 100.0,
+                   mode=Mode.FIALA)
+    )  # fmt: skip
+    exact = _exact_pitch_amplitude(base, f, speed, True) * 1e-3
+    assert _amp(r, f, 8.0) == pytest.approx(exact, rel=1e-3)
+
+
+@pytest.mark.parametrize(("f", "speed"), [(1.0, 2.0), (0.5, 5.0)])
+def test_spin_inertia_leaves_the_pitch_inertia(base, f, speed):
+    # Rolling wheels do not turn with the body: their spin follows the wheel centre's speed
+    # along the road, V + (h - R) phi', so the pitch inertia the road sees is
+    # J - sum I_w (1 - ((h - R) / R)^2). Below the resonances that is the whole effect
+    # (measured 4e-6 and 4e-5; near them the rolling radius's variation with the deflection
+    # adds spin accelerations of the same order, 1-2 %, which this closed form omits).
+    v = _axles(base, rolling_resistance=0.0)
+    h = v.cg_height_m
+    dj = sum(
+        a.wheel_inertia_kg_m2 * (1 - ((h - a.wheel_radius_m) / a.wheel_radius_m) ** 2)
+        for a in (v.front, v.rear)
+    )
+    r = run_ride(
+        RideConfig(v, HarmonicRoad.from_frequency(f, speed, 1e-3), speed, 24.0, 100.0,
+                   mode=Mode.FIALA)
+    )  # fmt: skip
+    j_eff = dataclasses.replace(v, pitch_inertia_kg_m2=v.J - dj)
+    assert _amp(r, f, 12.0) == pytest.approx(
+        _exact_pitch_amplitude(j_eff, f, speed, True) * 1e-3, rel=5e-4
+    )
+
+
+@pytest.mark.parametrize("axles", [DrivenAxles.REAR, DrivenAxles.BOTH])
+def test_drawbar_pull_load_transfer_and_slip(base, axles):
+    # A pull P at height h_d on a flat road, traction at the ground: the rear axle gains
+    # P h_d / (a + b) from the front, the body pitches nose-up by that over both tyres'
+    # stiffness; each driven tyre slips traction / C_s. Measured 0.28 % on both (the pitched
+    # hitch and the tyre forces' tilt: second order) and 1e-7 in slip.
+    v = _axles(base, rolling_resistance=0.0)
+    pull, height = 20_000.0, 0.6
+    opts = DriveOptions(driven_axles=axles, drawbar_pull_n=pull, drawbar_height_m=height)
+    r = run_ride(RideConfig(v, HarmonicRoad(10.0, 0.0), 5.0, 20.0, 100.0, mode=Mode.FIALA,
+                            drive=opts))  # fmt: skip
+    keep = r.t_s > 15.0
+    transfer = pull * height / v.wheelbase_m
+    loads = static_axle_loads(v)
+    fz = r.tyre_force_n[keep].mean(axis=0)
+    assert fz[1] - loads.rear_n == pytest.approx(transfer, rel=5e-3)
+    assert loads.front_n - fz[0] == pytest.approx(transfer, rel=5e-3)
+    pitch = (transfer / v.k1 + transfer / v.k2) / v.wheelbase_m
+    assert r.pitch_rad[keep].mean() == pytest.approx(pitch, rel=5e-3)
+    fx = r.extra["tyre_fx_n"][keep].mean(axis=0)
+    slip = r.extra["tyre_slip"][keep].mean(axis=0)
+    assert fx.sum() == pytest.approx(pull, rel=1e-4)
+    for j, axle in enumerate((v.front, v.rear)):
+        assert slip[j] == pytest.approx(
+            fx[j] / axle.longitudinal_slip_stiffness_n, abs=1e-4 * slip.max()
+        )
+
+
+@pytest.mark.parametrize("rr", [0.02, 0.05])
+def test_coast_down_decelerates_by_rolling_resistance(base, rr):
+    # No drive: the moments f F_z R slow the wheels, the slip force the vehicle:
+    # a = f g m / (m + sum I_w / R^2) (the rotating inertia is 4 % of m here; f g alone
+    # only for light wheels). Measured 2e-4.
+    v = _axles(base, rolling_resistance=rr)
+    opts = DriveOptions(driven_axles=DrivenAxles.NONE)
+    r = run_ride(RideConfig(v, HarmonicRoad(10.0, 0.0), 10.0, 6.0, 100.0, mode=Mode.FIALA,
+                            drive=opts))  # fmt: skip
+    keep = r.t_s > 2.0
+    decel = -np.polyfit(r.t_s[keep], r.extra["speed_m_s"][keep], 1)[0]
+    rotating = sum(a.wheel_inertia_kg_m2 / a.wheel_radius_m**2 for a in (v.front, v.rear))
+    assert decel == pytest.approx(rr * 9.81 * v.m / (v.m + rotating), rel=1e-2)
+
+
+def test_liftoff_case_against_an_independent_engine(base):
+    # 12 m/s, 1.79 Hz, 15 mm, 30 s ride: an independent multibody engine (rigid spheres
+    # rolling on the exact road on touch-only compliant contacts, dt -> 0) gives 30.42 mrad
+    # and the front tyre off 39.5 % of the ride. Its assumptions (rolling without slip,
+    # negligible spin inertia, no rolling resistance) measured 30.45 mrad and 39.51 %; the
+    # file's wheels rolling freely (spin inertia and slip, no resistance) 30.61 and 39.9 %.
+    # The issue's bounds: 1 % and 1.5 points. Fitted after the campaign's settle time.
+    speed, f = 12.0, 1.79
+    settle = math.ceil(10 * (base.wheelbase_m / speed + 7 * slowest_time_constant_s(base))) / 10
+    road = HarmonicRoad.from_frequency(f, speed, 0.015)
+    rides = run_rides(
+        [RideConfig(v, road, speed, 30.0, 200.0, mode=Mode.FIALA)
+         for v in (_ideal(base), _axles(base, rolling_resistance=0.0))]
+    )  # fmt: skip
+    for r in rides:
+        assert _amp(r, f, settle) == pytest.approx(0.03042, rel=0.01)
+        assert abs(r.liftoff.share_off_ground[0] - 0.395) < 0.015
+    # The touch-only law is what moves it from the rig's law (measured -1.1 %).
+    clamp = run_ride(RideConfig(_ideal(base), road, speed, 30.0, 200.0, mode=Mode.FIALA,
+                                drive=DriveOptions(touch_only=False)))  # fmt: skip
+    assert _amp(clamp, f, settle) / _amp(rides[0], f, settle) == pytest.approx(1.011, abs=0.004)
+
+
+def test_slow_ride_and_a_one_second_flight(base, tmp_path):
+    # 1 m/s on the paper's road, both axles driven: no divergence, a finite slip.
+    slow = run_ride(
+        RideConfig(base, RandomRoad.paper(1, length_m=40.0), 1.0, 20.0, 100.0,
+                   start_distance_m=base.wheelbase_m, mode=Mode.FIALA,
+                   drive=DriveOptions(driven_axles=DrivenAxles.BOTH))
+    )  # fmt: skip
+    assert np.all(np.isfinite(slow.pitch_rad)) and np.max(np.abs(slow.extra["tyre_slip"])) < 0.5
+    # 9 cm at 1.25 Hz and 12 m/s throws the rear axle off the road for more than 1 s; in the
+    # air its wheels keep their spin (no force, no rolling resistance, no drive torque).
+    r = run_ride(RideConfig(base, HarmonicRoad.from_frequency(1.25, 12.0, 0.09), 12.0, 12.0,
+                            1000.0, mode=Mode.FIALA))  # fmt: skip
+    assert r.liftoff.longest_flight_s[1] > 1.0
+    off = ~r.in_contact[:, 1]
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], off.astype(int), [0]])))
+    start, end = max(zip(edges[0::2], edges[1::2], strict=True), key=lambda e: e[1] - e[0])
+    spin = r.extra["wheel_spin_rad_s"][start + 1 : end, 1]
+    assert np.ptp(spin) < 1e-9 * np.abs(spin).max()
+    assert np.all(r.extra["tyre_fx_n"][start + 1 : end, 1] == 0.0)
+    back = read_ride(write_ride(tmp_path / "fiala.h5", r))
+    assert back.units["tyre_slip"] == "1" and back.units["wheel_torque_n_m"] == "N m"
