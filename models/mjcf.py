@@ -185,7 +185,7 @@ def element_names(mode: Mode = Mode.RIG, drive: DriveOptions | None = None) -> d
             "geom": ("chassis_box", "front_wheel", "rear_wheel"),
             "site": ("front_contact", "rear_contact", "front_wheel_centre", "rear_wheel_centre"),
             "tendon": (),
-            "actuator": ("drive",),
+            "actuator": ("drive", "slip"),
             "sensor": sensors,
         }
     if mode is Mode.RIG:
@@ -483,6 +483,9 @@ def build_mjcf(
             actuators.append(f'<general name="drive" tendon="drive_point" {servo}/>')
         else:
             actuators.append(f'<general name="drive" joint="drive" {servo}/>')
+        if mode is Mode.FIALA:
+            # The slip states (the plugin's activations); no force of its own.
+            actuators.append('<plugin name="slip" instance="tyres" joint="front_spin" actdim="2"/>')
         # MuJoCo refuses a massless body with a joint: the carriage has a negligible mass.
         world = "\n    ".join(bodies) + (
             '\n    <body name="carriage" pos="0 0 0">'

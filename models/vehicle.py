@@ -41,6 +41,10 @@ wheels of the axle together, as the other axle keys):
 ``front/rear.longitudinal_slip_stiffness_n`` (default 5e5 N)
     dF_x / d(slip) at zero slip; about 9 times the base vehicle's static axle load of 54 kN,
     the lower end of what truck and earthmover tyres show (8-20 F_z).
+``front/rear.longitudinal_relaxation_m`` (default 0.5 m)
+    Relaxation length of the longitudinal slip: the distance rolled over which the slip
+    force builds up (Pacejka's transient slip; of the order of the radius of large tyres:
+    0.3-1 R). It also keeps the slip law smooth at low speed, where slip over speed is stiff.
 ``front/rear.friction_static``, ``friction_sliding`` (defaults 0.8 and 0.6)
     Tyre-road friction at zero and at full slip (Fiala: mu falls linearly with the slip);
     dry gravel or asphalt; sliding <= static.
@@ -77,6 +81,7 @@ DEFAULT_WHEEL_RADIUS_M = 0.8
 DEFAULT_UNSPRUNG_MASS_KG = 0.0
 DEFAULT_WHEEL_INERTIA_KG_M2 = 150.0
 DEFAULT_SLIP_STIFFNESS_N = 5e5
+DEFAULT_RELAXATION_M = 0.5
 DEFAULT_FRICTION_STATIC = 0.8
 DEFAULT_FRICTION_SLIDING = 0.6
 DEFAULT_ROLLING_RESISTANCE = 0.02
@@ -114,6 +119,8 @@ class Axle:
         Spin inertia of the axle's wheels [kg m^2], > 0, counted inside the pitch inertia.
     longitudinal_slip_stiffness_n : float
         Longitudinal force per unit slip at zero slip [N], > 0.
+    longitudinal_relaxation_m : float
+        Relaxation length of the longitudinal slip [m], > 0.
     friction_static, friction_sliding : float
         Tyre-road friction coefficient at zero and full slip [1], 0 < sliding <= static.
     rolling_resistance : float
@@ -127,6 +134,7 @@ class Axle:
     unsprung_mass_kg: float = DEFAULT_UNSPRUNG_MASS_KG
     wheel_inertia_kg_m2: float = DEFAULT_WHEEL_INERTIA_KG_M2
     longitudinal_slip_stiffness_n: float = DEFAULT_SLIP_STIFFNESS_N
+    longitudinal_relaxation_m: float = DEFAULT_RELAXATION_M
     friction_static: float = DEFAULT_FRICTION_STATIC
     friction_sliding: float = DEFAULT_FRICTION_SLIDING
     rolling_resistance: float = DEFAULT_ROLLING_RESISTANCE
@@ -143,6 +151,7 @@ class Axle:
         _check_range(
             w, "longitudinal_slip_stiffness_n", self.longitudinal_slip_stiffness_n, positive=True
         )
+        _check_range(w, "longitudinal_relaxation_m", self.longitudinal_relaxation_m, positive=True)
         _check_range(w, "friction_static", self.friction_static, positive=True)
         _check_range(w, "friction_sliding", self.friction_sliding, positive=True)
         if self.friction_sliding > self.friction_static:
@@ -253,6 +262,7 @@ class Vehicle:
                 "unsprung_mass_kg": x.unsprung_mass_kg,
                 "wheel_inertia_kg_m2": x.wheel_inertia_kg_m2,
                 "longitudinal_slip_stiffness_n": x.longitudinal_slip_stiffness_n,
+                "longitudinal_relaxation_m": x.longitudinal_relaxation_m,
                 "friction_static": x.friction_static,
                 "friction_sliding": x.friction_sliding,
                 "rolling_resistance": x.rolling_resistance,
@@ -285,6 +295,7 @@ _AXLE_OPTIONAL = {
     "unsprung_mass_kg": DEFAULT_UNSPRUNG_MASS_KG,
     "wheel_inertia_kg_m2": DEFAULT_WHEEL_INERTIA_KG_M2,
     "longitudinal_slip_stiffness_n": DEFAULT_SLIP_STIFFNESS_N,
+    "longitudinal_relaxation_m": DEFAULT_RELAXATION_M,
     "friction_static": DEFAULT_FRICTION_STATIC,
     "friction_sliding": DEFAULT_FRICTION_SLIDING,
     "rolling_resistance": DEFAULT_ROLLING_RESISTANCE,

@@ -14,7 +14,14 @@
  *              of MSC.Adams); touch_only = 0: F_z = max(0, k d + c d') (porpoise's rig law,
  *              which can push while the tyre is off the road on a fast landing);
  *   slip       V_x = t.v_W, V_sx = t.(v_W - r w x n), r = n.(W - P) the loaded radius,
- *              w the wheel's angular velocity; kappa = -V_sx / max(|V_x|, v_low);
+ *              w the wheel's angular velocity; the slip kappa is a state (the activation of
+ *              the actuator <prefix>slip, integrated with the rest in every RK4 stage) that
+ *              follows the slip ratio with the relaxation length sigma [m] (Pacejka's transient
+ *              slip, as MSC.Adams' transient Fiala and Project Chrono's):
+ *              sigma kappa' = -V_sx - |V_x| kappa, i.e. kappa -> -V_sx / |V_x| within
+ *              sigma / |V_x| s; at standstill kappa integrates the slip distance (a tread
+ *              spring) instead of dividing by a vanishing speed, so the law stays smooth and
+ *              stable at low speed and with light wheels;
  *   long.      Fiala: mu = mu_s - (mu_s - mu_k) min(|kappa|, 1), kappa_c = mu F_z / (2 C);
  *              F_x = C kappa for |kappa| <= kappa_c, else sign(kappa) (mu F_z -
  *              (mu F_z)^2 / (4 |kappa| C)); 0 while F_z = 0 (airborne: spin kept);
@@ -27,7 +34,9 @@
  * each driven wheel and the reaction to the chassis; drive = 0 leaves the carriage to the
  * native servo. Drawbar: a horizontal force -P at height h_d above the static road level,
  * on the chassis. Sensor (dimension 11): F_z front/rear [N], F_x front/rear [N], kappa
- * front/rear [1], wheel torque front/rear [N m], F_d [N], M_y front/rear [N m].
+ * front/rear [1], wheel torque front/rear [N m], F_d [N], M_y front/rear [N m]. The
+ * instance is attached to the chassis (passive forces), to the actuator <prefix>slip
+ * (actdim 2: the slip states; it applies no force) and to the sensor <prefix>tyres.
  *
  * Units: SI throughout. Written for porpoise (models/tyre/fiala.py builds and loads it).
  */
@@ -41,25 +50,25 @@
 #define NSENSOR 11
 
 static const char* kAttr[] = {
-  "prefix", "userdata_adr", "touch_only", "drive", "v_low", "w_eps",
+  "prefix", "userdata_adr", "touch_only", "drive", "w_eps",
   "k_front", "c_front", "load_front", "radius_front", "slip_front", "mu_s_front", "mu_k_front",
-  "rr_front", "share_front",
+  "rr_front", "share_front", "relax_front",
   "k_rear", "c_rear", "load_rear", "radius_rear", "slip_rear", "mu_s_rear", "mu_k_rear",
-  "rr_rear", "share_rear",
+  "rr_rear", "share_rear", "relax_rear",
   "kp", "ki", "drawbar_n", "drawbar_height_m", "cg_height_m", "rear_distance_m",
 };
 #define NATTR ((int)(sizeof(kAttr) / sizeof(kAttr[0])))
 
 typedef struct {
-  double k, c, load, radius, slip, mu_s, mu_k, rr, share;
+  double k, c, load, radius, slip, mu_s, mu_k, rr, share, relax;
   int contact_mocap, centre_site, wheel_body;
 } Axle;
 
 typedef struct {
   Axle axle[2];
   int userdata_adr, touch_only, drive;
-  double v_low, w_eps, kp, ki, drawbar_n, drawbar_height_m, cg_height_m, rear_distance_m;
-  int chassis_body, drive_joint, drive_actuator, sensor_adr;
+  double w_eps, kp, ki, drawbar_n, drawbar_height_m, cg_height_m, rear_distance_m;
+  int chassis_body, drive_joint, drive_actuator, sensor_adr, slip_actuator, slip_act;
 } Vehicle;
 
 static double attr(const mjModel* m, int instance, const char* name, int* ok) {
@@ -96,7 +105,6 @@ static int init(const mjModel* m, mjData* d, int instance) {
   v->userdata_adr = (int)attr(m, instance, "userdata_adr", &ok);
   v->touch_only = (int)attr(m, instance, "touch_only", &ok);
   v->drive = (int)attr(m, instance, "drive", &ok);
-  v->v_low = attr(m, instance, "v_low", &ok);
   v->w_eps = attr(m, instance, "w_eps", &ok);
   v->kp = attr(m, instance, "kp", &ok);
   v->ki = attr(m, instance, "ki", &ok);
@@ -113,6 +121,7 @@ static int init(const mjModel* m, mjData* d, int instance) {
     a->field = attr(m, instance, key, &ok);
     ATTR(k, "k") ATTR(c, "c") ATTR(load, "load") ATTR(radius, "radius") ATTR(slip, "slip")
     ATTR(mu_s, "mu_s") ATTR(mu_k, "mu_k") ATTR(rr, "rr") ATTR(share, "share")
+    ATTR(relax, "relax")
 #undef ATTR
     char name[64];
     snprintf(name, sizeof(name), "%s_contact", side[i]);
@@ -136,6 +145,16 @@ static int init(const mjModel* m, mjData* d, int instance) {
       v->sensor_adr = m->sensor_adr[s];
     }
   }
+  v->slip_actuator = -1;
+  for (int u = 0; u < m->nu; u++) {
+    if (m->actuator_plugin[u] == instance) v->slip_actuator = u;
+  }
+  if (v->slip_actuator < 0 || m->actuator_actnum[v->slip_actuator] < 2) {
+    mju_warning("porpoise.fiala: needs its actuator (the slip states) with actdim = 2");
+    ok = 0;
+  } else {
+    v->slip_act = m->actuator_actadr[v->slip_actuator];
+  }
   if (ok && v->userdata_adr + 2 > m->nuserdata) {
     mju_warning("porpoise.fiala: userdata_adr %d needs nuserdata >= %d", v->userdata_adr,
                 v->userdata_adr + 2);
@@ -156,9 +175,9 @@ static void destroy(mjData* d, int instance) {
 
 static void reset(const mjModel* m, mjtNum* plugin_state, void* plugin_data, int instance) {}
 
-/* The tyre of axle i: forces and what the sensor reports. */
+/* The tyre of axle i: forces, the slip state's rate and what the sensor reports. */
 typedef struct {
-  double fz, fx, kappa, my, torque, point[3], n[3], t[3];
+  double fz, fx, kappa, kappa_dot, my, torque, point[3], n[3], t[3];
 } Tyre;
 
 static double fiala_fx(const Axle* a, double kappa, double fz) {
@@ -200,8 +219,8 @@ static void tyre(const mjModel* m, const mjData* d, const Vehicle* v, int i, Tyr
   mju_cross(wxn, w, out->n);
   double vx = mju_dot3(out->t, vw);
   double vsx = vx - r * mju_dot3(out->t, wxn);
-  double denom = fabs(vx) > v->v_low ? fabs(vx) : v->v_low;
-  out->kappa = -vsx / denom;
+  out->kappa = d->act[v->slip_act + i];
+  out->kappa_dot = -(vsx + fabs(vx) * out->kappa) / a->relax;
   out->fz = fz;
   out->fx = fiala_fx(a, out->kappa, fz);
   out->my = -a->rr * fz * r * tanh(w[1] / v->w_eps);
@@ -237,6 +256,10 @@ static void compute(const mjModel* m, mjData* d, int instance, int capability_bi
     s[8] = fd;
     return;
   }
+  if (capability_bit == mjPLUGIN_ACTUATOR) {
+    d->actuator_force[v->slip_actuator] = 0.0;  /* a state holder: no force of its own */
+    return;
+  }
   if (capability_bit != mjPLUGIN_PASSIVE) return;
   for (int i = 0; i < 2; i++) {
     const Axle* a = &v->axle[i];
@@ -263,11 +286,20 @@ static void compute(const mjModel* m, mjData* d, int instance, int capability_bi
   }
 }
 
+static void act_dot(const mjModel* m, mjData* d, int instance) {
+  Vehicle* v = (Vehicle*)d->plugin_data[instance];
+  for (int i = 0; i < 2; i++) {
+    Tyre ty;
+    tyre(m, d, v, i, &ty);
+    d->act_dot[v->slip_act + i] = ty.kappa_dot;
+  }
+}
+
 mjPLUGIN_LIB_INIT(porpoise_fiala) {
   mjpPlugin p;
   mjp_defaultPlugin(&p);
   p.name = "porpoise.fiala";
-  p.capabilityflags |= mjPLUGIN_PASSIVE | mjPLUGIN_SENSOR;
+  p.capabilityflags |= mjPLUGIN_PASSIVE | mjPLUGIN_SENSOR | mjPLUGIN_ACTUATOR;
   p.needstage = mjSTAGE_VEL;
   p.nattribute = NATTR;
   p.attributes = kAttr;
@@ -277,5 +309,6 @@ mjPLUGIN_LIB_INIT(porpoise_fiala) {
   p.destroy = destroy;
   p.reset = reset;
   p.compute = compute;
+  p.actuator_act_dot = act_dot;
   mjp_registerPlugin(&p);
 }

@@ -54,9 +54,6 @@ SENSOR_COLUMNS = (
     ("rear_rolling_moment_n_m", "N m"),
 )
 
-# Slip ratio denominator floor [m/s]: below it the slip is the slip velocity over v_low, so
-# the law stays finite at standstill (every ride here runs at >= 1 m/s).
-_V_LOW_M_S = 0.5
 # Spin rate scale of the rolling-resistance moment's sign [rad/s]: tanh(w / w_eps) keeps it
 # continuous through zero spin (a rolling wheel at 1 m/s spins at > 1 rad/s).
 _W_EPS_RAD_S = 0.05
@@ -169,7 +166,6 @@ def plugin_config(vehicle, options, loads, userdata_adr: int, prefix: str = "") 
         "userdata_adr": str(userdata_adr),
         "touch_only": "1" if options.touch_only else "0",
         "drive": str(drive[options.driven_axles]),
-        "v_low": repr(_V_LOW_M_S),
         "w_eps": repr(_W_EPS_RAD_S),
         "kp": repr(vehicle.m * 2.0 * w),
         "ki": repr(vehicle.m * w * w),
@@ -192,5 +188,6 @@ def plugin_config(vehicle, options, loads, userdata_adr: int, prefix: str = "") 
             f"mu_k_{side}": repr(axle.friction_sliding),
             f"rr_{side}": repr(axle.rolling_resistance),
             f"share_{side}": repr(float(share)),
+            f"relax_{side}": repr(axle.longitudinal_relaxation_m),
         }
     return out
