@@ -9,12 +9,19 @@ A campaign file (``campaigns/paper.toml`` is the embedded default)::
     output_rate_hz = 100.0              # rate of the stored time series
     timestep_s = 0.001                  # MuJoCo step
     integrator = "RK4"                  # or "Euler", "implicitfast" (porpoise.models.Integrator)
-    mode = "rig"                        # optional: or "drive" (docs/drive_mode.md)
+    mode = "rig"                        # optional: or "drive" (docs/drive_mode.md), or
+                                        #   "fiala" (docs/fiala_mode.md)
+    # models = ["rig", "fiala"]         # or several, instead of mode: the same roads on each
 
-    [drive]                             # optional, only with mode = "drive"; all default false
-    wheel_radius = false                # rigid-disc contact (geometric filtering)
-    horizontal_forces = false           # exact geometry: force along the road normal
-    drive_at_ground = false             # speed servo at the road, not at the CG
+    [drive]                             # optional, with a travelling mode among them
+    wheel_radius = false                # drive: rigid-disc contact (geometric filtering)
+    horizontal_forces = false           # drive: exact geometry, force along the road normal
+    drive_at_ground = false             # drive: speed servo at the road, not at the CG
+    driven_axles = "cg"                 # fiala: "front", "rear", "both" (torque at the
+                                        #   wheels), "cg" (servo) or "none" (coasting)
+    touch_only = true                   # fiala: the Fiala normal force (false: the rig's law)
+    drawbar_pull_n = 0.0                # fiala: a drawbar pull [N] ...
+    drawbar_height_m = 0.5              #   ... at this height above the road [m]
 
     [harmonic]                          # optional: harmonic roads
     amplitude_m = 0.015
@@ -54,11 +61,12 @@ import hashlib
 import json
 import math
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property, partial
 from pathlib import Path
 
 from porpoise.models import (
+    DrivenAxles,
     DriveOptions,
     Integrator,
     Mode,
@@ -448,30 +456,74 @@ class Case:
         return self.vehicle.wheelbase_m if self.kind is CaseKind.RANDOM else 0.0
 
 
-#: The assumption ladder of the ablation (issue 5), each step relaxing one more of the
-#: paper's simplifications. Values: (mode, DriveOptions, keep the file's unsprung masses).
-#: ``drive_at_ground`` is not a step: a stiff servo at the road pins the ground point and in
-#: effect adds m h^2 to the pitch inertia (docs/drive_mode.md), which no real drive does.
-ABLATION_STEPS = {
-    "rig": (Mode.RIG, DriveOptions(), False),
-    "unsprung_mass": (Mode.RIG, DriveOptions(), True),
-    "wheel_radius": (Mode.DRIVE, DriveOptions(wheel_radius=True), True),
-    "horizontal_forces": (
-        Mode.DRIVE,
-        DriveOptions(wheel_radius=True, horizontal_forces=True),
-        True,
-    ),
-}
-
-
 def _without_unsprung(vehicle: Vehicle) -> Vehicle:
-    from dataclasses import replace
-
     return replace(
         vehicle,
         front=replace(vehicle.front, unsprung_mass_kg=0.0),
         rear=replace(vehicle.rear, unsprung_mass_kg=0.0),
     )
+
+
+def _ideal_wheels(vehicle: Vehicle) -> Vehicle:
+    """The wheels of the drive mode in the Fiala model: negligible spin inertia (1 kg m^2), ten
+    times the file's slip stiffness (rolling nearly without slip), no rolling resistance: the
+    step that adds only the touch-only tyre law to the exact geometry."""
+
+    def axle(a):
+        return replace(
+            a,
+            wheel_inertia_kg_m2=1.0,
+            longitudinal_slip_stiffness_n=10.0 * a.longitudinal_slip_stiffness_n,
+            rolling_resistance=0.0,
+        )
+
+    return replace(vehicle, front=axle(vehicle.front), rear=axle(vehicle.rear))
+
+
+def _same(vehicle: Vehicle) -> Vehicle:
+    return vehicle
+
+
+@dataclass(frozen=True)
+class Step:
+    """One model a campaign runs its roads on: a step of the ablation ladder, or one of the
+    campaign's ``models``.
+
+    Attributes
+    ----------
+    name : str
+        The step's name (in case keys and labels; "" for a campaign of one model).
+    mode : Mode
+    drive : DriveOptions
+    vehicle : callable(Vehicle) -> Vehicle
+        What the step changes in the file's vehicle (e.g. without the unsprung masses).
+    """
+
+    name: str
+    mode: Mode
+    drive: DriveOptions
+    vehicle: object = _same
+
+
+#: The assumption ladder of the ablation, each step relaxing one more of the paper's
+#: simplifications: (mode, DriveOptions, vehicle transform); the Fiala steps take their
+#: driven axles and drawbar from the [ablation] table. ``drive_at_ground`` is not a step: a
+#: stiff servo at the road pins the ground point and in effect adds m h^2 to the pitch
+#: inertia (docs/drive_mode.md), which no real drive does.
+ABLATION_STEPS = {
+    "rig": (Mode.RIG, DriveOptions(), _without_unsprung),
+    "unsprung_mass": (Mode.RIG, DriveOptions(), _same),
+    "wheel_radius": (Mode.DRIVE, DriveOptions(wheel_radius=True), _same),
+    "horizontal_forces": (
+        Mode.DRIVE,
+        DriveOptions(wheel_radius=True, horizontal_forces=True),
+        _same,
+    ),
+    "touch_only": (Mode.FIALA, DriveOptions(), _ideal_wheels),
+    "rolling_wheels": (Mode.FIALA, DriveOptions(), _same),
+    "drive_torque": (Mode.FIALA, None, _same),  # [ablation] driven_axles
+    "drawbar_pull": (Mode.FIALA, None, _same),  # and drawbar_pull_n, drawbar_height_m
+}
 
 
 def _onset_case(amplitude_m, *, vehicle, speed_m_s, freq_hz, start, settle_s, steady_s, common):
@@ -517,18 +569,46 @@ class CampaignConfig:
     random: RandomSpec | None = None
     postproc: PostprocSpec = field(default_factory=PostprocSpec)
     ablation: tuple[str, ...] = ()
+    ablation_drive: DriveOptions = field(default_factory=DriveOptions)
+    models: tuple[Mode, ...] = ()
     onset: OnsetSpec | None = None
     source: str = "<in memory>"
 
+    def steps(self) -> list[Step]:
+        """The models the campaign runs its roads on, in order: the ablation ladder, the
+        ``models`` list, or the one ``mode``."""
+        if self.ablation:
+            out = []
+            for name in self.ablation:
+                mode, drive, vehicle = ABLATION_STEPS[name]
+                if drive is None:  # the torque steps: the [ablation] table's drive
+                    drive = self.ablation_drive
+                    if name == "drive_torque":
+                        drive = replace(drive, drawbar_pull_n=0.0)
+                out.append(Step(name, mode, drive, vehicle))
+            return out
+        if len(self.models) > 1:
+            return [Step(m.value, m, self.model_drive(m)) for m in self.models]
+        return [Step("", self.mode, self.drive)]
+
+    def model_drive(self, mode: Mode) -> DriveOptions:
+        """The [drive] table's switches that act in ``mode`` (the rest at their defaults)."""
+        d, default = self.drive, DriveOptions()
+        if mode is Mode.RIG:
+            return default
+        if mode is Mode.DRIVE:
+            return replace(
+                default,
+                wheel_radius=d.wheel_radius,
+                horizontal_forces=d.horizontal_forces,
+                drive_at_ground=d.drive_at_ground,
+                spacing_m=d.spacing_m,
+            )
+        return replace(d, wheel_radius=False, horizontal_forces=False, drive_at_ground=False)
+
     def cases(self) -> list[Case]:
-        """All cases, harmonic first, in a stable order (per ablation step, if any)."""
-        if not self.ablation:
-            return self._cases(self.mode, self.drive, "", keep_unsprung=True)
-        out: list[Case] = []
-        for step in self.ablation:
-            mode, drive, keep = ABLATION_STEPS[step]
-            out += self._cases(mode, drive, step, keep_unsprung=keep)
-        return out
+        """All cases, harmonic first, in a stable order (per step, if several)."""
+        return [c for cases in self.step_cases().values() for c in cases]
 
     def onset_searches(self) -> list[OnsetSearch]:
         """The lift-off onset searches of the ``[onset]`` table (none without it), one per
@@ -565,28 +645,21 @@ class CampaignConfig:
         return out
 
     def step_cases(self) -> dict[str, list[Case]]:
-        """The cases of each ablation step, in ladder order ({"": all} without ablation)."""
-        if not self.ablation:
-            return {"": self.cases()}
-        return {
-            step: self._cases(
-                *ABLATION_STEPS[step][:2], step, keep_unsprung=ABLATION_STEPS[step][2]
-            )
-            for step in self.ablation
-        }
+        """The cases of each step, in order ({"": all} for a campaign of one model)."""
+        return {step.name: self._cases(step) for step in self.steps()}
 
-    def _cases(self, mode: Mode, drive: DriveOptions, step: str, keep_unsprung: bool):
+    def _cases(self, step: Step):
         out: list[Case] = []
         common = {
             "output_rate_hz": self.output_rate_hz,
             "timestep_s": self.timestep_s,
             "integrator": self.integrator,
-            "mode": mode,
-            "drive": drive,
-            "step": step,
+            "mode": step.mode,
+            "drive": step.drive,
+            "step": step.name,
         }
         for vehicle in self.vehicles:
-            vehicle = vehicle if keep_unsprung else _without_unsprung(vehicle)
+            vehicle = step.vehicle(vehicle)
             if self.harmonic is not None:
                 for v in self.speeds_m_s:
                     out += self._harmonic_cases(vehicle, v, common)
@@ -674,6 +747,7 @@ class CampaignConfig:
             "timestep_s": self.timestep_s,
             "integrator": self.integrator.name,
             "mode": self.mode.value,
+            "models": [m.value for m in self.models],
             "drive": self.drive.to_attrs(),
             "ablation": list(self.ablation),
             "onset": None
@@ -699,6 +773,7 @@ class CampaignConfig:
 
 _TOP = {
     "onset",
+    "models",
     "ablation",
     "integrator",
     "mode",
@@ -736,30 +811,70 @@ _RAND = {
     "amplitudes",
 }
 _POST = {"band_lo_hz", "band_hi_hz", "confidence", "welch_segment_s"}
-_DRIVE = ("wheel_radius", "horizontal_forces", "drive_at_ground")
 
 
-def _parse_drive(src: str, data: dict) -> tuple[Mode, DriveOptions]:
-    name = data.get("mode", Mode.RIG.value)
+_DRIVE_KEYS = {
+    Mode.DRIVE: {"wheel_radius", "horizontal_forces", "drive_at_ground"},
+    Mode.FIALA: {"driven_axles", "touch_only", "drawbar_pull_n", "drawbar_height_m"},
+}
+
+
+def _parse_drive_table(src: str, t: dict, section: str, allowed: set[str]) -> dict:
+    """The switches of a [drive] (or [ablation]) table as DriveOptions keyword arguments."""
+    _check_keys(src, section, t, allowed)
+    kw = {}
+    for key, value in t.items():
+        where = f"{section}.{key}"
+        if key == "driven_axles":
+            names = [d.value for d in DrivenAxles]
+            if value not in names:
+                raise _err(src, where, value, " or ".join(repr(n) for n in names))
+            kw[key] = DrivenAxles(value)
+        elif key in ("drawbar_pull_n", "drawbar_height_m"):
+            unit = "N" if key.endswith("_n") else "m"
+            kw[key] = _num(src, where, value, lo=0.0, allowed=f">= 0 {unit}")
+        elif key in _DRIVE_KEYS[Mode.DRIVE] | {"touch_only"}:
+            if not isinstance(value, bool):
+                raise _err(src, where, value, "true or false")
+            kw[key] = value
+    return kw
+
+
+def _parse_drive(src: str, data: dict) -> tuple[Mode, tuple[Mode, ...], DriveOptions]:
+    """``mode`` or ``models``, and the [drive] table of the travelling modes among them."""
     modes = [m.value for m in Mode]
-    if name not in modes:
-        raise _err(src, "mode", name, " or ".join(repr(m) for m in modes))
-    mode = Mode(name)
+    if "mode" in data and "models" in data:
+        raise CampaignConfigError(
+            f"{src}: mode and models both given; allowed: one of them (models runs the same "
+            "roads on several)"
+        )
+    if "models" in data:
+        given = data["models"]
+        if (
+            not isinstance(given, list)
+            or len(given) < 2
+            or not all(x in modes for x in given)
+            or len(set(given)) != len(given)
+        ):
+            raise _err(src, "models", given, f"a list of two or more distinct values of {modes}")
+        models = tuple(Mode(x) for x in given)
+    else:
+        name = data.get("mode", Mode.RIG.value)
+        if name not in modes:
+            raise _err(src, "mode", name, " or ".join(repr(m) for m in modes))
+        models = (Mode(name),)
     if "drive" not in data:
-        return mode, DriveOptions()
+        return models[0], models, DriveOptions()
     t = data["drive"]
     if not isinstance(t, dict):
         raise _err(src, "drive", t, "a table")
-    if mode is not Mode.DRIVE:
+    allowed = set().union(*(_DRIVE_KEYS.get(m, set()) for m in models))
+    if not allowed:
         raise CampaignConfigError(
-            f"{src}: [drive] is given but mode = {name!r}; allowed: [drive] only with "
-            "mode = 'drive'"
+            f"{src}: [drive] is given but the campaign rides only mode 'rig'; allowed: [drive] "
+            "with mode or models 'drive' or 'fiala'"
         )
-    _check_keys(src, "drive", t, set(_DRIVE))
-    for key, value in t.items():
-        if not isinstance(value, bool):
-            raise _err(src, f"drive.{key}", value, "true or false")
-    return mode, DriveOptions(**t)
+    return models[0], models, DriveOptions(**_parse_drive_table(src, t, "drive", allowed))
 
 
 def _parse_harmonic(src: str, t: dict) -> HarmonicSpec:
@@ -997,8 +1112,8 @@ def parse_campaign(data: dict, src: str = "<in memory>") -> CampaignConfig:
                 f"of the lowest input frequency {f_min:.4g} Hz; allowed: >= {4.0 / f_min:.4g} s"
             )
     post = _parse_postproc(src, data.get("postproc", {}))
-    mode, drive = _parse_drive(src, data)
-    ablation = _parse_ablation(src, data)
+    mode, models, drive = _parse_drive(src, data)
+    ablation, ablation_drive = _parse_ablation(src, data)
     onset = _parse_onset(src, data["onset"]) if "onset" in data else None
     if out_rate < 2.0 * post.band_hi_hz * 1.25:
         raise CampaignConfigError(
@@ -1020,6 +1135,8 @@ def parse_campaign(data: dict, src: str = "<in memory>") -> CampaignConfig:
         random=random,
         postproc=post,
         ablation=ablation,
+        ablation_drive=ablation_drive,
+        models=models if len(models) > 1 else (),
         onset=onset,
         source=src,
     )
@@ -1084,13 +1201,17 @@ def _parse_onset(src: str, t: dict) -> OnsetSpec:
     return spec
 
 
-def _parse_ablation(src: str, data: dict) -> tuple[str, ...]:
+_ABLATION_DRIVE = {"driven_axles", "drawbar_pull_n", "drawbar_height_m"}
+
+
+def _parse_ablation(src: str, data: dict) -> tuple[tuple[str, ...], DriveOptions]:
+    """The [ablation] ladder's steps, and the drive of its torque steps."""
     if "ablation" not in data:
-        return ()
+        return (), DriveOptions()
     t = data["ablation"]
     if not isinstance(t, dict):
         raise _err(src, "ablation", t, "a table with steps = [...]")
-    _check_keys(src, "ablation", t, {"steps"})
+    _check_keys(src, "ablation", t, {"steps"} | _ABLATION_DRIVE)
     steps = t.get("steps")
     order = list(ABLATION_STEPS)
     if (
@@ -1105,12 +1226,28 @@ def _parse_ablation(src: str, data: dict) -> tuple[str, ...]:
             steps,
             f"a non-empty list of distinct steps in ladder order, from {order}",
         )
-    if "mode" in data or "drive" in data:
-        raise CampaignConfigError(
-            f"{src}: mode / [drive] and [ablation] both given; allowed: one of them "
-            "(each ablation step sets its own mode and switches)"
+    for key in ("mode", "models", "drive"):
+        if key in data:
+            raise CampaignConfigError(
+                f"{src}: {key} and [ablation] both given; allowed: one of them "
+                "(each ablation step sets its own mode and switches)"
+            )
+    table = {k: v for k, v in t.items() if k != "steps"}
+    kw = _parse_drive_table(src, table, "ablation", _ABLATION_DRIVE)
+    kw.setdefault("driven_axles", DrivenAxles.BOTH)
+    if kw["driven_axles"] in (DrivenAxles.CG, DrivenAxles.NONE):
+        raise _err(
+            src,
+            "ablation.driven_axles",
+            kw["driven_axles"].value,
+            "'front', 'rear' or 'both' (the torque steps drive the wheels)",
         )
-    return tuple(steps)
+    if "drawbar_pull" in steps and not kw.get("drawbar_pull_n", 0.0) > 0.0:
+        raise CampaignConfigError(
+            f"{src}: ablation.steps has 'drawbar_pull' but ablation.drawbar_pull_n = "
+            f"{kw.get('drawbar_pull_n', 0.0)!r}; allowed: drawbar_pull_n > 0 N with that step"
+        )
+    return tuple(steps), DriveOptions(**kw)
 
 
 def load_campaign(path: str | Path | None = None) -> CampaignConfig:

@@ -2,7 +2,7 @@
 
 import pytest
 
-from porpoise.models import Integrator, Mode
+from porpoise.models import DrivenAxles, DriveOptions, Integrator, Mode
 from porpoise.sim.campaign import CampaignConfigError, CaseKind, load_campaign, parse_campaign
 
 GOOD = {
@@ -124,7 +124,13 @@ def test_drive_mode_keys_enter_the_case_key():
         ({"mode": "drive", "drive": {"radius": True}}, ["unknown key drive.radius"]),
         ({"mode": "drive", "drive": {"wheel_radius": 1}}, ["drive.wheel_radius", "true or false"]),
         ({"mode": "drive", "drive": 3}, ["drive", "a table"]),
-        ({"drive": {"wheel_radius": True}}, ["[drive]", "mode = 'rig'"]),
+        ({"drive": {"wheel_radius": True}}, ["[drive]", "mode 'rig'"]),
+        ({"mode": "drive", "drive": {"driven_axles": "rear"}}, ["unknown key drive.driven_axles"]),
+        ({"mode": "fiala", "drive": {"wheel_radius": True}}, ["unknown key drive.wheel_radius"]),
+        ({"mode": "fiala", "drive": {"driven_axles": "all"}}, ["drive.driven_axles", "'both'"]),
+        ({"mode": "fiala", "drive": {"drawbar_pull_n": -1.0}}, ["drive.drawbar_pull_n", ">= 0"]),
+        ({"models": ["rig"]}, ["models", "two or more"]),
+        ({"models": ["rig", "fiala"], "mode": "rig"}, ["mode and models"]),
     ],
 )
 def test_bad_drive_keys_fail_with_the_reason(change, words):
@@ -132,6 +138,39 @@ def test_bad_drive_keys_fail_with_the_reason(change, words):
         parse_campaign(GOOD | change, "bad.toml")
     for w in words:
         assert w in str(err.value)
+
+
+def test_models_ride_the_same_roads():
+    cfg = parse_campaign(
+        GOOD | {"models": ["rig", "fiala"], "drive": {"driven_axles": "rear", "touch_only": True}}
+    )
+    per_step = cfg.step_cases()
+    assert list(per_step) == ["rig", "fiala"]
+    rig, full = per_step["rig"], per_step["fiala"]
+    assert len(rig) == len(full) and {c.mode for c in full} == {Mode.FIALA}
+    assert {c.drive for c in rig} == {DriveOptions()}
+    assert {c.drive.driven_axles for c in full} == {DrivenAxles.REAR}
+    # The same roads: case for case, the same speed, wavelength and seed.
+    for a, b in zip(rig, full, strict=True):
+        assert (a.speed_m_s, a.wavelength_m, a.seed) == (b.speed_m_s, b.wavelength_m, b.seed)
+    assert cfg.to_attrs()["models"] == ["rig", "fiala"]
+
+
+def test_ablation_ladder_reaches_the_full_model():
+    steps = ["rig", "horizontal_forces", "touch_only", "rolling_wheels", "drive_torque"]
+    data = GOOD | {"ablation": {"steps": [*steps, "drawbar_pull"], "drawbar_pull_n": 1e4}}
+    cfg = parse_campaign(data)
+    by = {s.name: s for s in cfg.steps()}
+    assert by["touch_only"].mode is Mode.FIALA and by["touch_only"].drive == DriveOptions()
+    ideal = by["touch_only"].vehicle(cfg.vehicles[0])
+    assert ideal.front.wheel_inertia_kg_m2 == 1.0 and ideal.front.rolling_resistance == 0.0
+    assert by["drive_torque"].drive.driven_axles is DrivenAxles.BOTH
+    assert by["drive_torque"].drive.drawbar_pull_n == 0.0
+    assert by["drawbar_pull"].drive.drawbar_pull_n == 1e4
+    with pytest.raises(CampaignConfigError, match="drawbar_pull_n"):
+        parse_campaign(GOOD | {"ablation": {"steps": ["rig", "drawbar_pull"]}})
+    with pytest.raises(CampaignConfigError, match="ablation.driven_axles"):
+        parse_campaign(GOOD | {"ablation": {"steps": ["rig"], "driven_axles": "cg"}})
 
 
 def test_ablation_steps_expand_per_step_and_validate():

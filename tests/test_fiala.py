@@ -6,8 +6,10 @@ and against an independent multibody engine's lift-off case; and for robustness 
 1 s flight)."""
 
 import dataclasses
+import json
 import math
 
+import h5py
 import numpy as np
 import pytest
 from test_drive import CASES, _exact_pitch_amplitude
@@ -222,3 +224,32 @@ def test_slow_ride_and_a_one_second_flight(base, tmp_path):
     assert np.all(r.extra["tyre_fx_n"][start + 1 : end, 1] == 0.0)
     back = read_ride(write_ride(tmp_path / "fiala.h5", r))
     assert back.units["tyre_slip"] == "1" and back.units["wheel_torque_n_m"] == "N m"
+
+
+def test_models_campaign_separates_liftoff_from_the_simplifications(tmp_path):
+    # The rig and the full model on the same roads: the verdict tells what lift-off changes
+    # (linear -> rig) apart from what the paper's simplifications cost (rig -> full).
+    from porpoise.postproc.studies import report_campaign
+    from porpoise.sim import ResultsStore, parse_campaign, run_campaign
+
+    cfg = parse_campaign(
+        {
+            "name": "models",
+            "vehicles": ["base"],
+            "speeds_m_s": [12.0],
+            "models": ["rig", "fiala"],
+            "drive": {"driven_axles": "both"},
+            "harmonic": {"frequencies_hz": [1.0, 1.8], "settle_s": 3.0, "steady_s": 4.0},
+            "random": {"duration_s": 20.0, "seeds": [1]},
+        }
+    )
+    store = ResultsStore(tmp_path / "out")
+    assert not run_campaign(cfg, store, workers=2, progress=False).failures
+    out = report_campaign(store, cfg)
+    page = out.report.read_text()
+    assert "full multibody model against lift-off (rig)" in page
+    assert "lift-off (rig) against linear model" in page
+    assert "Models on the same roads" in page
+    with h5py.File(store.path) as f:
+        modes = {json.loads(g.attrs["ride"])["mode"] for g in f["cases"].values()}
+    assert modes == {"RIG", "FIALA"}

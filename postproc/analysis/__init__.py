@@ -58,7 +58,8 @@ Lift-off onset (:mod:`~postproc.analysis.onset`)
 Assumption ablation (:mod:`~postproc.analysis.ablation`)
 ========================================================
 - :func:`build_ladder` -> :class:`AblationLadder` (:class:`HarmonicLadder`,
-  :class:`RandomLadder`); :func:`ladder_sentences`; :func:`step_label`, :data:`STEP_LABELS`.
+  :class:`RandomLadder`); :func:`ladder_sentences`, :func:`models_verdict`;
+  :func:`step_label`, :data:`STEP_LABELS`.
 
 Sensitivity (:mod:`~postproc.analysis.sensitivity`)
 ===================================================
@@ -76,6 +77,7 @@ from .ablation import (
     RandomLadder,
     build_ladder,
     ladder_sentences,
+    models_verdict,
     step_label,
 )
 from .branches import (
@@ -192,6 +194,7 @@ __all__ = [
     "elasticities",
     "fit_steady_sine",
     "ladder_sentences",
+    "models_verdict",
     "onset_agreement",
     "overall_metrics",
     "peak_table",

@@ -5,7 +5,13 @@ once. The ablation relaxes them one at a time, on the same roads, speeds and see
 ladder of steps (``porpoise.sim.campaign.ABLATION_STEPS``)::
 
     linear model -> rig with lift-off -> + unsprung mass -> + wheel radius (drive mode)
-                 -> + horizontal forces (drive mode, exact geometry, drive force at the road)
+                 -> + horizontal forces (drive mode, exact geometry)
+                 -> + touch-only tyre (Fiala normal force) -> + rolling wheels with slip
+                 -> + drive torque at the wheels -> + drawbar pull  (Mode.FIALA)
+
+A campaign of several ``models`` (e.g. rig and fiala on the same roads) is the same ladder
+with those steps: its first difference is what lift-off changes in the paper's own model
+(linear -> rig), the next what the paper's simplifications cost (rig -> full model).
 
 For each case (vehicle, speed, input frequency or seed) the difference between the last step
 and the linear model is split into the contributions of the steps, Delta_i = Q_i - Q_(i-1),
@@ -29,6 +35,7 @@ __all__ = [
     "RandomLadder",
     "build_ladder",
     "ladder_sentences",
+    "models_verdict",
     "step_label",
 ]
 
@@ -39,6 +46,12 @@ STEP_LABELS = {
     "unsprung_mass": "unsprung mass",
     "wheel_radius": "wheel radius (drive mode)",
     "horizontal_forces": "horizontal forces",
+    "touch_only": "touch-only tyre",
+    "rolling_wheels": "rolling wheels with slip",
+    "drive_torque": "drive torque at the wheels",
+    "drawbar_pull": "drawbar pull",
+    "drive": "drive mode",
+    "fiala": "full multibody model",
 }
 
 
@@ -143,8 +156,16 @@ class AblationLadder:
     random: list
 
 
-def _key(vehicle: str, speed: float, x: float) -> tuple:
-    return (vehicle, round(float(speed), 9), round(float(x), 9))
+def _key(vehicle: str, speed: float, x: float, *how: str) -> tuple:
+    """A case's input: vehicle, speed, frequency (or seed), and how a harmonic ride started."""
+    return (vehicle, round(float(speed), 9), round(float(x), 9), *how)
+
+
+def _harmonic_keys(h) -> list[tuple]:
+    return [
+        _key(v, s, f, b, st)
+        for v, s, f, b, st in zip(h.vehicle, h.speed_m_s, h.freq_hz, h.branch, h.start, strict=True)
+    ]
 
 
 def build_ladder(steps: list[tuple[str, CampaignAnalysis]]) -> AblationLadder:
@@ -168,16 +189,13 @@ def build_ladder(steps: list[tuple[str, CampaignAnalysis]]) -> AblationLadder:
     harmonic = None
     if first.harmonic is not None:
         h0 = first.harmonic
-        keys = [_key(v, s, f) for v, s, f in zip(h0.vehicle, h0.speed_m_s, h0.freq_hz, strict=True)]
+        keys = _harmonic_keys(h0)
         amp = np.empty((len(keys), len(names)))
         lifted = np.zeros((len(keys), len(names)), dtype=bool)
         amp[:, 0] = h0.lin_amplitude_rad
         for j, (name, an) in enumerate(steps, start=1):
             h = an.harmonic
-            index = {
-                _key(v, s, f): i
-                for i, (v, s, f) in enumerate(zip(h.vehicle, h.speed_m_s, h.freq_hz, strict=True))
-            }
+            index = {k: i for i, k in enumerate(_harmonic_keys(h))}
             missing = [k for k in keys if k not in index]
             if missing:
                 raise ValueError(f"step {name!r} lacks the harmonic case {missing[0]}")
@@ -255,3 +273,45 @@ def ladder_sentences(ladder: AblationLadder, top: int = 3) -> list[str]:
                 f"{parts}."
             )
     return out
+
+
+def models_verdict(ladder: AblationLadder) -> list[str]:
+    """For a campaign of several models: what lift-off changes in the paper's model (linear ->
+    first model) and what each further model changes (its simplifications' cost)."""
+    out = []
+    h = ladder.harmonic
+    names = ladder.steps
+    for j in range(1, len(names)):
+        before, after = step_label(names[j - 1]), step_label(names[j])
+        if h is not None:
+            ratio = h.amplitude_rad[:, j] / h.amplitude_rad[:, j - 1]
+            steady = ~(h.lifted[:, j] | h.lifted[:, j - 1])
+            lifted = ~steady
+            i = int(np.argmax(np.abs(ratio - 1.0)))
+            text = (
+                f"{after} against {before}: harmonic pitch amplitudes differ by "
+                f"{_pct_range(ratio[steady])} where both keep their tyres on the road"
+            )
+            if lifted.any():
+                text += f" and by {_pct_range(ratio[lifted])} where a tyre lifts off"
+            out.append(
+                text + f"; most at {h.speed_m_s[i]:g} m/s, {h.freq_hz[i]:.2f} Hz "
+                f"({1e3 * h.amplitude_rad[i, j - 1]:.1f} -> {1e3 * h.amplitude_rad[i, j]:.1f} "
+                f"mrad). Lift-off in {int(h.lifted[:, j - 1].sum())} -> "
+                f"{int(h.lifted[:, j].sum())} of {len(ratio)} rides."
+            )
+        if ladder.random:
+            q = np.array([r.broadband_pitch_rms_rad() for r in ladder.random])
+            ratio = q[:, j] / q[:, j - 1]
+            out.append(
+                f"{after} against {before} on the random road: broadband pitch RMS ratio "
+                f"{ratio.min():.3f}-{ratio.max():.3f} over the speeds."
+            )
+    return out
+
+
+def _pct_range(ratio: np.ndarray) -> str:
+    if ratio.size == 0:
+        return "-"
+    lo, hi = 100 * (ratio.min() - 1.0), 100 * (ratio.max() - 1.0)
+    return f"{lo:+.1f} % to {hi:+.1f} %"

@@ -15,7 +15,7 @@ import numpy as np
 
 from porpoise.sim import CampaignConfig, ResultsStore
 
-from ..analysis import AblationLadder, build_ladder, ladder_sentences
+from ..analysis import AblationLadder, build_ladder, ladder_sentences, models_verdict
 from ..figures import (
     ablation_amplitude_figure,
     ablation_band_figure,
@@ -29,17 +29,20 @@ __all__ = ["ablation_section", "write_ladder_csv"]
 
 def ablation_section(
     store: ResultsStore, config: CampaignConfig, fig_dir: Path, figures: dict
-) -> tuple[str, str]:
-    """The assumption ladder: each step analysed against the linear model, then stacked.
+) -> tuple[str, str, list[str]]:
+    """The assumption ladder (or the campaign's models): each step analysed against the
+    linear model, then stacked.
 
     Writes the ladder's CSV files and figures into ``fig_dir``, adds the figures to
-    ``figures`` ({caption: PNG path}) and returns the report section (title, text).
+    ``figures`` ({caption: PNG path}) and returns the report section (title, text) and, for
+    a campaign of several models, the sentences its verdict gains (:func:`models_verdict`).
     """
     analyses = [
         (step, analyse_cases(store, cases, config.postproc))
         for step, cases in config.step_cases().items()
     ]
     ladder = build_ladder(analyses)
+    verdict = models_verdict(ladder) if config.models else []
     write_ladder_csv(ladder, fig_dir)
     for name in analyses[0][1].vehicles:
         if ladder.harmonic is not None:
@@ -95,7 +98,12 @@ def ablation_section(
                 f"{h.speed_m_s[i]:7g}  {h.freq_hz[i]:6.2f}  "
                 + "  ".join(f"{1e3 * x:17.2f}" for x in h.amplitude_rad[i])
             )
-    return ("Assumption ablation: which neglected effect causes which difference", "\n".join(text))
+    title = (
+        "Models on the same roads: what lift-off changes, what the paper's simplifications cost"
+        if config.models
+        else "Assumption ablation: which neglected effect causes which difference"
+    )
+    return title, "\n".join(verdict + [""] + text if verdict else text), verdict
 
 
 def write_ladder_csv(ladder: AblationLadder, out_dir: Path) -> list[Path]:

@@ -224,8 +224,12 @@ def report_campaign(
     lift = nonlinear_section(store, config, an, store.out_dir / "figures", figures)
     if lift is not None:
         sections.insert(0, lift)
-    if config.ablation:
-        sections.insert(0, ablation_section(store, config, store.out_dir / "figures", figures))
+    verdict_extra: list[str] = []
+    if config.ablation or config.models:
+        title, text, verdict_extra = ablation_section(
+            store, config, store.out_dir / "figures", figures
+        )
+        sections.insert(0, (title, text))
     # The expanded cases and the stored rides of the campaign's onset searches.
     keep = campaign_keys(config, store)
     store.consolidate(attrs, keep_keys=keep, extra=lambda f: write_derived(f, an))
@@ -238,5 +242,6 @@ def report_campaign(
         code_version=code_version(),
         timings=timings,
         sections=sections,
+        verdict_extra=verdict_extra,
     )
     return CampaignOutputs(analysis=an, report=report, summary_csv=summary, figures=figures)

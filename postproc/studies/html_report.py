@@ -151,6 +151,7 @@ def write_report(
     code_version: str = "",
     timings: dict | None = None,
     sections: list | None = None,
+    verdict_extra: list[str] | None = None,
 ) -> Path:
     """Write the report to ``path`` and return it.
 
@@ -167,6 +168,8 @@ def write_report(
         Run figures (wall time, cases run/skipped, speed-up) to show.
     sections : list of (title, preformatted text), optional
         Further sections (e.g. the sensitivity ranking), shown before the figures.
+    verdict_extra : list of str, optional
+        Sentences the verdict gains (a campaign of several models: what each changes).
     """
     m = overall_metrics(an)
     parts = [
@@ -180,7 +183,7 @@ def write_report(
         "(they leave the road when they would pull) against the paper's linear spectral "
         "transmittance T(jw) = phi/x1.</p>",
         "<h2>Verdict</h2><div class='verdict'>"
-        + "".join(f"<p>{html.escape(s)}</p>" for s in verdict(an))
+        + "".join(f"<p>{html.escape(s)}</p>" for s in [*verdict(an), *(verdict_extra or [])])
         + "</div>",
         "<h2>Vehicle</h2>",
         _vehicle_section(an),
