@@ -1,8 +1,9 @@
-"""Speed of the drive mode: a 150 s ride in drive mode against the same ride in rig mode.
+"""Speed of the travelling modes: a 150 s ride in drive and Fiala mode against the rig's.
 
-Target (issue 5): drive <= 3x rig wall time. Runs the paper's random road (seed 1) at 12 m/s
-with the drive-mode switches all off and all on (wheel radius, horizontal forces), best of N.
-Prints both walls and ratios; exits 1 if a ratio exceeds the target. ``--quick``: 15 s rides.
+Targets: drive <= 3x rig wall time (issue 5), the full Fiala model <= 3x rig (issue 11).
+Runs the paper's random road (seed 1) at 12 m/s with the drive-mode switches all off and all
+on (wheel radius, horizontal forces), and the Fiala mode with both axles driven, best of N.
+Prints the walls and ratios; exits 1 if a ratio exceeds its target. ``--quick``: 15 s rides.
 
     python benchmarks/bench_drive.py [--quick] [--repeat 3]
 """
@@ -14,7 +15,7 @@ import math
 import sys
 import time
 
-from porpoise.models import DriveOptions, Mode, load_vehicle
+from porpoise.models import DrivenAxles, DriveOptions, Mode, load_vehicle
 from porpoise.roads import RandomRoad
 from porpoise.sim import RideConfig, run_ride
 
@@ -42,14 +43,16 @@ def main(argv=None) -> int:
     rig = RideConfig(v, road, speed, duration, **kw)
     run_ride(RideConfig(v, road, speed, 1.0, **kw))  # warm-up (imports, allocation)
     run_ride(RideConfig(v, road, speed, 1.0, mode=Mode.DRIVE, **kw))
+    run_ride(RideConfig(v, road, speed, 1.0, mode=Mode.FIALA, **kw))  # builds the plugin
     wall_rig = _best_wall(rig, args.repeat)
     print(f"rig   {duration:g} s ride: {wall_rig:.3f} s wall")
     ok = True
-    for label, opts in (
-        ("drive, switches off", DriveOptions()),
-        ("drive, wheel radius + horizontal forces", DriveOptions(True, True)),
+    for label, mode, opts in (
+        ("drive, switches off", Mode.DRIVE, DriveOptions()),
+        ("drive, wheel radius + horizontal forces", Mode.DRIVE, DriveOptions(True, True)),
+        ("fiala, both axles driven", Mode.FIALA, DriveOptions(driven_axles=DrivenAxles.BOTH)),
     ):
-        cfg = RideConfig(v, road, speed, duration, mode=Mode.DRIVE, drive=opts, **kw)
+        cfg = RideConfig(v, road, speed, duration, mode=mode, drive=opts, **kw)
         wall = _best_wall(cfg, args.repeat)
         ratio = wall / wall_rig
         ok &= ratio <= TARGET_RATIO

@@ -91,6 +91,11 @@ COVERED = {
     "python scripts/sensitivity.py [--vehicle base] [--out out/sensitivity] [--quick]": (
         "test_sensitivity",
     ),
+    "python scripts/ride.py --mode fiala [--driven-axles front|rear|both|cg|none]": (
+        "test_fiala_ride_with_each_drive",
+    ),
+    "python benchmarks/bench_tyre_mechanism.py": ("test_benchmark_quick",),
+    "python benchmarks/bench_drive.py": ("test_benchmark_quick",),
 }
 
 
@@ -368,7 +373,7 @@ def _cut_down_ablation(tmp_path: Path) -> Path:
         f'integrator = "{full["integrator"]}"\n'
         f"[harmonic]\namplitude_m = {full['harmonic']['amplitude_m']}\n"
         "frequencies_hz = [1.5, 1.8]\nsettle_s = 2.0\nsteady_s = 4.0\n"
-        f"[ablation]\nsteps = {json.dumps(full['ablation']['steps'])}\n"
+        "[ablation]\n" + "".join(f"{k} = {json.dumps(v)}\n" for k, v in full["ablation"].items())
     )
     return path
 
@@ -408,12 +413,17 @@ def test_ablation_campaign_on_a_dask_cluster(tmp_path, monkeypatch):
 
     monkeypatch.chdir(ROOT)  # the documented path is relative to the repository
     documented = load_campaign("campaigns/ablation.toml")
-    assert list(documented.step_cases()) == [
+    ladder_steps = [
         "rig",
         "unsprung_mass",
         "wheel_radius",
         "horizontal_forces",
+        "touch_only",
+        "rolling_wheels",
+        "drive_torque",
+        "drawbar_pull",
     ]
+    assert list(documented.step_cases()) == ladder_steps
     monkeypatch.chdir(tmp_path)
     config = _cut_down_ablation(tmp_path)
     with distributed.LocalCluster(
@@ -446,13 +456,14 @@ def test_ablation_campaign_on_a_dask_cluster(tmp_path, monkeypatch):
         steps = sorted(
             json.loads(c.attrs["config"]).get("ablation_step") for c in f["cases"].values()
         )
-    assert steps == sorted(2 * ["rig", "unsprung_mass", "wheel_radius", "horizontal_forces"])
+    assert steps == sorted(2 * ladder_steps)
     ladder = _rows(out / "figures" / "ablation_harmonic.csv")
     assert [float(r["freq_hz"]) for r in ladder] == [1.5, 1.8]
     for row in ladder:
         # The steps' shares of the simulation-linear difference add up to all of it.
         shares = [float(v) for k, v in row.items() if k.startswith("share_")]
-        assert len(shares) == 4 and sum(shares) == pytest.approx(1.0, abs=1e-6)
+        assert len(shares) == len(ladder_steps)
+        assert sum(shares) == pytest.approx(1.0, abs=1e-6)
     page = (out / "report.html").read_text()
     assert "Assumption ablation" in page
     # The ladder's two figures share its CSV (ablation_harmonic.csv, checked above).
@@ -517,6 +528,41 @@ def test_drive_ride_with_each_switch(tmp_path, switches):
     np.testing.assert_allclose(x - x[0], 12.0 * t, rtol=0, atol=atol)
     if not drive["horizontal_forces"]:
         assert not np.any(ride.datasets["tyre_fx_n"])
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        [],
+        ["--driven-axles", "rear"],
+        ["--driven-axles", "both", "--drawbar-pull", "20000", "--drawbar-height", "0.6"],
+        ["--driven-axles", "none", "--rig-tyre-law"],
+    ],
+    ids=["cg", "rear", "both_drawbar", "coast_rig_law"],
+)
+def test_fiala_ride_with_each_drive(tmp_path, argv):
+    # docs/fiala_mode.md: the full model's ride, each drive; the file records the switches.
+    out = tmp_path / "fiala.h5"
+    status, stdout = run_main(
+        "scripts/ride.py", ["--mode", "fiala", *argv, "--out", str(out), "--quick"]
+    )
+    assert status == 0 and stdout.startswith("pitch RMS")
+    ride = check_ride_file(out, mode="FIALA", speed_m_s=12.0)
+    opts = ride.config["drive_options"]
+    axles = argv[argv.index("--driven-axles") + 1] if "--driven-axles" in argv else "cg"
+    assert opts["driven_axles"] == axles and opts["touch_only"] is ("--rig-tyre-law" not in argv)
+    spin, slip = ride.datasets["wheel_spin_rad_s"], ride.datasets["tyre_slip"]
+    if axles in ("cg", "none"):
+        # Free wheels roll at V / R on average (12 / 0.8 = 15 rad/s; coasting slows by f g,
+        # 0.4 m/s in the 2 s); lifted wheels and their landings spin them up and down.
+        assert np.all(np.abs(spin.mean(axis=0) / 15.0 - 1.0) < 0.05)
+    else:
+        # Driven wheels slip forward (traction); in the air the torque spins them up (the
+        # power hop: 34 rad/s and a slip of 1.4 on landing with the 20 kN drawbar).
+        driven = [0, 1] if axles == "both" else [1]
+        assert np.all(slip[:, driven].mean(axis=0) > 0.0)
+    if "--drawbar-pull" in argv:
+        assert opts["drawbar_pull_n"] == 20000.0 and opts["drawbar_height_m"] == 0.6
 
 
 def test_ride_on_random_road(tmp_path):
@@ -626,6 +672,8 @@ def test_sensitivity(tmp_path):
         ("benchmarks/bench_transmittance.py", r"transmittance on 200 x 200 .* best [0-9.]+ ms"),
         ("benchmarks/bench_ride.py", r"ride 15 s simulated .* ratio [0-9.]+"),
         ("benchmarks/bench_roads.py", r"random road 180 m .* generation [0-9.]+ ms"),
+        ("benchmarks/bench_drive.py", r"fiala, both axles driven: [0-9.]+ s wall, ratio [0-9.]+"),
+        ("benchmarks/bench_tyre_mechanism.py", r"callback +1\.000 +[-+0-9.e]+"),
     ],
 )
 def test_benchmark_quick(script, expected):
