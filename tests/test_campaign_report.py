@@ -103,20 +103,25 @@ def test_cross_validation_numbers(quick_run):
 
 def test_figures_and_report(quick_run):
     out, _ = quick_run
-    # Figs. 2, 3, 6, 7, 8 from the rides, the lift-off map, two sensitivity figures; the
-    # linear study's Figs. 2-5 in their own folder; every PNG with its data as CSV.
+    # Figs. 2, 3, 6, 7, 8 from the rides, the lift-off map, the same-road band ratios, two
+    # sensitivity figures; the linear study's Figs. 2-5 in their own folder; every PNG with
+    # its data as CSV.
     figs = sorted((out / "figures").glob("*.png"))
-    assert len(figs) == 8
+    assert len(figs) == 9
     linear = sorted((out / "linear_study").glob("*.png"))
     assert {"comparison_fig4.png", "comparison_fig5.png"} <= {p.name for p in linear}
     for png in figs + linear:
         assert png.with_suffix(".csv").is_file() or list(png.parent.glob(png.stem + "*.csv"))
     page = (out / "report.html").read_text()
-    assert page.count("data:image/png;base64,") == 12
+    assert page.count("data:image/png;base64,") == 13
     assert "Verdict" in page and "linear model holds" in page
     assert "long enough" in page
     assert "Sensitivity of the pitch ride (base, linear model)" in page
     assert "Ranking by peak PSD" in page
+    # Issue 12: the same-road ratio per band and speed.
+    ratio = (out / "figures" / "band_ratio_same_road_base.csv").read_text().splitlines()
+    assert ratio[0] == "speed_m_s,band_hz,ratio" and len(ratio) == 1 + 2 * 17
+    assert "Model error alone" in page
 
 
 @pytest.mark.parametrize(

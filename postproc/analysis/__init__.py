@@ -18,6 +18,9 @@ Third-octave bands and confidence (:mod:`~postproc.analysis.third_octave`, ``con
   band RMS of a PSD grid, a PSD function or a time series (exact Parseval).
 - :func:`band_dof`, :func:`band_rms_confidence` -> :class:`BandConfidence`,
   :func:`record_length_for_rms_error_s` -- chi-square confidence of band RMS values.
+- :class:`BandEstimator` (:class:`Taper`: Hann, Tukey, multitaper), :data:`CAMPAIGN_ESTIMATOR`
+  -- tapered-periodogram band estimates, their degrees of freedom and exact expectation
+  (:mod:`~postproc.analysis.band_estimator`).
 
 The linear model's predictions (:mod:`~postproc.analysis.linear_prediction`, ``liftoff``)
 =========================================================================================
@@ -26,6 +29,8 @@ The linear model's predictions (:mod:`~postproc.analysis.linear_prediction`, ``l
   :func:`pitch_psd_map` -> :class:`FrequencySpeedMap`; :func:`peak_table` ->
   :class:`PeakTable`.
 - :func:`linear_force_ratio`, :func:`linear_onset_amplitude_m` -- predicted lift-off onset.
+- :func:`same_road_response` -> :class:`SameRoadResponse` -- the linear pitch response to the
+  very road a ride saw (:mod:`~postproc.analysis.same_road`).
 
 One ride (:mod:`~postproc.analysis.ride_summary`)
 =================================================
@@ -66,6 +71,7 @@ from .ablation import (
     ladder_sentences,
     step_label,
 )
+from .band_estimator import CAMPAIGN_ESTIMATOR, BandEstimator, Taper
 from .confidence import (
     BandConfidence,
     band_dof,
@@ -96,6 +102,7 @@ from .linear_prediction import (
 )
 from .metrics import CaseMetric, OverallMetrics, case_metrics, overall_metrics, verdict
 from .ride_summary import RideSummary, summarize_ride
+from .same_road import SameRoadResponse, same_road_response
 from .sensitivity import (
     DEFAULT_LOG_STEP,
     Elasticities,
@@ -120,10 +127,12 @@ from .third_octave import (
 
 __all__ = [
     "AMPLITUDE_RTOL",
+    "CAMPAIGN_ESTIMATOR",
     "DEFAULT_LOG_STEP",
     "STEP_LABELS",
     "AblationLadder",
     "BandConfidence",
+    "BandEstimator",
     "BandPrediction",
     "CampaignAnalysis",
     "CaseMetric",
@@ -141,8 +150,10 @@ __all__ = [
     "Ranking",
     "RideQuantities",
     "RideSummary",
+    "SameRoadResponse",
     "SineFit",
     "SteadyStateError",
+    "Taper",
     "ThirdOctaveBands",
     "amplitude_map",
     "band_dof",
@@ -171,6 +182,7 @@ __all__ = [
     "predict_band_rms",
     "record_length_for_rms_error_s",
     "ride_quantities",
+    "same_road_response",
     "settling_time_s",
     "speed_elasticity",
     "step_label",

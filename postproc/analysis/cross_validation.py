@@ -10,7 +10,10 @@ case's settle time) against |T(jw)| A and arg T(jw); with lift-off flags and the
 model's predicted onset.
 Random cases (Figs. 7-8, 3, :func:`compare_random`): third-octave band RMS of pitch angle and
 acceleration with chi-square confidence intervals, against the linear model's band RMS on the
-same road spectrum and speed; Welch PSD of pitch against |T|^2 G(f).
+same road spectrum and speed (the ensemble value: model error and chance together) and
+against the linear model's response to the very road the ride saw, through the same
+estimator (:func:`~postproc.analysis.same_road_response`: model error alone); Welch PSD of
+pitch against |T|^2 G(f).
 """
 
 from __future__ import annotations
@@ -21,13 +24,15 @@ import numpy as np
 from scipy.signal import welch
 
 from porpoise.models import Vehicle, static_axle_loads, transmittance
-from porpoise.roads import RandomRoad
+from porpoise.roads import Road, RoadSpectrum
 
-from .confidence import band_dof, band_rms_confidence, record_length_for_rms_error_s
+from .band_estimator import CAMPAIGN_ESTIMATOR, BandEstimator
+from .confidence import band_rms_confidence, record_length_for_rms_error_s
 from .liftoff import linear_force_ratio
 from .linear_prediction import pitch_acceleration_psd, pitch_psd
+from .same_road import same_road_response
 from .steady_state import SteadyStateError, fit_steady_sine, settling_time_s
-from .third_octave import ThirdOctaveBands, band_rms_from_function, band_rms_from_signal
+from .third_octave import ThirdOctaveBands, band_rms_from_function
 
 __all__ = [
     "AMPLITUDE_RTOL",
@@ -162,7 +167,8 @@ class RandomCase:
         Length of the record used, after dropping the settle time [s].
     bands : ThirdOctaveBands
     sim_pitch_rms_rad, lin_pitch_rms_rad : (n_bands,) ndarray
-        Band RMS of pitch angle [rad], simulated and linear.
+        Band RMS of pitch angle [rad], simulated and linear (the ensemble value of eq. 6;
+        0 in a band the road holds no content for at this speed).
     sim_acc_rms_rad_s2, lin_acc_rms_rad_s2 : (n_bands,) ndarray
         Band RMS of pitch acceleration [rad/s^2].
     pitch_ci_lo, pitch_ci_hi, acc_ci_lo, acc_ci_hi : (n_bands,) ndarray
@@ -176,6 +182,11 @@ class RandomCase:
     share_off_ground, longest_flight_s : (2,) ndarray
     min_force_ratio : (2,) ndarray
         Minimum tyre force over its static load (0 = the tyre left the road).
+    same_road_pitch_rms_rad, same_road_acc_rms_rad_s2 : (n_bands,) ndarray
+        Band RMS of the linear model's response to the very road of the ride, over the same
+        window and through the same estimator [rad, rad/s^2].
+    estimator : str
+        The band estimator (:attr:`BandEstimator.label`).
     """
 
     key: str
@@ -200,9 +211,46 @@ class RandomCase:
     share_off_ground: np.ndarray
     longest_flight_s: np.ndarray
     min_force_ratio: np.ndarray
+    same_road_pitch_rms_rad: np.ndarray
+    same_road_acc_rms_rad_s2: np.ndarray
+    estimator: str = CAMPAIGN_ESTIMATOR.label
+
+    @property
+    def has_road_content(self) -> np.ndarray:
+        """(n_bands,) bool: the road holds content for the band at this speed (the ensemble
+        value is > 0)."""
+        return self.lin_pitch_rms_rad > 0.0
+
+    @property
+    def pitch_ratio_same_road(self) -> np.ndarray:
+        """(n_bands,) simulated over same-road linear band RMS of pitch angle: the model
+        error with no statistical scatter (nan where the road holds no content)."""
+        return np.where(
+            self.has_road_content, self.sim_pitch_rms_rad / self.same_road_pitch_rms_rad, np.nan
+        )
+
+    @property
+    def acc_ratio_same_road(self) -> np.ndarray:
+        """(n_bands,) as :attr:`pitch_ratio_same_road`, of pitch acceleration."""
+        return np.where(
+            self.has_road_content, self.sim_acc_rms_rad_s2 / self.same_road_acc_rms_rad_s2, np.nan
+        )
+
+    @property
+    def same_road_over_ensemble(self) -> np.ndarray:
+        """(n_bands,) same-road over ensemble linear band RMS of pitch angle: the chance of
+        this road and record alone (nan where the road holds no content)."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(
+                self.has_road_content,
+                self.same_road_pitch_rms_rad / self.lin_pitch_rms_rad,
+                np.nan,
+            )
 
     @property
     def pitch_within_ci(self) -> np.ndarray:
+        """(n_bands,) bool: the ensemble linear band RMS of pitch lies in the interval
+        (False where the road holds no content: see :attr:`n_compared`)."""
         return (self.lin_pitch_rms_rad >= self.pitch_ci_lo) & (
             self.lin_pitch_rms_rad <= self.pitch_ci_hi
         )
@@ -212,6 +260,12 @@ class RandomCase:
         return (self.lin_acc_rms_rad_s2 >= self.acc_ci_lo) & (
             self.lin_acc_rms_rad_s2 <= self.acc_ci_hi
         )
+
+    @property
+    def n_compared(self) -> int:
+        """Bands compared with the ensemble value: those the road holds content for (all
+        17 unless one profile serves several speeds, ``[random] same_profile``)."""
+        return int(np.sum(self.has_road_content))
 
     @property
     def lifted(self) -> bool:
@@ -359,7 +413,7 @@ def compare_harmonic(
 def compare_random(
     key: str,
     vehicle: Vehicle,
-    road: RandomRoad,
+    road: Road,
     speed_m_s: float,
     t_s: np.ndarray,
     pitch_rad: np.ndarray,
@@ -368,6 +422,11 @@ def compare_random(
     confidence: float,
     welch_segment_s: float,
     liftoff: LiftOffRecord,
+    *,
+    spectrum: RoadSpectrum | None = None,
+    start_distance_m: float | None = None,
+    oversample: int = 1,
+    estimator: BandEstimator = CAMPAIGN_ESTIMATOR,
 ) -> RandomCase:
     """One random-road ride against the linear model.
 
@@ -376,8 +435,9 @@ def compare_random(
     key : str
         The case's key.
     vehicle : Vehicle
-    road : RandomRoad
-        The road of the ride: its spectrum, seed and wavelength band.
+    road : Road
+        The road of the ride: a :class:`~porpoise.roads.RandomRoad` (its spectrum, seed and
+        wavelength band) or a measured road (then ``spectrum`` is required).
     speed_m_s : float
     t_s, pitch_rad, pitch_acc_rad_s2 : (n_steps,) ndarray
         Time [s], pitch angle [rad] and pitch acceleration [rad/s^2] of the ride; the first
@@ -388,6 +448,15 @@ def compare_random(
     welch_segment_s : float
         Segment length of the Welch PSD [s].
     liftoff : LiftOffRecord
+    spectrum : RoadSpectrum, optional
+        The road spectrum of the ensemble value; default the random road's own.
+    start_distance_m : float, optional
+        Front wheel's distance along the road at t = 0 [m] (default a + b).
+    oversample : int
+        Road samples per output sample for the same-road response (the ride's steps per
+        output sample; 1 for roads band-limited below the output's Nyquist frequency).
+    estimator : BandEstimator
+        Band estimator of both the ride and the same-road response.
     """
     settle_s = settling_time_s(vehicle, 1.0)
     fs = 1.0 / (t_s[1] - t_s[0])
@@ -396,22 +465,25 @@ def compare_random(
     acc = pitch_acc_rad_s2[keep]
     record_s = pitch.size / fs
     speed = speed_m_s
-    spectrum = road.spectrum
-    # The road holds no power outside its wavelength band: neither does the prediction.
-    n_lo, n_hi = 1.0 / road.max_wavelength_m, 1.0 / road.min_wavelength_m
+    spectrum = road.spectrum if spectrum is None else spectrum
+    # The road holds no power outside its wavelength band: neither does the prediction. A
+    # measured road has no stated band (all of the spectrum counts).
+    n_lo, n_hi = getattr(road, "band_cycles_m", (0.0, np.inf))
 
     def in_road_band(freq):
         n = np.asarray(freq) / speed
         return ((n >= n_lo) & (n <= n_hi)).astype(float)
 
-    # Band RMS from one Hann-windowed periodogram of the whole record. Not the raw
-    # periodogram: pitch falls ~f^-6 above resonance and a rectangular window leaks the large
-    # low-frequency content into the high bands (measured: 10-35x too much at 8-20 Hz on a
-    # 30 s record). Not short Welch segments either: their resolution smears the wheelbase
-    # notches across band edges (20 s segments: -13 % / +14 % bias in the 0.8 / 1 Hz bands
-    # at 1 m/s over 20 seeds; whole record: within the seed scatter).
-    sim_p = band_rms_from_signal(bands, pitch, fs, nperseg=pitch.size)
-    sim_a = band_rms_from_signal(bands, acc, fs, nperseg=acc.size)
+    # Band RMS from one tapered periodogram of the whole record (docs/band_estimator.md):
+    # not the raw periodogram (pitch falls ~f^-6 above resonance and a rectangular window
+    # leaks the low-frequency content into the high bands: 10-35x too much at 8-20 Hz on a
+    # 30 s record), not short Welch segments either (their resolution smears the wheelbase
+    # notches across band edges: -13 % / +14 % in the 0.8 / 1 Hz bands at 1 m/s).
+    sim_p = estimator.band_rms(bands, pitch, fs)
+    sim_a = estimator.band_rms(bands, acc, fs)
+    same = same_road_response(vehicle, road, speed, t_s, start_distance_m, oversample)
+    same_p = estimator.band_rms(bands, same.pitch_rad[keep], fs)
+    same_a = estimator.band_rms(bands, same.pitch_acc_rad_s2[keep], fs)
     lin_p = band_rms_from_function(
         bands, lambda f: pitch_psd(vehicle, spectrum, f, speed) * in_road_band(f)
     )
@@ -421,15 +493,12 @@ def compare_random(
     width = bands.upper_hz - bands.lower_hz
     # Degrees of freedom from the shape of the PSD within each band (not 2 B T: the
     # wheelbase notches and the resonance put the power on few lines), taken from the linear
-    # model on a fine grid, and divided by the Hann window's variance inflation
-    # xi = N sum(w^4) / sum(w^2)^2 (35/18 for Hann). Measured coverage of the resulting 90 %
-    # intervals over 20 seeds at 1 m/s (no lift-off): 94 % of the bands.
-    win = np.hanning(pitch.size)
-    xi = pitch.size * np.sum(win**4) / np.sum(win**2) ** 2
+    # model on a fine grid, and divided by the estimator's variance inflation (35/18 for
+    # Hann); coverage measured in benchmarks/bench_band_estimator.py.
     fine = np.linspace(bands.lower_hz[0], bands.upper_hz[-1], 20000)
     shape_p = pitch_psd(vehicle, spectrum, fine, speed) * in_road_band(fine)
-    dof_p = band_dof(fine, shape_p, bands.lower_hz, bands.upper_hz, record_s) / xi
-    dof_a = band_dof(fine, shape_p * fine**4, bands.lower_hz, bands.upper_hz, record_s) / xi
+    dof_p = estimator.dof(bands, fine, shape_p, record_s, pitch.size)
+    dof_a = estimator.dof(bands, fine, shape_p * fine**4, record_s, acc.size)
     ci_p = band_rms_confidence(sim_p, width, record_s, confidence, dof=dof_p)
     ci_a = band_rms_confidence(sim_a, width, record_s, confidence, dof=dof_a)
     nper = int(min(pitch.size, round(welch_segment_s * fs)))
@@ -440,7 +509,7 @@ def compare_random(
         key=key,
         vehicle=vehicle.name,
         speed_m_s=speed,
-        seed=road.seed,
+        seed=int(getattr(road, "seed", 0)),
         record_s=record_s,
         bands=bands,
         sim_pitch_rms_rad=sim_p,
@@ -461,4 +530,7 @@ def compare_random(
         share_off_ground=liftoff.share_off_ground,
         longest_flight_s=liftoff.longest_flight_s,
         min_force_ratio=liftoff.min_force_ratio(vehicle),
+        same_road_pitch_rms_rad=same_p,
+        same_road_acc_rms_rad_s2=same_a,
+        estimator=estimator.label,
     )

@@ -88,7 +88,7 @@ def case_metrics(an: CampaignAnalysis) -> list[CaseMetric]:
                 lin_value=lin,
                 ratio=sim / lin,
                 phase_error_deg=0.0,
-                bands_within_ci=f"{int(np.sum(c.pitch_within_ci))}/{len(c.bands)}",
+                bands_within_ci=f"{int(np.sum(c.pitch_within_ci))}/{c.n_compared}",
                 share_off_front=float(c.share_off_ground[0]),
                 share_off_rear=float(c.share_off_ground[1]),
                 longest_flight_s=float(np.max(c.longest_flight_s)),
@@ -176,7 +176,7 @@ def overall_metrics(an: CampaignAnalysis) -> OverallMetrics:
     )
     if an.random:
         c0 = an.random[0]
-        rnd["bands_total"] = sum(len(c.bands) for c in an.random)
+        rnd["bands_total"] = sum(c.n_compared for c in an.random)
         rnd["pitch_bands_within_ci"] = int(sum(np.sum(c.pitch_within_ci) for c in an.random))
         rnd["acc_bands_within_ci"] = int(sum(np.sum(c.acc_within_ci) for c in an.random))
         # Long enough in a band when it is so at every speed (the need varies with speed).
@@ -251,7 +251,7 @@ def verdict(an: CampaignAnalysis) -> list[str]:
         ):
             if group:
                 inside = sum(int(np.sum(c.pitch_within_ci)) for c in group)
-                total = sum(len(c.bands) for c in group)
+                total = sum(c.n_compared for c in group)
                 speeds = sorted({c.speed_m_s for c in group})
                 out.append(
                     f"At {', '.join(f'{v:g}' for v in speeds)} m/s ({label}): "

@@ -23,6 +23,11 @@ A campaign against the linear model (:mod:`~postproc.figures.campaign`)
   :func:`liftoff_map_figure`, :func:`band_rms_figure` (Figs. 7-8), :func:`pitch_psd_figure`
   (Fig. 3 counterpart).
 
+Model error and chance on the random road (:mod:`~postproc.figures.same_road`)
+==============================================================================
+- :func:`same_road_ratio_figure` -- simulated over same-road and over ensemble linear band
+  RMS, band x speed.
+
 The assumption ablation (:mod:`~postproc.figures.ablation`)
 ===========================================================
 - :func:`ablation_amplitude_figure`, :func:`ablation_share_figure`,
@@ -48,6 +53,7 @@ from .linear import (
     comparison_figure,
     psd_map_figure,
 )
+from .same_road import same_road_ratio_figure
 from .sensitivity import elasticities_figure, ranking_figure, ranking_table
 
 __all__ = [
@@ -69,6 +75,7 @@ __all__ = [
     "psd_map_figure",
     "ranking_figure",
     "ranking_table",
+    "same_road_ratio_figure",
     "save_figure",
     "write_table",
 ]

@@ -33,6 +33,7 @@ from ..figures import (
     liftoff_map_figure,
     pitch_psd_figure,
     ranking_figure,
+    same_road_ratio_figure,
     save_figure,
     sim_amplitude_figure,
 )
@@ -103,7 +104,7 @@ def format_summary(an: CampaignAnalysis) -> str:
         lines.append(
             f"{'random':9s} {c.vehicle:8s} {c.speed_m_s:7.3g} {1:5d} {int(c.lifted):6d} "
             f"{'':>23s} {'':>11s} "
-            f"{f'{int(c.pitch_within_ci.sum())}/{len(c.bands)}':>11s}"
+            f"{f'{int(c.pitch_within_ci.sum())}/{c.n_compared}':>11s}"
         )
     return "\n".join(lines)
 
@@ -144,6 +145,12 @@ def campaign_figures(an: CampaignAnalysis, out_dir) -> dict[str, Path]:
                     f"Fig. 3 — pitch PSD on the random road ({name})",
                     f"fig3_pitch_psd_{name}",
                     pitch_psd_figure,
+                ),
+                (
+                    f"Random road: model error alone (simulated / linear on the same road) "
+                    f"and with chance (simulated / ensemble), per band and speed ({name})",
+                    f"band_ratio_same_road_{name}",
+                    same_road_ratio_figure,
                 ),
             ]
     return {caption: save_figure(draw(an, name), out / stem)[0] for caption, stem, draw in drawn}

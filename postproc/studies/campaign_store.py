@@ -101,6 +101,10 @@ def analyse_cases(store: ResultsStore, cases: list[Case], spec: PostprocSpec) ->
                     spec.confidence,
                     spec.welch_segment_s,
                     _liftoff(attrs),
+                    spectrum=case.spectrum,
+                    start_distance_m=case.start_distance_m,
+                    # The road at every MuJoCo step, picked as the ride picks its output.
+                    oversample=round(1.0 / (case.timestep_s * case.output_rate_hz)),
                 )
             )
     return CampaignAnalysis(
@@ -155,10 +159,14 @@ def write_derived(f: h5py.File, an: CampaignAnalysis) -> None:
             "psd_freq_hz",
             "sim_pitch_psd",
             "lin_pitch_psd",
+            "same_road_pitch_rms_rad",
+            "same_road_acc_rms_rad_s2",
+            "pitch_ratio_same_road",
         ):
             d.create_dataset(name, data=getattr(c, name))
         d.create_dataset("band_centre_hz", data=c.bands.centre_hz)
         d.attrs["lifted"] = c.lifted
+        d.attrs["band_estimator"] = c.estimator
     rows = case_metrics(an)
     s = f.require_group("summary")
     if rows:

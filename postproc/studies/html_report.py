@@ -12,7 +12,7 @@ import numpy as np
 from porpoise.models import coupling_coefficient, modes
 from porpoise.sim import CampaignConfig
 
-from ..analysis import CampaignAnalysis, case_metrics, overall_metrics, verdict
+from ..analysis import AMPLITUDE_RTOL, CampaignAnalysis, case_metrics, overall_metrics, verdict
 
 __all__ = ["write_report"]
 
@@ -100,6 +100,12 @@ def _campaign_section(config: CampaignConfig) -> str:
     return "<ul>" + "".join(items) + "</ul>"
 
 
+def _ratio(sim: np.ndarray, lin: np.ndarray) -> np.ndarray:
+    """sim / lin, nan where the linear value is 0 (no road content in the band)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(lin > 0.0, sim / lin, np.nan)
+
+
 def _random_tables(an: CampaignAnalysis) -> str:
     """Per band and speed: sim/linear band RMS ratio (outside the interval shaded) and the
     record length needed for +-10 % at the campaign's confidence."""
@@ -107,9 +113,10 @@ def _random_tables(an: CampaignAnalysis) -> str:
     labels = cases[0].bands.labels
     head = "".join(f"<th>{html.escape(lab)}</th>" for lab in labels)
 
-    def row(c, values, bad):
+    def row(c, values, bad, fmt=".3g"):
         cells = "".join(
-            f"<td{' class=out' if b else ''}>{x:.3g}</td>" for x, b in zip(values, bad, strict=True)
+            f"<td{' class=out' if b else ''}>{format(x, fmt) if np.isfinite(x) else '–'}</td>"
+            for x, b in zip(values, bad, strict=True)
         )
         lift = f" ({100 * float(np.max(c.share_off_ground)):.1f} % off)" if c.lifted else ""
         return (
@@ -118,15 +125,50 @@ def _random_tables(an: CampaignAnalysis) -> str:
         )
 
     out = [
+        "<h3>Model error alone: band RMS of pitch angle, simulated / linear response to the "
+        "same road</h3>",
+        "<p>The linear model driven by the very road each ride saw (each axle's input through "
+        "its own transfer function), over the same window and through the same band estimator "
+        f"({html.escape(cases[0].estimator)}): the chance of the road and of the finite record "
+        "is the same on both sides and cancels. Shaded: off by more than "
+        f"{100 * AMPLITUDE_RTOL:g} % (the harmonic roads' accuracy target); –: the road holds no "
+        "content in the band at this speed.</p>",
+        f"<table><tr><th>case \\ band [Hz]</th>{head}</tr>",
+    ]
+    out += [
+        row(
+            c,
+            c.pitch_ratio_same_road,
+            np.abs(c.pitch_ratio_same_road - 1.0) > AMPLITUDE_RTOL,
+            ".4f",
+        )
+        for c in cases
+    ]
+    out.append("</table>")
+    out += [
         "<h3>Band RMS of pitch angle, simulated / linear</h3>",
         f"<p>Shaded: the linear value lies outside the simulated value's "
         f"{100 * an.confidence:g} % interval.</p>",
         f"<table><tr><th>case \\ band [Hz]</th>{head}</tr>",
     ]
-    out += [row(c, c.sim_pitch_rms_rad / c.lin_pitch_rms_rad, ~c.pitch_within_ci) for c in cases]
+    out += [
+        row(
+            c,
+            _ratio(c.sim_pitch_rms_rad, c.lin_pitch_rms_rad),
+            ~c.pitch_within_ci & c.has_road_content,
+        )
+        for c in cases
+    ]
     out.append("</table><h3>Band RMS of pitch acceleration, simulated / linear</h3>")
     out.append(f"<table><tr><th>case \\ band [Hz]</th>{head}</tr>")
-    out += [row(c, c.sim_acc_rms_rad_s2 / c.lin_acc_rms_rad_s2, ~c.acc_within_ci) for c in cases]
+    out += [
+        row(
+            c,
+            _ratio(c.sim_acc_rms_rad_s2, c.lin_acc_rms_rad_s2),
+            ~c.acc_within_ci & c.has_road_content,
+        )
+        for c in cases
+    ]
     out.append(
         "</table><h3>Is the record long enough? Record needed for a ±10 % band RMS "
         f"at {100 * an.confidence:g} % confidence [s]</h3>"
@@ -134,7 +176,7 @@ def _random_tables(an: CampaignAnalysis) -> str:
     out.append(
         f"<p>Shaded: longer than the record used ({cases[0].record_s:.0f} s after the "
         "transient). Degrees of freedom from the linear PSD's shape in each band and the "
-        "Hann window (postproc.analysis.confidence).</p>"
+        f"estimator's taper ({html.escape(cases[0].estimator)}; docs/band_estimator.md).</p>"
     )
     out.append(f"<table><tr><th>case \\ band [Hz]</th>{head}</tr>")
     out += [row(c, c.required_record_s, c.required_record_s > c.record_s) for c in cases]
