@@ -36,6 +36,12 @@ A campaign file (``campaigns/paper.toml`` is the embedded default)::
     min_wavelength_m = 0.0              # optional band limits; 0 = automatic per speed:
     max_wavelength_m = 0.0              #   V / (0.4 output_rate_hz) .. V / 0.3 Hz
     amplitudes = "gaussian"             # or "random_phase" (see roads.random_road)
+    same_profile = false                # true: one spatial profile per seed at every speed
+                                        #   (common random numbers), band fixed in space:
+                                        #   V_max / (0.4 output_rate_hz) .. V_max / 0.3 Hz
+    profile = ""                        # or a measured road: a CSV of distance, height [m]
+                                        #   (roads.MeasuredRoad), relative to this file;
+                                        #   the spectrum keys then give the ensemble value
 
     [postproc]                          # optional
     band_lo_hz = 0.5
@@ -50,6 +56,7 @@ or an unknown vehicle fails at once with a message naming the file, the key and 
 from __future__ import annotations
 
 import enum
+import functools
 import hashlib
 import json
 import math
@@ -251,7 +258,21 @@ class HarmonicSpec:
 
 @dataclass(frozen=True)
 class RandomSpec:
-    """Random-road cases: one per (vehicle, speed, seed)."""
+    """Random-road cases: one per (vehicle, speed, seed), or per (vehicle, speed) on a
+    measured profile.
+
+    By default each speed drives its own road: a realisation of ``spectrum`` whose
+    wavelength band V / (0.4 output_rate_hz) .. V / 0.3 Hz is what that speed turns into
+    0.3 Hz .. 0.4 output rate, so two speeds see unrelated profiles (at 6 and 12 m/s the
+    band is 0.15-20 m and 0.3-40 m). ``same_profile`` drives one spatial profile per seed at
+    every speed (common random numbers: speeds differ by the speed alone): its band is fixed
+    in space, ``min_wavelength_m`` or V_max / (0.4 output_rate_hz) (no content the stored
+    series could alias at the top speed) to ``max_wavelength_m`` or V_max / 0.3 Hz, and its
+    length that of the fastest ride. A slower speed V then has road content only up to
+    0.4 output_rate_hz V / V_max: bands above hold none (the report says so; 1000 Hz output
+    covers 0.5-20 Hz at 1-12 m/s). ``profile`` (absolute path) drives a measured road,
+    the same at every speed; ``spectrum`` is then only the reference of the ensemble value.
+    """
 
     spectrum: RoadSpectrum = field(default_factory=RoadSpectrum.paper)
     duration_s: float = 150.0
@@ -259,6 +280,8 @@ class RandomSpec:
     min_wavelength_m: float = 0.0
     max_wavelength_m: float = 0.0
     amplitudes: str = "gaussian"
+    same_profile: bool = False
+    profile: str = ""
 
 
 @dataclass(frozen=True)
@@ -300,6 +323,10 @@ class Case:
         Transient to discard before the sine fit [s] (harmonic cases).
     spectrum : RoadSpectrum or None, seed : int
         Random road; ``min_wavelength_m``/``max_wavelength_m`` its band limits (0 = default).
+    profile_length_m : float
+        Length of the one profile every speed drives (``same_profile``; 0 = per speed).
+    profile_path, profile_sha256 : str
+        A measured road instead (``profile``): its CSV and the SHA-256 of its bytes.
     integrator : Integrator
     mode : Mode
     drive : DriveOptions
@@ -328,6 +355,9 @@ class Case:
     min_wavelength_m: float = 0.0
     max_wavelength_m: float = 0.0
     amplitudes: str = "gaussian"
+    profile_length_m: float = 0.0
+    profile_path: str = ""
+    profile_sha256: str = ""
     mode: Mode = Mode.RIG
     drive: DriveOptions = field(default_factory=DriveOptions)
     step: str = ""
@@ -374,6 +404,11 @@ class Case:
                 "max_wavelength_m": self.max_wavelength_m,
                 "amplitudes": self.amplitudes,
             }
+            # Only where used, so the keys of other campaigns' cases stay as they were.
+            if self.profile_length_m:
+                out["profile_length_m"] = self.profile_length_m
+            if self.profile_sha256:
+                out["profile_sha256"] = self.profile_sha256
         if self.mode is not Mode.RIG:
             out |= {"mode": self.mode.value, "drive": self.drive.to_attrs()}
         if self.step:
@@ -398,6 +433,8 @@ class Case:
         if self.kind is CaseKind.HARMONIC:
             how = self.start.value if self.branch is Branch.SINGLE else f"sweep {self.branch.value}"
             return f"{v} harmonic f={self.input_frequency_hz:.4g} Hz A={self.amplitude_m:g} m {how}"
+        if self.profile_path:
+            return f"{v} measured {Path(self.profile_path).name}"
         return f"{v} random seed={self.seed}"
 
     def road(self):
@@ -420,12 +457,16 @@ class Case:
             return started_road(road, self.start, self.ramp_s, self.speed_m_s)
         from porpoise.roads import RandomRoad
 
+        if self.profile_path:
+            return _measured_road(self.profile_path)
         lam_min = self.min_wavelength_m or self.speed_m_s / (0.4 * self.output_rate_hz)
         # At least 5 samples per shortest wavelength (the road model's interpolation).
         spacing = 0.01
         while spacing > lam_min / 5.0:
             spacing /= 2.0
-        length = self.start_distance_m + self.speed_m_s * self.duration_s + 1.0
+        length = self.profile_length_m or (
+            self.start_distance_m + self.speed_m_s * self.duration_s + 1.0
+        )
         length = math.ceil(length / spacing) * spacing
         lam_max = self.max_wavelength_m or min(self.speed_m_s / 0.3, length)
         return RandomRoad(
@@ -446,6 +487,14 @@ class Case:
             p = self.previous
             return p.start_distance_m + p.speed_m_s * p.duration_s
         return self.vehicle.wheelbase_m if self.kind is CaseKind.RANDOM else 0.0
+
+
+@functools.lru_cache(maxsize=4)
+def _measured_road(path: str):
+    """The measured road of a campaign, read once per process (reading is pure Python)."""
+    from porpoise.roads import MeasuredRoad
+
+    return MeasuredRoad(path)
 
 
 #: The assumption ladder of the ablation (issue 5), each step relaxing one more of the
@@ -592,8 +641,9 @@ class CampaignConfig:
                     out += self._harmonic_cases(vehicle, v, common)
             r = self.random
             if r is not None:
+                road = self._random_road_fields()
                 for v in self.speeds_m_s:
-                    for seed in r.seeds:
+                    for seed in (0,) if r.profile else r.seeds:
                         out.append(
                             Case(
                                 CaseKind.RANDOM,
@@ -602,13 +652,29 @@ class CampaignConfig:
                                 r.duration_s,
                                 spectrum=r.spectrum,
                                 seed=seed,
-                                min_wavelength_m=r.min_wavelength_m,
-                                max_wavelength_m=r.max_wavelength_m,
                                 amplitudes=r.amplitudes,
+                                **road,
                                 **common,
                             )
                         )
         return out
+
+    def _random_road_fields(self) -> dict:
+        """The Case fields of the random roads: band limits as given (0 = per speed), or
+        fixed in space for ``same_profile``, or the measured ``profile``."""
+        r = self.random
+        if r.profile:
+            return {"profile_path": r.profile, "profile_sha256": _measured_road(r.profile).sha256}
+        if not r.same_profile:
+            return {"min_wavelength_m": r.min_wavelength_m, "max_wavelength_m": r.max_wavelength_m}
+        v_max = max(self.speeds_m_s)
+        lam_min = r.min_wavelength_m or v_max / (0.4 * self.output_rate_hz)
+        length = max(v.wheelbase_m for v in self.vehicles) + v_max * r.duration_s + 1.0
+        return {
+            "min_wavelength_m": lam_min,
+            "max_wavelength_m": r.max_wavelength_m or min(v_max / 0.3, length),
+            "profile_length_m": length,
+        }
 
     def _harmonic_cases(self, vehicle: Vehicle, speed_m_s: float, common: dict) -> list[Case]:
         """At one speed: the independent rides, then the up and down sweep chains."""
@@ -726,7 +792,11 @@ _RAND = {
     "min_wavelength_m",
     "max_wavelength_m",
     "amplitudes",
+    "same_profile",
+    "profile",
 }
+# Keys that describe a generated road, meaningless with a measured profile.
+_GENERATED = ("seeds", "min_wavelength_m", "max_wavelength_m", "amplitudes", "same_profile")
 _POST = {"band_lo_hz", "band_hi_hz", "confidence", "welch_segment_s"}
 _DRIVE = ("wheel_radius", "horizontal_forces", "drive_at_ground")
 
@@ -827,6 +897,8 @@ def _parse_singles(src: str, value, kw: dict) -> tuple[float, ...]:
 
 def _parse_random(src: str, t: dict) -> RandomSpec:
     _check_keys(src, "random", t, _RAND)
+    if "profile" in t:
+        return _parse_profile(src, t)
     given = [k for k in ("gd_omega0_m3", "gd_n0_m3", "iso_class") if k in t]
     if len(given) > 1:
         raise CampaignConfigError(
@@ -883,12 +955,59 @@ def _parse_random(src: str, t: dict) -> RandomSpec:
         if t["amplitudes"] not in ("gaussian", "random_phase"):
             raise _err(src, "random.amplitudes", t["amplitudes"], "'gaussian' or 'random_phase'")
         kw["amplitudes"] = t["amplitudes"]
+    if "same_profile" in t:
+        if not isinstance(t["same_profile"], bool):
+            raise _err(src, "random.same_profile", t["same_profile"], "true or false")
+        kw["same_profile"] = t["same_profile"]
     if 0.0 < kw.get("max_wavelength_m", 0.0) <= kw.get("min_wavelength_m", 0.0):
         raise CampaignConfigError(
             f"{src}: random.max_wavelength_m = {kw['max_wavelength_m']!r} must exceed "
             f"random.min_wavelength_m = {kw['min_wavelength_m']!r}"
         )
     return RandomSpec(**kw)
+
+
+def _parse_profile(src: str, t: dict) -> RandomSpec:
+    """``[random] profile = "road.csv"``: a measured road, resolved relative to the file."""
+    from porpoise.roads import RoadFileError
+
+    value = t["profile"]
+    allowed = "a path (relative to the campaign file) to a CSV of distance [m], height [m]"
+    if not isinstance(value, str) or not value:
+        raise _err(src, "random.profile", value, allowed)
+    for key in _GENERATED:
+        if key in t:
+            raise CampaignConfigError(
+                f"{src}: random.{key} = {t[key]!r} is given with random.profile = {value!r}; "
+                f"allowed: {key} only for generated roads (a measured profile has no seed, "
+                "band or amplitude law, and is the same at every speed)"
+            )
+    base = Path(src).parent if src != "<in memory>" else Path.cwd()
+    path = Path(value) if Path(value).is_absolute() else base / value
+    try:
+        _measured_road(str(path.resolve()))
+    except (OSError, RoadFileError, ValueError) as exc:
+        raise CampaignConfigError(
+            f"{src}: random.profile = {value!r} is not allowed ({exc}); allowed: {allowed}"
+        ) from None
+    spec = _parse_random(src, {k: v for k, v in t.items() if k != "profile"})
+    return RandomSpec(
+        spectrum=spec.spectrum, duration_s=spec.duration_s, seeds=(0,), profile=str(path.resolve())
+    )
+
+
+def _check_profile_length(src: str, spec: RandomSpec, vehicles, speeds) -> None:
+    """A measured road must hold the fastest ride of every vehicle."""
+    if not spec.profile:
+        return
+    length = _measured_road(spec.profile).length_m
+    need = max(v.wheelbase_m for v in vehicles) + max(speeds) * spec.duration_s
+    if length < need:
+        raise CampaignConfigError(
+            f"{src}: random.profile = {spec.profile!r} is {length:.6g} m long; allowed: a road "
+            f"of >= {need:.6g} m (a + b + {max(speeds):g} m/s x random.duration_s = "
+            f"{spec.duration_s:g} s), or a shorter duration_s"
+        )
 
 
 def _parse_postproc(src: str, t: dict) -> PostprocSpec:
@@ -966,6 +1085,8 @@ def parse_campaign(data: dict, src: str = "<in memory>") -> CampaignConfig:
             raise _err(src, key, data[key], "a string")
     harmonic = _parse_harmonic(src, data["harmonic"]) if "harmonic" in data else None
     random = _parse_random(src, data["random"]) if "random" in data else None
+    if random is not None:
+        _check_profile_length(src, random, loaded, speeds)
     if harmonic is not None:
         # The steady-state fit needs at least 4 whole periods of the slowest input.
         f_min = (
