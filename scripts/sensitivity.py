@@ -29,6 +29,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     study = run_sensitivity_study(load_vehicle(args.vehicle), args.out, quick=args.quick)
     print(study.ranking.format(), end="\n\n")
+    print(study.table.format(), end="\n\n")
     print(format_simulation(study.simulation), end="\n\n")
     print(study.verdict, end="\n\n")
     print(f"wrote {len(study.files)} files to {args.out}")

@@ -118,10 +118,13 @@ def test_figures_and_report(quick_run):
     assert "long enough" in page
     assert "Sensitivity of the pitch ride (base, linear model)" in page
     assert "Ranking by peak PSD" in page
-    # Issue 12: the same-road ratio per band and speed.
+    # Issue 12: the same-road ratio per band and speed, and the six-vehicle sensitivity table.
     ratio = (out / "figures" / "band_ratio_same_road_base.csv").read_text().splitlines()
     assert ratio[0] == "speed_m_s,band_hz,ratio" and len(ratio) == 1 + 2 * 17
     assert "Model error alone" in page
+    table = (out / "figures" / "sensitivity_table.csv").read_text().splitlines()
+    assert table[0] == "vehicle,parameter,mean_abs_elasticity,max_abs_elasticity"
+    assert "pitch_inertia_fixed_frequency" in page and "every bundled vehicle" in page
 
 
 @pytest.mark.parametrize(

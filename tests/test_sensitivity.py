@@ -12,6 +12,7 @@ import pytest
 from porpoise.models import load_vehicle
 from porpoise.models.linear import coupling_coefficient
 from porpoise.postproc import (
+    SENSITIVITY_SPEEDS_M_S,
     Elasticities,
     Parameter,
     ThirdOctaveBands,
@@ -151,3 +152,119 @@ def test_simulation_agrees_with_linear_elasticity(base):
     assert abs(b["simulated"] - b["same_road"]) < 3e-3
     assert abs(b["simulated"] - b["ensemble"]) < 0.15
     assert abs(b["ensemble"] - b["derivative"]) < 0.02  # curvature over +-10 %
+
+
+# -- the geometric families (issue 12): CG position, wheelbase, a at fixed pitch frequency ---
+
+GEOMETRY = (P.A, P.B, P.J, P.CG_POSITION, P.WHEELBASE, P.PITCH_INERTIA_FIXED_FREQUENCY)
+
+
+@pytest.fixture(scope="module")
+def geometry(base) -> Elasticities:
+    return elasticities(base, RoadSpectrum.paper(), SPEEDS, BANDS, parameters=GEOMETRY)
+
+
+def test_geometric_families_keep_their_invariants(base):
+    x = np.log(1.1)
+    cg = perturbed(base, P.CG_POSITION, x)
+    assert cg.a == pytest.approx(1.1 * base.a) and cg.a + cg.b == pytest.approx(base.wheelbase_m)
+    assert (cg.J, cg.k1, cg.m) == (base.J, base.k1, base.m)
+    wb = perturbed(base, P.WHEELBASE, x)
+    assert wb.wheelbase_m == pytest.approx(1.1 * base.wheelbase_m)
+    assert wb.a / wb.b == pytest.approx(base.a / base.b) and wb.J == base.J
+    ff = perturbed(base, P.PITCH_INERTIA_FIXED_FREQUENCY, x)
+    assert (ff.a, ff.b) == pytest.approx((1.1 * base.a, base.b))
+
+    def uncoupled_pitch_hz(v):
+        return np.sqrt((v.k1 * v.a**2 + v.k2 * v.b**2) / v.J) / (2 * np.pi)
+
+    assert uncoupled_pitch_hz(ff) == pytest.approx(uncoupled_pitch_hz(base), rel=1e-14)
+    assert ff.J > base.J
+
+
+def test_geometric_families_by_the_chain_rule(base, geometry):
+    # Each family is a direction in (a, b, J): along it d ln a, d ln b, d ln J are fixed
+    # multiples of the step, so its elasticity is the same combination of E_a, E_b, E_J,
+    # exactly. CG at fixed a + b: d ln b = -(a/b) d ln a. Wheelbase: d ln a = d ln b. Fixed
+    # uncoupled pitch frequency: d ln J = d ln (k1 a^2 + k2 b^2) = 2 k1 a^2 / P d ln a. Left:
+    # each central difference's truncation, c h^2 < 1e-5 (peak, broadband; < 1e-3 in a band,
+    # test_step_size_convergence).
+    e = geometry
+    a, b, j = (e.row(p) for p in (P.A, P.B, P.J))
+    pitch = base.k1 * base.a**2 + base.k2 * base.b**2
+    expected = {
+        P.CG_POSITION: lambda x: x[a] - base.a / base.b * x[b],
+        P.WHEELBASE: lambda x: x[a] + x[b],
+        P.PITCH_INERTIA_FIXED_FREQUENCY: lambda x: x[a] + 2 * base.k1 * base.a**2 / pitch * x[j],
+    }
+    for p, combine in expected.items():
+        for name, tol in (("peak_psd", 2e-5), ("broadband_rms", 2e-5), ("band_rms", 2e-3)):
+            values = getattr(e, name)
+            assert np.max(np.abs(values[e.row(p)] - combine(values))) < tol, (p, name)
+
+
+def test_wheelbase_dimensional_analysis(base, geometry):
+    # a, b x lambda (the wheelbase family), J x lambda^2, V x lambda: E_L + 2 E_J + E_V = w - 3
+    # for the peak PSD (w = 2), (w - 3)/2 for the RMS; truncation as above.
+    ev = speed_elasticity(base, RoadSpectrum.paper(), SPEEDS, BANDS)
+    wb, j = geometry.row(P.WHEELBASE), geometry.row(P.J)
+    for k, name, expected in ((0, "peak_psd", -1.0), (1, "broadband_rms", -0.5)):
+        e = getattr(geometry, name)
+        assert np.max(np.abs(e[wb] + 2 * e[j] + ev[k] - expected)) < 2e-5, name
+
+
+def test_vectorised_peak_equals_brent():
+    # The fast path (golden section on every speed at once) against the simple one (Brent's
+    # method per speed): the same maximum, to the searches' tolerances (1e-9 Hz; the value's
+    # error is quadratic in it).
+    from porpoise.postproc.analysis.sensitivity import _peak, _peaks
+
+    v, road = load_vehicle("v1"), RoadSpectrum.paper()
+    grid = np.linspace(0.5, 20.0, 3901)
+    speeds = np.array([1.0, 2.25, 2.75, 5.5, 12.0])
+    brent = np.array([_peak(v, road, s, grid) for s in speeds])
+    fast = _peaks(v, road, speeds, grid)
+    np.testing.assert_allclose(fast[:, 0], brent[:, 0], atol=1e-7)
+    np.testing.assert_allclose(fast[:, 1], brent[:, 1], rtol=1e-12)
+
+
+def test_reproduces_the_issue_measurements():
+    # Issue 12 quotes independent measurements on 1-15 m/s every 0.25 m/s (the grid that
+    # reproduces them): moving the CG at fixed wheelbase 0.52 (0.28 at 8-15 m/s), scaling
+    # the wheelbase alone 9.4, a with J adjusted to keep the pitch frequency 2.25 (the
+    # uncoupled one, sqrt((k1 a^2 + k2 b^2) / J): with the coupled mode's frequency held it
+    # is 2.17), v1's mean |E_m| 0.55. Quoted to two digits: +-0.005 (+-0.05 for 9.4).
+    speeds = np.array(SENSITIVITY_SPEEDS_M_S)
+    assert speeds[0] == 1.0 and speeds[-1] == 15.0 and np.allclose(np.diff(speeds), 0.25)
+    road = RoadSpectrum.paper()
+    params = (P.CG_POSITION, P.WHEELBASE, P.PITCH_INERTIA_FIXED_FREQUENCY)
+    e = elasticities(load_vehicle("base"), road, speeds, BANDS, parameters=params)
+    mean = np.mean(np.abs(e.peak_psd), axis=1)
+    assert mean[0] == pytest.approx(0.52, abs=0.005)
+    assert np.mean(np.abs(e.peak_psd[0][speeds >= 8.0])) == pytest.approx(0.28, abs=0.005)
+    assert mean[1] == pytest.approx(9.4, abs=0.05)
+    assert mean[2] == pytest.approx(2.25, abs=0.005)
+    m = elasticities(load_vehicle("v1"), road, speeds, BANDS, parameters=(P.M,))
+    assert np.mean(np.abs(m.peak_psd[0])) == pytest.approx(0.55, abs=0.01)
+
+
+def test_table_groups_and_csv(tmp_path):
+    # c1+c2 is one row whose elasticity is E_c1 + E_c2 (both changed by one factor); the CSV
+    # has the issue's columns and every row for every vehicle.
+    from porpoise.postproc import SensitivityTable, sensitivity_table
+    from porpoise.postproc.studies import write_sensitivity_table
+
+    vehicles = [load_vehicle("base"), load_vehicle("v1")]
+    t: SensitivityTable = sensitivity_table(vehicles, RoadSpectrum.paper(), SPEEDS, BANDS)
+    i = t.parameters.index
+    np.testing.assert_allclose(
+        t.peak_psd[:, i("c1+c2")], t.peak_psd[:, i("c1")] + t.peak_psd[:, i("c2")], atol=1e-12
+    )
+    assert {"cg_position", "wheelbase", "pitch_inertia_fixed_frequency", "c1+c2"} <= set(
+        t.parameters
+    )
+    write_sensitivity_table(t, tmp_path)
+    lines = (tmp_path / "sensitivity_table.csv").read_text().splitlines()
+    assert lines[0] == "vehicle,parameter,mean_abs_elasticity,max_abs_elasticity"
+    assert len(lines) == 1 + 2 * len(t.parameters)
+    assert (tmp_path / "sensitivity_verdict.txt").read_text().count("v1") >= 3

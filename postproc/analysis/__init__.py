@@ -56,7 +56,10 @@ Assumption ablation (:mod:`~postproc.analysis.ablation`)
 Sensitivity (:mod:`~postproc.analysis.sensitivity`)
 ===================================================
 - :func:`elasticities` -> :class:`Elasticities` (:meth:`~Elasticities.ranking` ->
-  :class:`Ranking`) for each :class:`Parameter`; :func:`speed_elasticity`.
+  :class:`Ranking`) for each :class:`Parameter` (single parameters and the geometric
+  families CG position, wheelbase, a at fixed pitch frequency); :func:`speed_elasticity`.
+- :func:`sensitivity_table` -> :class:`SensitivityTable` (vehicles x :data:`TABLE_ROWS`, on
+  the one speed grid :data:`SENSITIVITY_SPEEDS_M_S`), :func:`sensitivity_verdict`.
 - :func:`ride_quantities` -> :class:`RideQuantities`, :func:`central_elasticity`,
   :func:`perturbed`, :func:`coupling_family`, :func:`coupling_scale`,
   :data:`DEFAULT_LOG_STEP`.
@@ -105,16 +108,21 @@ from .ride_summary import RideSummary, summarize_ride
 from .same_road import SameRoadResponse, same_road_response
 from .sensitivity import (
     DEFAULT_LOG_STEP,
+    SENSITIVITY_SPEEDS_M_S,
+    TABLE_ROWS,
     Elasticities,
     Parameter,
     Ranking,
     RideQuantities,
+    SensitivityTable,
     central_elasticity,
     coupling_family,
     coupling_scale,
     elasticities,
     perturbed,
     ride_quantities,
+    sensitivity_table,
+    sensitivity_verdict,
     speed_elasticity,
 )
 from .steady_state import SineFit, SteadyStateError, fit_steady_sine, settling_time_s
@@ -129,7 +137,9 @@ __all__ = [
     "AMPLITUDE_RTOL",
     "CAMPAIGN_ESTIMATOR",
     "DEFAULT_LOG_STEP",
+    "SENSITIVITY_SPEEDS_M_S",
     "STEP_LABELS",
+    "TABLE_ROWS",
     "AblationLadder",
     "BandConfidence",
     "BandEstimator",
@@ -151,6 +161,7 @@ __all__ = [
     "RideQuantities",
     "RideSummary",
     "SameRoadResponse",
+    "SensitivityTable",
     "SineFit",
     "SteadyStateError",
     "Taper",
@@ -183,6 +194,8 @@ __all__ = [
     "record_length_for_rms_error_s",
     "ride_quantities",
     "same_road_response",
+    "sensitivity_table",
+    "sensitivity_verdict",
     "settling_time_s",
     "speed_elasticity",
     "step_label",

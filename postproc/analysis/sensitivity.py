@@ -11,7 +11,19 @@ on a random road of power-law PSD, at each speed, for
   quantity of the paper's Figs. 4-5;
 - Q = the broadband pitch RMS (all third-octave bands together) and each band's RMS [rad].
 
-Parameters p are m, J, k1, k2, c1, c2, a, b (each alone, the others fixed) and the coupling
+Parameters p are m, J, k1, k2, c1, c2, a, b (each alone, the others fixed); the three
+geometric families that take a and b apart (moving a alone changes both where the centre of
+gravity sits and how long the wheelbase is):
+
+- ``cg_position``: the centre of gravity moved along a fixed wheelbase, a -> a e^h,
+  b = (a + b) - a (E = d ln Q / d ln a at fixed a + b);
+- ``wheelbase``: a and b scaled together, a/b and J fixed (E = d ln Q / d ln (a + b));
+- ``pitch_inertia_fixed_frequency``: a moved (b fixed) with J adjusted so that the uncoupled
+  pitch frequency sqrt((k1 a^2 + k2 b^2) / J) stays, J -> J (k1 a'^2 + k2 b^2) / (k1 a^2 +
+  k2 b^2) (E = d ln Q / d ln a along that family): what a does besides tuning the pitch
+  frequency, which J does too;
+
+and the coupling
 coefficient s of eq. (7) "at constant pitch stiffness as in Tab. 2": the one-parameter family
 of :func:`coupling_family`, which changes k1 and k2 (and c1, c2 with them, c_i / k_i fixed)
 so that s changes while k1 a^2 + k2 b^2 stays the same. The base vehicle has s = -0.86
@@ -37,6 +49,10 @@ frequency is a maximum of local maxima: where two local maxima have nearly the s
 the maximum has a kink and its elasticity jumps; :attr:`Elasticities.peak_switch` flags the
 speeds where the two evaluations found their maxima at different local maxima.
 
+The three families are directions in (a, b, J), so the chain rule ties them to the single
+parameters exactly: E_cg = E_a - (a / b) E_b, E_wheelbase = E_a + E_b and E_fixed frequency =
+E_a + (2 k1 a^2 / (k1 a^2 + k2 b^2)) E_J (tests).
+
 Closed-form checks (tests): scaling m, J, k1, k2, c1, c2 all by one factor leaves T(jw)
 unchanged, so E_m + E_J + E_k1 + E_k2 + E_c1 + E_c2 = 0 for every quantity here; scaling the
 lengths a, b by lambda, J by lambda^2 and the speed V by lambda gives T / lambda and a road
@@ -60,6 +76,8 @@ from .third_octave import ThirdOctaveBands, band_rms_from_function
 
 __all__ = [
     "DEFAULT_LOG_STEP",
+    "SENSITIVITY_SPEEDS_M_S",
+    "SensitivityTable",
     "Elasticities",
     "Parameter",
     "Ranking",
@@ -70,10 +88,19 @@ __all__ = [
     "elasticities",
     "perturbed",
     "ride_quantities",
+    "TABLE_ROWS",
+    "sensitivity_table",
+    "sensitivity_verdict",
     "speed_elasticity",
 ]
 
 DEFAULT_LOG_STEP = 2.5e-4
+#: The one speed grid of every sensitivity number (study, report, README, docs): 1-15 m/s
+#: every 0.25 m/s. It resolves the wheelbase cancellations of the pitch resonance
+#: (V = f (a + b) / n: 5.3, 2.7, 1.8 m/s for the base vehicle), where the elasticities
+#: change sign within 0.5 m/s; integer speeds alone would weigh them by chance (E_a of the
+#: base vehicle averages 6.08 on 1-12 m/s in 1 m/s steps, 4.80 on this grid).
+SENSITIVITY_SPEEDS_M_S = tuple(1.0 + 0.25 * i for i in range(57))
 _PEAK_GRID_HZ = 0.005  # grid before Brent: 1/20 of the pitch resonance's half-power width
 _PEAK_SWITCH_HZ = 0.05  # a smooth shift of the maximum is ~h f = 2e-3 Hz; a switch is more
 
@@ -90,10 +117,18 @@ class Parameter(enum.Enum):
     A = "a"
     B = "b"
     S = "s"
+    CG_POSITION = "cg_position"
+    WHEELBASE = "wheelbase"
+    PITCH_INERTIA_FIXED_FREQUENCY = "pitch_inertia_fixed_frequency"
 
     @property
     def description(self) -> str:
         return _DESCRIPTIONS[self]
+
+    @property
+    def symbol(self) -> str:
+        """Short label for plots: the paper's symbol, or "cg", "L", "a|f" for the families."""
+        return _SYMBOLS.get(self, self.value)
 
 
 _DESCRIPTIONS = {
@@ -106,6 +141,16 @@ _DESCRIPTIONS = {
     Parameter.A: "front axle distance a [m]",
     Parameter.B: "rear axle distance b [m]",
     Parameter.S: "coupling s at constant pitch stiffness (Tab. 2), per s_ref",
+    Parameter.CG_POSITION: "CG position at fixed wheelbase (per ln a, b = L - a)",
+    Parameter.WHEELBASE: "wheelbase a + b, a/b and J fixed",
+    Parameter.PITCH_INERTIA_FIXED_FREQUENCY: "a with J keeping sqrt((k1a^2+k2b^2)/J)",
+}
+
+
+_SYMBOLS = {
+    Parameter.CG_POSITION: "cg",
+    Parameter.WHEELBASE: "L",
+    Parameter.PITCH_INERTIA_FIXED_FREQUENCY: "a|f",
 }
 
 
@@ -162,7 +207,9 @@ def perturbed(vehicle: Vehicle, parameters, step: float) -> Vehicle:
         Changed together (e.g. ``(Parameter.C1, Parameter.C2)`` for "the tyre damping").
     step : float
         Change in ln p: p -> p exp(step); for :attr:`Parameter.S` the change in s / s_ref:
-        s -> s + step * s_ref, with s_ref = :func:`coupling_scale` of ``vehicle``.
+        s -> s + step * s_ref, with s_ref = :func:`coupling_scale` of ``vehicle``; for the
+        geometric families (module docstring) the change in ln a (``cg_position``,
+        ``pitch_inertia_fixed_frequency``) or ln (a + b) (``wheelbase``).
     """
     params = (parameters,) if isinstance(parameters, Parameter) else tuple(parameters)
     scale = float(np.exp(step))
@@ -175,6 +222,15 @@ def perturbed(vehicle: Vehicle, parameters, step: float) -> Vehicle:
             out = replace(out, mass_kg=out.mass_kg * scale)
         elif p is Parameter.J:
             out = replace(out, pitch_inertia_kg_m2=out.pitch_inertia_kg_m2 * scale)
+        elif p is Parameter.CG_POSITION:
+            a = out.a * scale
+            out = _axles(out, a, out.a + out.b - a)
+        elif p is Parameter.WHEELBASE:
+            out = _axles(out, out.a * scale, out.b * scale)
+        elif p is Parameter.PITCH_INERTIA_FIXED_FREQUENCY:
+            moved = _axles(out, out.a * scale, out.b)
+            ratio = _pitch_stiffness(moved) / _pitch_stiffness(out)
+            out = replace(moved, pitch_inertia_kg_m2=out.pitch_inertia_kg_m2 * ratio)
         else:
             side = "front" if p in (Parameter.K1, Parameter.C1, Parameter.A) else "rear"
             axle = getattr(out, side)
@@ -189,6 +245,22 @@ def perturbed(vehicle: Vehicle, parameters, step: float) -> Vehicle:
             axle = replace(axle, **{field: getattr(axle, field) * scale})
             out = replace(out, **{side: axle})
     return out
+
+
+def _axles(vehicle: Vehicle, a: float, b: float) -> Vehicle:
+    """The vehicle with axle distances a (front) and b (rear) [m]."""
+    if not (a > 0.0 and b > 0.0):
+        raise ValueError(f"a = {a!r}, b = {b!r} m are out of range; allowed: both > 0")
+    return replace(
+        vehicle,
+        front=replace(vehicle.front, distance_m=a),
+        rear=replace(vehicle.rear, distance_m=b),
+    )
+
+
+def _pitch_stiffness(vehicle: Vehicle) -> float:
+    """k1 a^2 + k2 b^2 [N m/rad]: the pitch stiffness about the centre of gravity."""
+    return vehicle.k1 * vehicle.a**2 + vehicle.k2 * vehicle.b**2
 
 
 @dataclass(frozen=True)
@@ -219,7 +291,8 @@ class RideQuantities:
 
 
 def _peak(vehicle, road, speed, f_grid) -> tuple[float, float]:
-    """(frequency [Hz], value [rad^2/Hz]) of the largest pitch PSD at one speed."""
+    """(frequency [Hz], value [rad^2/Hz]) of the largest pitch PSD at one speed, by Brent's
+    method: the simple path that :func:`_peaks` is tested against."""
     psd = pitch_psd(vehicle, road, f_grid, speed)
     i = int(np.argmax(psd))
     if i in (0, f_grid.size - 1):  # a maximum at the end of the range
@@ -231,6 +304,47 @@ def _peak(vehicle, road, speed, f_grid) -> tuple[float, float]:
         options={"xatol": 1e-9},
     )
     return (float(res.x), -float(res.fun)) if -res.fun >= psd[i] else (float(f_grid[i]), psd[i])
+
+
+_GOLDEN = (np.sqrt(5.0) - 1.0) / 2.0
+_PEAK_XTOL_HZ = 1e-10
+
+
+def _peaks(vehicle, road, speeds: np.ndarray, f_grid: np.ndarray) -> np.ndarray:
+    """(n_speeds, 2) frequency [Hz] and value [rad^2/Hz] of the largest pitch PSD per speed.
+
+    The grid maximum at every speed at once, then a golden-section search on its two
+    neighbouring cells, all speeds together (one PSD evaluation per iteration for all of
+    them; 38 iterations take the 0.01 Hz bracket below 1e-10 Hz, where the value's error,
+    quadratic in it, is ~1e-18 relative). A maximum at the grid's end is kept as it is.
+    """
+    psd = pitch_psd(vehicle, road, f_grid[None, :], speeds[:, None])
+    rows = np.arange(speeds.size)
+    i = np.argmax(psd, axis=1)
+    best_f, best = f_grid[i], psd[rows, i]
+    inner = (i > 0) & (i < f_grid.size - 1)
+    if np.any(inner):
+        v = speeds[inner]
+        a = f_grid[np.maximum(i[inner] - 1, 0)]
+        b = f_grid[np.minimum(i[inner] + 1, f_grid.size - 1)]
+        c = b - _GOLDEN * (b - a)
+        d = a + _GOLDEN * (b - a)
+        fc, fd = pitch_psd(vehicle, road, c, v), pitch_psd(vehicle, road, d, v)
+        n_iter = int(np.ceil(np.log(_PEAK_XTOL_HZ / np.max(b - a)) / np.log(_GOLDEN)))
+        for _ in range(n_iter):
+            left = fc > fd  # the maximum is in [a, d], else in [c, b]
+            kept, f_kept = np.where(left, c, d), np.where(left, fc, fd)
+            a, b = np.where(left, a, c), np.where(left, d, b)
+            probe = np.where(left, b - _GOLDEN * (b - a), a + _GOLDEN * (b - a))
+            fp = pitch_psd(vehicle, road, probe, v)
+            c, fc = np.where(left, probe, kept), np.where(left, fp, f_kept)
+            d, fd = np.where(left, kept, probe), np.where(left, f_kept, fp)
+        f_ref = 0.5 * (a + b)
+        value = pitch_psd(vehicle, road, f_ref, v)
+        better = value >= best[inner]
+        idx = np.flatnonzero(inner)[better]
+        best_f[idx], best[idx] = f_ref[better], value[better]
+    return np.column_stack([best_f, best])
 
 
 def ride_quantities(
@@ -251,7 +365,8 @@ def ride_quantities(
         Speeds [m/s], > 0.
     bands : ThirdOctaveBands
     peak_band_hz : (float, float)
-        Frequency range [Hz] of the peak search (grid of 0.005 Hz, then Brent's method).
+        Frequency range [Hz] of the peak search (grid of 0.005 Hz, then a golden-section
+        search, :func:`_peaks`).
     n_sub : int
         Gauss-Legendre sub-intervals per band (8 nodes each). The default 96 keeps them below
         0.05 Hz in the widest band up to 20 Hz (4.6 Hz wide), a quarter of the resonance's
@@ -261,7 +376,7 @@ def ride_quantities(
     v = np.atleast_1d(np.asarray(speed_m_s, dtype=float))
     lo, hi = peak_band_hz
     f_grid = np.linspace(lo, hi, int(round((hi - lo) / _PEAK_GRID_HZ)) + 1)
-    peaks = np.array([_peak(vehicle, road, s, f_grid) for s in v])
+    peaks = _peaks(vehicle, road, v, f_grid)
     rms = band_rms_from_function(
         bands, lambda f: pitch_psd(vehicle, road, f[None, :], v[:, None]), n_sub=n_sub
     )
@@ -396,13 +511,14 @@ class Ranking:
     def format(self) -> str:
         """The ranking as a fixed-width text table."""
         lo, hi = self.speed_range_m_s
+        w = max(3, *(len(p.value) for p in self.parameters))
         lines = [
             f"{self.vehicle_name}: mean |elasticity| over {lo:g}-{hi:g} m/s",
-            f"{'rank':>4}  {'p':<3} {'peak PSD':>9} {'RMS':>7} {'RMS rank':>8}  description",
+            f"{'rank':>4}  {'p':<{w}} {'peak PSD':>9} {'RMS':>7} {'RMS rank':>8}  description",
         ]
         for i, p in enumerate(self.parameters):
             lines.append(
-                f"{i + 1:>4}  {p.value:<3} {self.mean_abs_peak_psd[i]:>9.3f} "
+                f"{i + 1:>4}  {p.value:<{w}} {self.mean_abs_peak_psd[i]:>9.3f} "
                 f"{self.mean_abs_broadband_rms[i]:>7.3f} {self.rms_rank[i]:>8d}  {p.description}"
             )
         return "\n".join(lines)
@@ -482,3 +598,196 @@ def speed_elasticity(
         for x in (log_step, -log_step)
     )
     return central_elasticity(plus, minus, log_step)[:3]
+
+
+#: Row order of :class:`SensitivityTable`: the paper's parameters (J and the tyre damping of
+#: both axles together, as its version 5 changed them, then m and s), the tyre stiffnesses,
+#: the three geometric families and the single axle distances they take apart.
+TABLE_ROWS = (
+    (Parameter.J,),
+    (Parameter.C1, Parameter.C2),
+    (Parameter.C1,),
+    (Parameter.C2,),
+    (Parameter.K1,),
+    (Parameter.K2,),
+    (Parameter.M,),
+    (Parameter.S,),
+    (Parameter.CG_POSITION,),
+    (Parameter.WHEELBASE,),
+    (Parameter.PITCH_INERTIA_FIXED_FREQUENCY,),
+    (Parameter.A,),
+    (Parameter.B,),
+)
+
+
+def _row_name(group: tuple[Parameter, ...]) -> str:
+    return "+".join(p.value for p in group)
+
+
+@dataclass(frozen=True)
+class SensitivityTable:
+    """Mean and largest |elasticity| over one speed grid, per vehicle and parameter.
+
+    A group of parameters (``"c1+c2"``) is changed together by one factor: its elasticity is
+    the sum of its members' (chain rule).
+
+    Attributes
+    ----------
+    vehicles : tuple of str
+    parameters : tuple of str
+        Row names: :class:`Parameter` values, and ``"c1+c2"``.
+    speed_m_s : (n_speeds,) ndarray
+        The speed grid [m/s] (:data:`SENSITIVITY_SPEEDS_M_S` by default).
+    coupling_s : (n_vehicles,) ndarray
+        Coupling coefficient s of each vehicle [1/(m s^2)] (eq. 7).
+    peak_psd, broadband_rms : (n_vehicles, n_parameters, n_speeds) ndarray
+        Elasticities of the peak pitch PSD and of the broadband pitch RMS [1].
+    per_vehicle : tuple of Elasticities
+        Each vehicle's elasticities of every single :class:`Parameter` (bands included).
+    """
+
+    vehicles: tuple[str, ...]
+    parameters: tuple[str, ...]
+    speed_m_s: np.ndarray
+    coupling_s: np.ndarray
+    peak_psd: np.ndarray
+    broadband_rms: np.ndarray
+    per_vehicle: tuple = ()
+
+    def __post_init__(self) -> None:
+        shape = (len(self.vehicles), len(self.parameters), self.speed_m_s.size)
+        for name in ("peak_psd", "broadband_rms"):
+            if getattr(self, name).shape != shape:
+                raise ValueError(f"{name} has shape {getattr(self, name).shape}; needs {shape}")
+
+    def mean_abs(self, quantity: str = "peak_psd") -> np.ndarray:
+        """(n_vehicles, n_parameters) mean over speed of |E| of ``quantity``."""
+        return np.mean(np.abs(getattr(self, quantity)), axis=-1)
+
+    def max_abs(self, quantity: str = "peak_psd") -> np.ndarray:
+        """(n_vehicles, n_parameters) largest |E| over speed of ``quantity``."""
+        return np.max(np.abs(getattr(self, quantity)), axis=-1)
+
+    def value(self, vehicle: str, parameter: str, stat: str = "mean", quantity="peak_psd"):
+        """One cell: ``stat`` ("mean" or "max") of |E| of ``quantity`` [1]."""
+        table = self.mean_abs(quantity) if stat == "mean" else self.max_abs(quantity)
+        return float(table[self.vehicles.index(vehicle), self.parameters.index(parameter)])
+
+    def rows(self, quantity: str = "peak_psd") -> list[tuple[str, str, float, float]]:
+        """(vehicle, parameter, mean |E|, max |E|) per vehicle and parameter, in order."""
+        mean, top = self.mean_abs(quantity), self.max_abs(quantity)
+        return [
+            (v, p, float(mean[i, j]), float(top[i, j]))
+            for i, v in enumerate(self.vehicles)
+            for j, p in enumerate(self.parameters)
+        ]
+
+    def format(self, quantity: str = "peak_psd") -> str:
+        """Parameters down, vehicles across, "mean / max" |E| per cell, fixed width."""
+        lo, hi = float(self.speed_m_s[0]), float(self.speed_m_s[-1])
+        step = float(self.speed_m_s[1] - self.speed_m_s[0]) if self.speed_m_s.size > 1 else 0.0
+        what = "peak pitch PSD" if quantity == "peak_psd" else "broadband pitch RMS"
+        mean, top = self.mean_abs(quantity), self.max_abs(quantity)
+        w = max(len(p) for p in self.parameters)
+        lines = [
+            f"|elasticity| of the {what}, mean / max over {lo:g}-{hi:g} m/s every {step:g} m/s",
+            f"{'':<{w}} " + " ".join(f"{v:>13s}" for v in self.vehicles),
+            f"{'s [1/(m s^2)]':<{w}} " + " ".join(f"{x:>13.2f}" for x in self.coupling_s),
+        ]
+        for j, p in enumerate(self.parameters):
+            cells = " ".join(f"{mean[i, j]:>6.2f}/{top[i, j]:<6.2f}" for i in range(mean.shape[0]))
+            lines.append(f"{p:<{w}} {cells}")
+        return "\n".join(lines)
+
+
+def sensitivity_table(
+    vehicles,
+    road: RoadSpectrum,
+    speed_m_s=SENSITIVITY_SPEEDS_M_S,
+    bands: ThirdOctaveBands | None = None,
+    log_step: float = DEFAULT_LOG_STEP,
+) -> SensitivityTable:
+    """Elasticities of every vehicle in ``vehicles`` for the rows of :data:`TABLE_ROWS`.
+
+    Parameters
+    ----------
+    vehicles : sequence of Vehicle
+    road : RoadSpectrum
+    speed_m_s : (n_speeds,) array_like
+        Speed grid [m/s]; default :data:`SENSITIVITY_SPEEDS_M_S`.
+    bands : ThirdOctaveBands, optional
+    log_step : float
+    """
+    v = np.asarray(speed_m_s, dtype=float)
+    singles = tuple(dict.fromkeys(p for group in TABLE_ROWS for p in group))
+    peak, rms, per_vehicle = [], [], []
+    for vehicle in vehicles:
+        e = elasticities(vehicle, road, v, bands, parameters=singles, log_step=log_step)
+        per_vehicle.append(e)
+        peak.append([sum(e.peak_psd[e.row(p)] for p in g) for g in TABLE_ROWS])
+        rms.append([sum(e.broadband_rms[e.row(p)] for p in g) for g in TABLE_ROWS])
+    return SensitivityTable(
+        vehicles=tuple(x.name for x in vehicles),
+        parameters=tuple(_row_name(g) for g in TABLE_ROWS),
+        speed_m_s=v,
+        coupling_s=np.array([coupling_coefficient(x) for x in vehicles]),
+        peak_psd=np.array(peak),
+        broadband_rms=np.array(rms),
+        per_vehicle=tuple(per_vehicle),
+    )
+
+
+def sensitivity_verdict(table: SensitivityTable) -> list[str]:
+    """Sentences answering the paper's question from the table (peak pitch PSD, mean |E|).
+
+    The paper concludes that J and the tyre damping (c1 + c2) matter most, m and s little.
+    """
+    mean = table.mean_abs()
+    col = {p: j for j, p in enumerate(table.parameters)}
+    lo, hi = float(table.speed_m_s[0]), float(table.speed_m_s[-1])
+    out = []
+    holds, fails = [], []
+    for i, v in enumerate(table.vehicles):
+        strong = min(mean[i, col["J"]], mean[i, col["c1+c2"]])
+        weak = max(mean[i, col["m"]], mean[i, col["s"]])
+        (holds if strong > weak else fails).append(f"{v} ({strong / weak:.1f}x)")
+    out.append(
+        f"J and the tyre damping c1+c2 against m and s (mean |E| of the peak pitch PSD over "
+        f"{lo:g}-{hi:g} m/s; min(J, c1+c2) / max(m, s)): the paper's conclusion holds for "
+        + (", ".join(holds) if holds else "no vehicle")
+        + (f"; it fails for {', '.join(fails)}" if fails else "")
+        + "."
+    )
+    m_parts = [
+        f"{v} {mean[i, col['m']]:.2f} (max {table.max_abs()[i, col['m']]:.2f}, "
+        f"s = {table.coupling_s[i]:.1f})"
+        for i, v in enumerate(table.vehicles)
+    ]
+    out.append(
+        "The mass is irrelevant only where s is near 0: mean |E_m| " + ", ".join(m_parts) + "."
+    )
+    rank = []
+    for i, v in enumerate(table.vehicles):
+        cg = mean[i, col["cg_position"]]
+        above = [p for p in ("J", "c1+c2", "k1", "k2", "m", "s") if mean[i, col[p]] > cg]
+        rank.append(f"{v} {cg:.2f} (below {', '.join(above) or 'nothing'})")
+    out.append(
+        "Moving the centre of gravity along a fixed wheelbase: mean |E| " + ", ".join(rank) + "."
+    )
+    out.append(
+        "Scaling the wheelbase alone matters most of all: mean |E| "
+        + ", ".join(f"{v} {mean[i, col['wheelbase']]:.1f}" for i, v in enumerate(table.vehicles))
+        + "; a alone (b fixed) mixes it with the CG position: "
+        + ", ".join(f"{v} {mean[i, col['a']]:.2f}" for i, v in enumerate(table.vehicles))
+        + "."
+    )
+    out.append(
+        "a moved with J adjusted to keep the pitch frequency: mean |E| "
+        + ", ".join(
+            f"{v} {mean[i, col['pitch_inertia_fixed_frequency']]:.2f} (J alone "
+            f"{mean[i, col['J']]:.2f})"
+            for i, v in enumerate(table.vehicles)
+        )
+        + ": what the axle position does besides tuning the pitch frequency is of J's order."
+    )
+    return out

@@ -27,8 +27,8 @@ def elasticities_figure(e: Elasticities) -> DataFigure:
     titles = ("peak pitch PSD  max_f G_phi(f)", "broadband pitch RMS (third-octave bands)")
     for ax, values, title in zip(axes, (e.peak_psd, e.broadband_rms), titles, strict=True):
         for i, p in enumerate(e.parameters):
-            style = "--" if p.value in ("a", "b", "s") else "-"
-            ax.plot(e.speed_m_s, values[i], style, lw=1.2, label=p.value)
+            style = "--" if p.value in ("a", "b", "s") else ":" if p.symbol != p.value else "-"
+            ax.plot(e.speed_m_s, values[i], style, lw=1.2, label=p.symbol)
         ax.axhline(0.0, color="k", lw=0.6)
         ax.set(xlabel="speed V [m/s]", ylabel="elasticity d ln Q / d ln p [1]", title=title)
         ax.grid(alpha=0.3)
@@ -77,10 +77,11 @@ def ranking_figure(r: Ranking) -> DataFigure:
     x = np.arange(len(r.parameters))
     ax.bar(x - 0.2, r.mean_abs_peak_psd, 0.4, label="peak pitch PSD")
     ax.bar(x + 0.2, r.mean_abs_broadband_rms, 0.4, label="broadband pitch RMS")
-    ax.set_xticks(x, [p.value for p in r.parameters])
+    ax.set_xticks(x, [p.symbol for p in r.parameters])
     lo, hi = r.speed_range_m_s
     ax.set(
-        xlabel="parameter (ranked by peak PSD)",
+        xlabel="parameter (ranked by peak PSD; cg: CG at fixed wheelbase, L: wheelbase, "
+        "a|f: a at fixed pitch frequency)",
         ylabel="mean |d ln Q / d ln p| [1]",
         title=f"{r.vehicle_name}: ranking, mean over {lo:g}-{hi:g} m/s",
     )

@@ -27,7 +27,8 @@ The linear study, the paper's section 3 (:mod:`~postproc.studies.linear_study`)
 The sensitivity study (:mod:`~postproc.studies.sensitivity_study`, ``sensitivity_sim``)
 =======================================================================================
 - :func:`run_sensitivity_study` -> :class:`SensitivityStudy`; :func:`paper_verdict`,
-  :func:`format_simulation`; :data:`SIM_POINTS`.
+  :func:`format_simulation`; :data:`SIM_POINTS`; :func:`bundled_table`,
+  :func:`write_sensitivity_table` -- every bundled vehicle's table on the one speed grid.
 - :func:`simulated_elasticity` -> :class:`SimulatedElasticity` -- the elasticities checked
   by MuJoCo rides on common random numbers.
 """
@@ -41,9 +42,11 @@ from .sensitivity_sim import SimulatedElasticity, simulated_elasticity
 from .sensitivity_study import (
     SIM_POINTS,
     SensitivityStudy,
+    bundled_table,
     format_simulation,
     paper_verdict,
     run_sensitivity_study,
+    write_sensitivity_table,
 )
 
 __all__ = [
@@ -56,6 +59,7 @@ __all__ = [
     "StudyGrid",
     "ablation_section",
     "analyse_cases",
+    "bundled_table",
     "campaign_figures",
     "format_simulation",
     "format_summary",
@@ -67,5 +71,6 @@ __all__ = [
     "simulated_elasticity",
     "write_derived",
     "write_ladder_csv",
+    "write_sensitivity_table",
     "write_report",
 ]

@@ -25,7 +25,7 @@ from porpoise.models import bundled_vehicle_names, load_vehicle
 from porpoise.roads import RoadSpectrum
 from porpoise.sim import CampaignConfig, ResultsStore, campaign_keys, code_version
 
-from ..analysis import CampaignAnalysis, case_metrics, elasticities
+from ..analysis import CampaignAnalysis, case_metrics, sensitivity_verdict
 from ..figures import (
     amplitude_ratio_map_figure,
     band_rms_figure,
@@ -41,7 +41,7 @@ from .ablation_section import ablation_section
 from .campaign_store import analyse_cases, write_derived
 from .html_report import write_report
 from .linear_study import run_linear_study
-from .sensitivity_study import paper_verdict
+from .sensitivity_study import bundled_table, paper_verdict, write_sensitivity_table
 
 __all__ = ["CampaignOutputs", "campaign_figures", "format_summary", "report_campaign"]
 
@@ -159,11 +159,26 @@ def campaign_figures(an: CampaignAnalysis, out_dir) -> dict[str, Path]:
 def _sensitivity(
     an: CampaignAnalysis, config: CampaignConfig, fig_dir: Path, figures: dict
 ) -> list[tuple[str, str]]:
-    """The linear model's parameter elasticities at the campaign's speeds and road (issue 5)."""
-    spectrum = _road_spectrum(config)
-    sections = []
-    for name, vehicle in an.vehicles.items():
-        e = elasticities(vehicle, spectrum, np.asarray(config.speeds_m_s, dtype=float))
+    """The linear model's parameter elasticities on the campaign's road (issues 5 and 12): the
+    campaign's vehicles and every bundled one, on the one speed grid of every sensitivity
+    number (:data:`~porpoise.postproc.analysis.SENSITIVITY_SPEEDS_M_S`), not the campaign's
+    speeds."""
+    table = bundled_table(tuple(an.vehicles.values()), _road_spectrum(config))
+    write_sensitivity_table(table, fig_dir)
+    sections = [
+        (
+            "Sensitivity: the paper's question for every bundled vehicle (linear model)",
+            table.format()
+            + "\n\n"
+            + "\n".join(sensitivity_verdict(table))
+            + "\n\ncg_position: the CG moved along a fixed wheelbase (per ln a); wheelbase: a "
+            "and b scaled together; pitch_inertia_fixed_frequency: a moved with J keeping "
+            "sqrt((k1 a^2 + k2 b^2) / J); c1+c2: both tyre dampings by one factor (the "
+            "paper's version 5). Data: sensitivity_table.csv, sensitivity_table_rms.csv.",
+        )
+    ]
+    for name in an.vehicles:
+        e = table.per_vehicle[table.vehicles.index(name)]
         ranking = e.ranking()
         figures[f"Sensitivity: elasticities against speed ({name})"] = save_figure(
             elasticities_figure(e), fig_dir / f"sensitivity_{name}"

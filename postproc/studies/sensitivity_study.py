@@ -10,7 +10,14 @@ the output folder (``<name>`` the vehicle's name):
 - ``elasticity_table_<name>.csv``: long form, one row per (parameter, speed);
 - ``band_elasticities_<name>.csv``: per third-octave band, one row per (parameter, speed);
 - ``simulation_check_<name>.csv``: MuJoCo against linear elasticities at a few points;
-- ``verdict_<name>.txt``: the comparison with the paper's conclusion.
+- ``verdict_<name>.txt``: the comparison with the paper's conclusion;
+- ``sensitivity_table.csv``: every bundled vehicle (and the study's, if not bundled) x the
+  rows of :data:`~porpoise.postproc.analysis.TABLE_ROWS` (J, c1+c2, ..., ``cg_position``,
+  ``wheelbase``, ``pitch_inertia_fixed_frequency``, a, b), columns ``vehicle, parameter,
+  mean_abs_elasticity, max_abs_elasticity`` of the peak pitch PSD over the one speed grid
+  :data:`~porpoise.postproc.analysis.SENSITIVITY_SPEEDS_M_S`; ``sensitivity_table_rms.csv``
+  the same of the broadband pitch RMS; ``sensitivity_verdict.txt`` the table as text and
+  the verdict worded from it.
 """
 
 from __future__ import annotations
@@ -21,19 +28,29 @@ from pathlib import Path
 
 import numpy as np
 
-from porpoise.models import Vehicle
+from porpoise.models import Vehicle, bundled_vehicle_names, load_vehicle
 from porpoise.roads import RoadSpectrum
 
-from ..analysis import Elasticities, Parameter, Ranking, elasticities
-from ..figures import elasticities_figure, ranking_figure, save_figure
+from ..analysis import (
+    SENSITIVITY_SPEEDS_M_S,
+    Elasticities,
+    Parameter,
+    Ranking,
+    SensitivityTable,
+    sensitivity_table,
+    sensitivity_verdict,
+)
+from ..figures import Table, elasticities_figure, ranking_figure, save_figure, write_table
 from .sensitivity_sim import SimulatedElasticity, simulated_elasticity
 
 __all__ = [
     "SIM_POINTS",
     "SensitivityStudy",
+    "bundled_table",
     "format_simulation",
     "paper_verdict",
     "run_sensitivity_study",
+    "write_sensitivity_table",
 ]
 
 P = Parameter
@@ -82,7 +99,10 @@ def paper_verdict(e: Elasticities) -> str:
         lines.append(
             "Ranked above J by the peak PSD: "
             + ", ".join(above)
-            + " (the paper varied neither axle position)."
+            + " (geometry the paper did not vary: a alone changes both the wheelbase and the"
+            " CG position; taken apart, cg_position ranks "
+            + (str(ranking.rank_of(P.CG_POSITION)) if P.CG_POSITION in ranking.parameters else "-")
+            + ")."
         )
     lines.append("Ranking by peak PSD: " + " > ".join(p.value for p in ranking.parameters))
     return "\n".join(lines)
@@ -98,6 +118,8 @@ class SensitivityStudy:
     ranking : Ranking
     simulation : tuple of SimulatedElasticity
     verdict : str
+    table : SensitivityTable
+        Every bundled vehicle (and the study's) on the one speed grid.
     files : tuple of Path
     """
 
@@ -105,6 +127,7 @@ class SensitivityStudy:
     ranking: Ranking
     simulation: tuple[SimulatedElasticity, ...]
     verdict: str
+    table: SensitivityTable
     files: tuple[Path, ...]
 
 
@@ -181,19 +204,56 @@ def format_simulation(sims) -> str:
     return "\n".join(lines)
 
 
+def bundled_table(extras=(), road: RoadSpectrum | None = None, speed_m_s=None) -> SensitivityTable:
+    """The sensitivity table of ``extras`` (vehicles not bundled, first) and every bundled
+    vehicle (base, v1 ... v5), on ``speed_m_s`` (default :data:`SENSITIVITY_SPEEDS_M_S`)."""
+    vehicles = [load_vehicle(n) for n in bundled_vehicle_names()]
+    vehicles = [v for v in extras if v not in vehicles] + vehicles
+    road = RoadSpectrum.paper() if road is None else road
+    speeds = SENSITIVITY_SPEEDS_M_S if speed_m_s is None else speed_m_s
+    return sensitivity_table(vehicles, road, speeds)
+
+
+def write_sensitivity_table(table: SensitivityTable, out_dir) -> list[Path]:
+    """``sensitivity_table.csv`` (peak pitch PSD), ``sensitivity_table_rms.csv`` (broadband
+    RMS) and ``sensitivity_verdict.txt`` into ``out_dir``; the paths."""
+    out = Path(out_dir)
+    header = ("vehicle", "parameter", "mean_abs_elasticity", "max_abs_elasticity")
+    files = [
+        write_table(Table(header, tuple(table.rows(q)), float_format=".6g"), out / name)
+        for q, name in (
+            ("peak_psd", "sensitivity_table.csv"),
+            ("broadband_rms", "sensitivity_table_rms.csv"),
+        )
+    ]
+    text = out / "sensitivity_verdict.txt"
+    text.write_text(
+        table.format()
+        + "\n\n"
+        + table.format("broadband_rms")
+        + "\n\n"
+        + "\n".join(sensitivity_verdict(table))
+        + "\n"
+    )
+    return files + [text]
+
+
 def run_sensitivity_study(
     vehicle: Vehicle, out_dir, *, quick: bool = False, road: RoadSpectrum | None = None
 ) -> SensitivityStudy:
-    """Elasticities over 1-15 m/s, ranking, simulation check, figures and tables.
+    """Elasticities on :data:`SENSITIVITY_SPEEDS_M_S`, ranking, the table of every bundled
+    vehicle, simulation check, figures and tables.
 
-    ``quick``: speeds every 1 m/s (else 0.25 m/s), one seed of 60 s rides at one point
-    (else four seeds of 300 s at each of :data:`SIM_POINTS`).
+    ``quick``: speeds every 1 m/s instead (a smoke test; its numbers are not the documented
+    ones), one seed of 60 s rides at one point (else four seeds of 300 s at each of
+    :data:`SIM_POINTS`).
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     road = RoadSpectrum.paper() if road is None else road
-    speeds = np.arange(1.0, 15.0 + 1e-9, 1.0 if quick else 0.25)
-    e = elasticities(vehicle, road, speeds)
+    speeds = np.arange(1.0, 15.0 + 1e-9, 1.0) if quick else SENSITIVITY_SPEEDS_M_S
+    table = bundled_table((vehicle,), road, speeds)
+    e = table.per_vehicle[table.vehicles.index(vehicle.name)]
     ranking = e.ranking()
     points = SIM_POINTS[:1] if quick else SIM_POINTS
     seeds, duration = ((1,), 60.0) if quick else ((1, 2, 3, 4), 300.0)
@@ -210,4 +270,5 @@ def run_sensitivity_study(
     text = out / f"verdict_{name}.txt"
     text.write_text(ranking.format() + "\n\n" + format_simulation(sims) + "\n\n" + verdict + "\n")
     files.append(text)
-    return SensitivityStudy(e, ranking, sims, verdict, tuple(files))
+    files += write_sensitivity_table(table, out)
+    return SensitivityStudy(e, ranking, sims, verdict, table, tuple(files))
