@@ -33,7 +33,7 @@ from dataclasses import replace
 import numpy as np
 from scipy import stats
 
-from porpoise.models import transmittance
+from porpoise.models import load_vehicle, transmittance
 from porpoise.postproc.analysis import (
     BandEstimator,
     Taper,
@@ -222,7 +222,7 @@ def main(argv=None) -> int:
             print("      " + " ".join(f"{x:6.0f}" for x in 100 * cp.mean(0)))
     if best is not None:
         _record_needed(best, per_speed, speeds, bands)
-    _minima_depth(cases, bands)
+    _target_origin(cases, bands)
     return 0
 
 
@@ -237,9 +237,10 @@ def _record_needed(est, per_speed, speeds, bands) -> None:
         print(f"{v:5g} " + " ".join(f"{x:6.0f}" for x in need))
 
 
-def _minima_depth(cases, bands) -> None:
-    """Where the +-10 % target comes from: how deep the linear band RMS's local minima over
-    speed are (Figs. 3 and 7 compare where those minima lie)."""
+def _target_origin(cases, bands) -> None:
+    """Where the +-10 % target comes from: what a band RMS must resolve in this study. Figs.
+    3 and 7 are compared by where the band RMS has its local minima over speed; the
+    paper's versions 1-5 are compared with the base vehicle band by band."""
     vehicle, spectrum = cases[0].vehicle, cases[0].spectrum
     speeds = np.array([c.speed_m_s for c in cases])
     if speeds.size < 3:
@@ -257,8 +258,11 @@ def _minima_depth(cases, bands) -> None:
         f"depth below the lower neighbour {depth.min():.0f}-{depth.max():.0f} % (median "
         f"{np.median(depth):.0f} %); {np.sum(depth >= 20.0)} of them >= 20 %"
     )
-
-    return 0
+    parts = []
+    for name in ("v1", "v2", "v3", "v4", "v5"):
+        other = predict_band_rms(load_vehicle(name), spectrum, speeds, bands).pitch_rms_rad
+        parts.append(f"{name} {100 * np.median(np.abs(other / rms - 1.0)):.0f} %")
+    print("median |band RMS change| from the base vehicle over bands x speeds: " + ", ".join(parts))
 
 
 if __name__ == "__main__":
