@@ -268,3 +268,20 @@ def test_table_groups_and_csv(tmp_path):
     assert lines[0] == "vehicle,parameter,mean_abs_elasticity,max_abs_elasticity"
     assert len(lines) == 1 + 2 * len(t.parameters)
     assert (tmp_path / "sensitivity_verdict.txt").read_text().count("v1") >= 3
+
+
+def test_cached_grid_psd_equals_pitch_psd():
+    # The table reuses the road PSD and the wheelbase delay across vehicles (fast path); it
+    # must be the simple path's pitch_psd bit for bit, also after the caches have filled
+    # with other vehicles of other wheelbases.
+    from porpoise.postproc import pitch_psd
+    from porpoise.postproc.analysis.sensitivity import _grid_psd
+
+    road, f = RoadSpectrum.paper(), np.linspace(0.5, 20.0, 801)
+    for name in ("base", "v1", "v2", "base"):
+        v = load_vehicle(name)
+        for x in (0.0, 0.01):
+            veh = perturbed(v, P.WHEELBASE, x)
+            assert np.array_equal(
+                _grid_psd(veh, road, f, SPEEDS), pitch_psd(veh, road, f[None, :], SPEEDS[:, None])
+            )

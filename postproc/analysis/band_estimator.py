@@ -30,7 +30,7 @@ much wider than 1/T measures the time-weighted mean of the band-passed signal's 
 whose variance grows by xi over the unweighted mean.
 
 The choice between them is measured in ``benchmarks/bench_band_estimator.py`` (bias and
-coverage over 100+ seeds of the paper campaign's roads; docs/band_estimator.md) and fixed in
+coverage over 100+ seeds of the paper campaign's roads; docs/random_road_validation.md) and fixed in
 :data:`CAMPAIGN_ESTIMATOR`.
 """
 
@@ -313,5 +313,5 @@ def _periodic_interp(values: np.ndarray, index: np.ndarray) -> np.ndarray:
 
 
 #: The estimator the campaign uses, chosen in benchmarks/bench_band_estimator.py
-#: (docs/band_estimator.md): the smallest bias at >= 89 % coverage of 90 % intervals.
+#: (docs/random_road_validation.md): the smallest bias at >= 89 % coverage of 90 % intervals.
 CAMPAIGN_ESTIMATOR = BandEstimator(Taper.HANN, split_edges=True)

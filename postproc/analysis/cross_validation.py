@@ -474,7 +474,7 @@ def compare_random(
         n = np.asarray(freq) / speed
         return ((n >= n_lo) & (n <= n_hi)).astype(float)
 
-    # Band RMS from one tapered periodogram of the whole record (docs/band_estimator.md):
+    # Band RMS from one tapered periodogram of the whole record (docs/random_road_validation.md):
     # not the raw periodogram (pitch falls ~f^-6 above resonance and a rectangular window
     # leaks the low-frequency content into the high bands: 10-35x too much at 8-20 Hz on a
     # 30 s record), not short Welch segments either (their resolution smears the wheelbase

@@ -258,6 +258,7 @@ def verdict(an: CampaignAnalysis) -> list[str]:
                     f"{inside} of {total} bands ({100 * inside / total:.0f} %) within the "
                     f"interval (expected {100 * an.confidence:g} % if the linear model holds)."
                 )
+        out.append(_same_road_sentence(an))
         if m.bands_too_short:
             out.append(
                 f"A record of {m.record_s:.0f} s gives the band RMS to +-10 % (at "
@@ -279,3 +280,32 @@ def verdict(an: CampaignAnalysis) -> list[str]:
                 + "; there the linear model is not valid."
             )
     return out
+
+
+def _same_road_sentence(an: CampaignAnalysis) -> str:
+    """The model error alone: simulated over same-road linear band RMS, per speed."""
+    parts = []
+    for c in sorted(an.random, key=lambda c: (c.vehicle, c.speed_m_s, c.seed)):
+        ratio = c.pitch_ratio_same_road[c.has_road_content]
+        if not ratio.size:
+            continue
+        share = 100 * float(np.max(c.share_off_ground))
+        parts.append(
+            f"{c.speed_m_s:g} m/s {ratio.min():.2f}-{ratio.max():.2f} ({share:.1f} % off)"
+            if c.lifted
+            else f"{c.speed_m_s:g} m/s within {100 * float(np.max(np.abs(ratio - 1.0))):.2g} %"
+        )
+    clean = [c for c in an.random if not c.lifted]
+    head = (
+        "Model error alone, the simulated band RMS of pitch over the linear response to the "
+        "very road each ride saw (same window, same estimator: no chance in it), per speed "
+        "over the bands: "
+    )
+    tail = (
+        f". Where the tyres stay on it is numerics only (< {100 * AMPLITUDE_RTOL:g} %); where "
+        "they leave the road it is the model's error, which the ensemble comparison above "
+        "mixes with the scatter of one road."
+        if clean
+        else "."
+    )
+    return head + ", ".join(parts) + tail

@@ -68,7 +68,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from porpoise.models import Vehicle, coupling_coefficient
+from porpoise.models import Vehicle, axle_transfer_functions, coupling_coefficient
 from porpoise.roads import RoadSpectrum
 
 from .linear_prediction import pitch_psd
@@ -306,6 +306,46 @@ def _peak(vehicle, road, speed, f_grid) -> tuple[float, float]:
     return (float(res.x), -float(res.fun)) if -res.fun >= psd[i] else (float(f_grid[i]), psd[i])
 
 
+# The road PSD on a (speed x frequency) grid is the same for every vehicle, the wheelbase
+# delay exp(-jw (a+b)/V) for every vehicle of one wheelbase: an elasticity table evaluates
+# both ~30 times per vehicle on the same grids, and they are 70 % of the cost.
+_ROAD_CACHE: dict = {}
+_DELAY_CACHE: dict = {}
+_CACHE_SIZE = 4
+
+
+def _cached(cache: dict, key, make):
+    if key not in cache:
+        if len(cache) >= _CACHE_SIZE:
+            cache.pop(next(iter(cache)))
+        cache[key] = make()
+    return cache[key]
+
+
+def _grid_psd(vehicle: Vehicle, road: RoadSpectrum, f: np.ndarray, v: np.ndarray):
+    """(n_speeds, n_freq) pitch PSD |T|^2 G_f on the grid ``v`` x ``f``, bit for bit what
+    ``pitch_psd(vehicle, road, f[None, :], v[:, None])`` gives (the same arithmetic as
+    :func:`models.transmittance`), with the road PSD and the delay factor reused."""
+    grid = (f.size, hash(f.tobytes()), hash(v.tobytes()))
+    ff, vv = f[None, :], v[:, None]
+    g = _cached(_ROAD_CACHE, (*grid, road), lambda: road.temporal_psd_m2_hz(ff, vv))
+
+    def delay():
+        phase = ff * (2.0 * np.pi * vehicle.wheelbase_m) / vv
+        out = np.empty(phase.shape, dtype=complex)
+        np.cos(phase, out=out.real)
+        np.sin(phase, out=out.imag)
+        np.negative(out.imag, out=out.imag)
+        return out
+
+    d = _cached(_DELAY_CACHE, (*grid, vehicle.wheelbase_m), delay)
+    tf = axle_transfer_functions(vehicle, ff)
+    t = d * tf["pitch_x2"]
+    t += tf["pitch_x1"]
+    gain = np.abs(t)
+    return gain * gain * g
+
+
 _GOLDEN = (np.sqrt(5.0) - 1.0) / 2.0
 _PEAK_XTOL_HZ = 1e-10
 
@@ -318,7 +358,7 @@ def _peaks(vehicle, road, speeds: np.ndarray, f_grid: np.ndarray) -> np.ndarray:
     them; 38 iterations take the 0.01 Hz bracket below 1e-10 Hz, where the value's error,
     quadratic in it, is ~1e-18 relative). A maximum at the grid's end is kept as it is.
     """
-    psd = pitch_psd(vehicle, road, f_grid[None, :], speeds[:, None])
+    psd = _grid_psd(vehicle, road, f_grid, speeds)
     rows = np.arange(speeds.size)
     i = np.argmax(psd, axis=1)
     best_f, best = f_grid[i], psd[rows, i]
@@ -377,9 +417,7 @@ def ride_quantities(
     lo, hi = peak_band_hz
     f_grid = np.linspace(lo, hi, int(round((hi - lo) / _PEAK_GRID_HZ)) + 1)
     peaks = _peaks(vehicle, road, v, f_grid)
-    rms = band_rms_from_function(
-        bands, lambda f: pitch_psd(vehicle, road, f[None, :], v[:, None]), n_sub=n_sub
-    )
+    rms = band_rms_from_function(bands, lambda f: _grid_psd(vehicle, road, f, v), n_sub=n_sub)
     return RideQuantities(v, peaks[:, 1], peaks[:, 0], rms)
 
 
@@ -781,13 +819,17 @@ def sensitivity_verdict(table: SensitivityTable) -> list[str]:
         + ", ".join(f"{v} {mean[i, col['a']]:.2f}" for i, v in enumerate(table.vehicles))
         + "."
     )
+    ratio = mean[:, col["pitch_inertia_fixed_frequency"]] / mean[:, col["J"]]
+    near = [v for v, r in zip(table.vehicles, ratio, strict=True) if 0.5 <= r <= 2.0]
     out.append(
-        "a moved with J adjusted to keep the pitch frequency: mean |E| "
+        "a moved with J adjusted to keep the pitch frequency (what the axle position does "
+        "besides tuning the pitch frequency): mean |E| "
         + ", ".join(
             f"{v} {mean[i, col['pitch_inertia_fixed_frequency']]:.2f} (J alone "
             f"{mean[i, col['J']]:.2f})"
             for i, v in enumerate(table.vehicles)
         )
-        + ": what the axle position does besides tuning the pitch frequency is of J's order."
+        + (f"; of J's order (within a factor 2) for {', '.join(near)}" if near else "")
+        + "."
     )
     return out

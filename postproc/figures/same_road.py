@@ -43,7 +43,7 @@ def same_road_ratio_figure(an: CampaignAnalysis, vehicle: str) -> DataFigure:
     outside = np.array([~c.pitch_within_ci & c.has_road_content for c in cases]).T
     x = np.arange(len(cases))
     y = np.arange(len(bands))
-    fig = Figure(figsize=(12, 5.2))
+    fig = Figure(figsize=(12, 5.6), layout="constrained")
     axes = fig.subplots(1, 2, sharey=True)
     spread = max(
         2.0, float(np.nanmax(np.maximum(ens, 1.0 / ens))) if np.isfinite(ens).any() else 2.0

@@ -176,7 +176,8 @@ def _random_tables(an: CampaignAnalysis) -> str:
     out.append(
         f"<p>Shaded: longer than the record used ({cases[0].record_s:.0f} s after the "
         "transient). Degrees of freedom from the linear PSD's shape in each band and the "
-        f"estimator's taper ({html.escape(cases[0].estimator)}; docs/band_estimator.md).</p>"
+        f"estimator's taper ({html.escape(cases[0].estimator)}; "
+        "docs/random_road_validation.md).</p>"
     )
     out.append(f"<table><tr><th>case \\ band [Hz]</th>{head}</tr>")
     out += [row(c, c.required_record_s, c.required_record_s > c.record_s) for c in cases]
