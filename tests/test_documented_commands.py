@@ -96,6 +96,7 @@ COVERED = {
     ),
     "python benchmarks/bench_tyre_mechanism.py": ("test_benchmark_quick",),
     "python benchmarks/bench_drive.py": ("test_benchmark_quick",),
+    "python benchmarks/bench_band_estimator.py": ("test_band_estimator_benchmark_quick",),
 }
 
 
@@ -681,6 +682,15 @@ def test_benchmark_quick(script, expected):
     status, stdout = run_main(script, ["--quick", "--repeat", "1"])
     assert status in (0, 1)
     assert re.search(expected, stdout), stdout
+
+
+def test_band_estimator_benchmark_quick():
+    # docs/random_road_validation.md: the estimator choice. Three seeds at one speed only run
+    # it through (coverage over 3 seeds says nothing; the docs quote 120 seeds x 12 speeds).
+    status, stdout = run_main("benchmarks/bench_band_estimator.py", ["--quick", "--seeds", "3"])
+    assert status == 0
+    assert re.search(r"smallest largest \|bias\| .*: \S+", stdout), stdout
+    assert re.search(r"hann: exact bias of pitch band mean square", stdout), stdout
 
 
 # -- Python in the docs --------------------------------------------------------------------

@@ -18,6 +18,9 @@ Third-octave bands and confidence (:mod:`~postproc.analysis.third_octave`, ``con
   band RMS of a PSD grid, a PSD function or a time series (exact Parseval).
 - :func:`band_dof`, :func:`band_rms_confidence` -> :class:`BandConfidence`,
   :func:`record_length_for_rms_error_s` -- chi-square confidence of band RMS values.
+- :class:`BandEstimator` (:class:`Taper`: Hann, Tukey, multitaper), :data:`CAMPAIGN_ESTIMATOR`
+  -- tapered-periodogram band estimates, their degrees of freedom and exact expectation
+  (:mod:`~postproc.analysis.band_estimator`).
 
 The linear model's predictions (:mod:`~postproc.analysis.linear_prediction`)
 ============================================================================
@@ -25,6 +28,8 @@ The linear model's predictions (:mod:`~postproc.analysis.linear_prediction`)
 - :func:`predict_band_rms` -> :class:`BandPrediction`; :func:`amplitude_map`,
   :func:`pitch_psd_map` -> :class:`FrequencySpeedMap`; :func:`peak_table` ->
   :class:`PeakTable`.
+- :func:`same_road_response` -> :class:`SameRoadResponse` -- the linear pitch response to the
+  very road a ride saw (:mod:`~postproc.analysis.same_road`).
 
 One ride (:mod:`~postproc.analysis.ride_summary`)
 =================================================
@@ -64,7 +69,10 @@ Assumption ablation (:mod:`~postproc.analysis.ablation`)
 Sensitivity (:mod:`~postproc.analysis.sensitivity`)
 ===================================================
 - :func:`elasticities` -> :class:`Elasticities` (:meth:`~Elasticities.ranking` ->
-  :class:`Ranking`) for each :class:`Parameter`; :func:`speed_elasticity`.
+  :class:`Ranking`) for each :class:`Parameter` (single parameters and the geometric
+  families CG position, wheelbase, a at fixed pitch frequency); :func:`speed_elasticity`.
+- :func:`sensitivity_table` -> :class:`SensitivityTable` (vehicles x :data:`TABLE_ROWS`, on
+  the one speed grid :data:`SENSITIVITY_SPEEDS_M_S`), :func:`sensitivity_verdict`.
 - :func:`ride_quantities` -> :class:`RideQuantities`, :func:`central_elasticity`,
   :func:`perturbed`, :func:`coupling_family`, :func:`coupling_scale`,
   :data:`DEFAULT_LOG_STEP`.
@@ -80,6 +88,7 @@ from .ablation import (
     models_verdict,
     step_label,
 )
+from .band_estimator import CAMPAIGN_ESTIMATOR, BandEstimator, Taper
 from .branches import (
     BRANCH_BOUNCE_RTOL,
     BRANCH_PITCH_RTOL,
@@ -121,18 +130,24 @@ from .linear_prediction import (
 from .metrics import CaseMetric, OverallMetrics, case_metrics, overall_metrics, verdict
 from .onset import OnsetPoint, critical_amplitude_map, onset_agreement
 from .ride_summary import RideSummary, summarize_ride
+from .same_road import SameRoadResponse, same_road_response
 from .sensitivity import (
     DEFAULT_LOG_STEP,
+    SENSITIVITY_SPEEDS_M_S,
+    TABLE_ROWS,
     Elasticities,
     Parameter,
     Ranking,
     RideQuantities,
+    SensitivityTable,
     central_elasticity,
     coupling_family,
     coupling_scale,
     elasticities,
     perturbed,
     ride_quantities,
+    sensitivity_table,
+    sensitivity_verdict,
     speed_elasticity,
 )
 from .steady_state import SineFit, SteadyStateError, fit_steady_sine, settling_time_s
@@ -148,11 +163,15 @@ __all__ = [
     "BRANCH_BOUNCE_RTOL",
     "BRANCH_PITCH_RTOL",
     "BRANCH_SHARE_ATOL",
+    "CAMPAIGN_ESTIMATOR",
     "DEFAULT_LOG_STEP",
     "PERIODIC_SPREAD",
+    "SENSITIVITY_SPEEDS_M_S",
     "STEP_LABELS",
+    "TABLE_ROWS",
     "AblationLadder",
     "BandConfidence",
+    "BandEstimator",
     "BandPrediction",
     "CampaignAnalysis",
     "CaseMetric",
@@ -172,9 +191,12 @@ __all__ = [
     "Ranking",
     "RideQuantities",
     "RideSummary",
+    "SameRoadResponse",
+    "SensitivityTable",
     "SineFit",
     "SteadyState",
     "SteadyStateError",
+    "Taper",
     "ThirdOctaveBands",
     "amplitude_map",
     "band_dof",
@@ -205,6 +227,9 @@ __all__ = [
     "predict_band_rms",
     "record_length_for_rms_error_s",
     "ride_quantities",
+    "same_road_response",
+    "sensitivity_table",
+    "sensitivity_verdict",
     "settling_time_s",
     "speed_elasticity",
     "states_differ",

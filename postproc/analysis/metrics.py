@@ -113,7 +113,7 @@ def case_metrics(an: CampaignAnalysis) -> list[CaseMetric]:
                 lin_value=lin,
                 ratio=sim / lin,
                 phase_error_deg=0.0,
-                bands_within_ci=f"{int(np.sum(c.pitch_within_ci))}/{len(c.bands)}",
+                bands_within_ci=f"{int(np.sum(c.pitch_within_ci))}/{c.n_compared}",
                 share_off_front=float(c.share_off_ground[0]),
                 share_off_rear=float(c.share_off_ground[1]),
                 longest_flight_s=float(np.max(c.longest_flight_s)),
@@ -219,7 +219,7 @@ def overall_metrics(an: CampaignAnalysis) -> OverallMetrics:
     )
     if an.random:
         c0 = an.random[0]
-        rnd["bands_total"] = sum(len(c.bands) for c in an.random)
+        rnd["bands_total"] = sum(c.n_compared for c in an.random)
         rnd["pitch_bands_within_ci"] = int(sum(np.sum(c.pitch_within_ci) for c in an.random))
         rnd["acc_bands_within_ci"] = int(sum(np.sum(c.acc_within_ci) for c in an.random))
         # Long enough in a band when it is so at every speed (the need varies with speed).
@@ -308,13 +308,14 @@ def verdict(an: CampaignAnalysis) -> list[str]:
         ):
             if group:
                 inside = sum(int(np.sum(c.pitch_within_ci)) for c in group)
-                total = sum(len(c.bands) for c in group)
+                total = sum(c.n_compared for c in group)
                 speeds = sorted({c.speed_m_s for c in group})
                 out.append(
                     f"At {', '.join(f'{v:g}' for v in speeds)} m/s ({label}): "
                     f"{inside} of {total} bands ({100 * inside / total:.0f} %) within the "
                     f"interval (expected {100 * an.confidence:g} % if the linear model holds)."
                 )
+        out.append(_same_road_sentence(an))
         if m.bands_too_short:
             out.append(
                 f"A record of {m.record_s:.0f} s gives the band RMS to +-10 % (at "
@@ -336,3 +337,32 @@ def verdict(an: CampaignAnalysis) -> list[str]:
                 + "; there the linear model is not valid."
             )
     return out
+
+
+def _same_road_sentence(an: CampaignAnalysis) -> str:
+    """The model error alone: simulated over same-road linear band RMS, per speed."""
+    parts = []
+    for c in sorted(an.random, key=lambda c: (c.vehicle, c.speed_m_s, c.seed)):
+        ratio = c.pitch_ratio_same_road[c.has_road_content]
+        if not ratio.size:
+            continue
+        share = 100 * float(np.max(c.share_off_ground))
+        parts.append(
+            f"{c.speed_m_s:g} m/s {ratio.min():.2f}-{ratio.max():.2f} ({share:.1f} % off)"
+            if c.lifted
+            else f"{c.speed_m_s:g} m/s within {100 * float(np.max(np.abs(ratio - 1.0))):.2g} %"
+        )
+    clean = [c for c in an.random if not c.lifted]
+    head = (
+        "Model error alone, the simulated band RMS of pitch over the linear response to the "
+        "very road each ride saw (same window, same estimator: no chance in it), per speed "
+        "over the bands: "
+    )
+    tail = (
+        f". Where the tyres stay on it is numerics only (< {100 * AMPLITUDE_RTOL:g} %); where "
+        "they leave the road it is the model's error, which the ensemble comparison above "
+        "mixes with the scatter of one road."
+        if clean
+        else "."
+    )
+    return head + ", ".join(parts) + tail

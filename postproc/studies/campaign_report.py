@@ -25,7 +25,7 @@ from porpoise.models import bundled_vehicle_names, load_vehicle
 from porpoise.roads import RoadSpectrum
 from porpoise.sim import CampaignConfig, ResultsStore, campaign_keys, code_version
 
-from ..analysis import CampaignAnalysis, case_metrics, elasticities
+from ..analysis import CampaignAnalysis, case_metrics, sensitivity_verdict
 from ..figures import (
     amplitude_ratio_map_figure,
     band_rms_figure,
@@ -33,6 +33,7 @@ from ..figures import (
     liftoff_map_figure,
     pitch_psd_figure,
     ranking_figure,
+    same_road_ratio_figure,
     save_figure,
     sim_amplitude_figure,
 )
@@ -41,7 +42,7 @@ from .campaign_store import analyse_cases, write_derived
 from .html_report import write_report
 from .linear_study import run_linear_study
 from .nonlinear_section import nonlinear_section
-from .sensitivity_study import paper_verdict
+from .sensitivity_study import bundled_table, paper_verdict, write_sensitivity_table
 
 __all__ = ["CampaignOutputs", "campaign_figures", "format_summary", "report_campaign"]
 
@@ -104,7 +105,7 @@ def format_summary(an: CampaignAnalysis) -> str:
         lines.append(
             f"{'random':9s} {c.vehicle:8s} {c.speed_m_s:7.3g} {1:5d} {int(c.lifted):6d} "
             f"{'':>23s} {'':>11s} "
-            f"{f'{int(c.pitch_within_ci.sum())}/{len(c.bands)}':>11s}"
+            f"{f'{int(c.pitch_within_ci.sum())}/{c.n_compared}':>11s}"
         )
     return "\n".join(lines)
 
@@ -146,6 +147,12 @@ def campaign_figures(an: CampaignAnalysis, out_dir) -> dict[str, Path]:
                     f"fig3_pitch_psd_{name}",
                     pitch_psd_figure,
                 ),
+                (
+                    f"Random road: model error alone (simulated / linear on the same road) "
+                    f"and with chance (simulated / ensemble), per band and speed ({name})",
+                    f"band_ratio_same_road_{name}",
+                    same_road_ratio_figure,
+                ),
             ]
     return {caption: save_figure(draw(an, name), out / stem)[0] for caption, stem, draw in drawn}
 
@@ -153,11 +160,26 @@ def campaign_figures(an: CampaignAnalysis, out_dir) -> dict[str, Path]:
 def _sensitivity(
     an: CampaignAnalysis, config: CampaignConfig, fig_dir: Path, figures: dict
 ) -> list[tuple[str, str]]:
-    """The linear model's parameter elasticities at the campaign's speeds and road (issue 5)."""
-    spectrum = _road_spectrum(config)
-    sections = []
-    for name, vehicle in an.vehicles.items():
-        e = elasticities(vehicle, spectrum, np.asarray(config.speeds_m_s, dtype=float))
+    """The linear model's parameter elasticities on the campaign's road (issues 5 and 12): the
+    campaign's vehicles and every bundled one, on the one speed grid of every sensitivity
+    number (:data:`~porpoise.postproc.analysis.SENSITIVITY_SPEEDS_M_S`), not the campaign's
+    speeds."""
+    table = bundled_table(tuple(an.vehicles.values()), _road_spectrum(config))
+    write_sensitivity_table(table, fig_dir)
+    sections = [
+        (
+            "Sensitivity: the paper's question for every bundled vehicle (linear model)",
+            table.format()
+            + "\n\n"
+            + "\n".join(sensitivity_verdict(table))
+            + "\n\ncg_position: the CG moved along a fixed wheelbase (per ln a); wheelbase: a "
+            "and b scaled together; pitch_inertia_fixed_frequency: a moved with J keeping "
+            "sqrt((k1 a^2 + k2 b^2) / J); c1+c2: both tyre dampings by one factor (the "
+            "paper's version 5). Data: sensitivity_table.csv, sensitivity_table_rms.csv.",
+        )
+    ]
+    for name in an.vehicles:
+        e = table.per_vehicle[table.vehicles.index(name)]
         ranking = e.ranking()
         figures[f"Sensitivity: elasticities against speed ({name})"] = save_figure(
             elasticities_figure(e), fig_dir / f"sensitivity_{name}"
