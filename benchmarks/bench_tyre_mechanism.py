@@ -19,7 +19,6 @@ road against a reference at 0.05 ms, and the steps per second (best of ``--repea
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import math
 import time
 
@@ -27,21 +26,13 @@ import mujoco
 import numpy as np
 
 from porpoise.models import DriveOptions, Mode, load_vehicle
+from porpoise.models.tyre import ideal_wheels
 from porpoise.postproc import fit_steady_sine
 from porpoise.roads import HarmonicRoad
 from porpoise.sim import RideConfig, run_ride
 from porpoise.sim.road_input import DriveInput, control_time_s
 
 SPEED, FREQ, AMP = 12.0, 1.79, 0.015
-
-
-def _ideal(v):
-    def axle(a):
-        return dataclasses.replace(
-            a, wheel_inertia_kg_m2=1.0, longitudinal_slip_stiffness_n=5e6, rolling_resistance=0.0
-        )
-
-    return dataclasses.replace(v, front=axle(v.front), rear=axle(v.rear))
 
 
 def plugin(v, duration_s, dt):
@@ -100,7 +91,7 @@ def main(argv=None) -> int:
     duration = 6.0 if args.quick else 30.0
     settle = 3.0 if args.quick else 10.9
     steps = (1e-3, 5e-4) if args.quick else (1e-3, 5e-4, 2.5e-4)
-    v = _ideal(load_vehicle("base"))
+    v = ideal_wheels(load_vehicle("base"))
     t, pitch, off_ref, _ = plugin(v, duration, 5e-5)
     amp_ref = fit_steady_sine(t, pitch, FREQ, settle, convergence_rtol=math.inf).amplitude
     print(f"reference (plugin, 0.05 ms): {1e3 * amp_ref:.4f} mrad, front off {100 * off_ref:.3f} %")

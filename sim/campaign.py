@@ -82,6 +82,7 @@ from porpoise.models import (
     load_vehicle,
     slowest_time_constant_s,
 )
+from porpoise.models.tyre import ideal_wheels
 from porpoise.roads import (
     HarmonicRoad,
     IsoClass,
@@ -514,22 +515,6 @@ def _without_unsprung(vehicle: Vehicle) -> Vehicle:
     )
 
 
-def _ideal_wheels(vehicle: Vehicle) -> Vehicle:
-    """The wheels of the drive mode in the Fiala model: negligible spin inertia (1 kg m^2), ten
-    times the file's slip stiffness (rolling nearly without slip), no rolling resistance: the
-    step that adds only the touch-only tyre law to the exact geometry."""
-
-    def axle(a):
-        return replace(
-            a,
-            wheel_inertia_kg_m2=1.0,
-            longitudinal_slip_stiffness_n=10.0 * a.longitudinal_slip_stiffness_n,
-            rolling_resistance=0.0,
-        )
-
-    return replace(vehicle, front=axle(vehicle.front), rear=axle(vehicle.rear))
-
-
 def _same(vehicle: Vehicle) -> Vehicle:
     return vehicle
 
@@ -569,7 +554,7 @@ ABLATION_STEPS = {
         DriveOptions(wheel_radius=True, horizontal_forces=True),
         _same,
     ),
-    "touch_only": (Mode.FIALA, DriveOptions(), _ideal_wheels),
+    "touch_only": (Mode.FIALA, DriveOptions(), ideal_wheels),
     "rolling_wheels": (Mode.FIALA, DriveOptions(), _same),
     "drive_torque": (Mode.FIALA, None, _same),  # [ablation] driven_axles
     "drawbar_pull": (Mode.FIALA, None, _same),  # and drawbar_pull_n, drawbar_height_m

@@ -3,6 +3,7 @@
 import pytest
 
 from porpoise.models import DrivenAxles, DriveOptions, Integrator, Mode
+from porpoise.models.tyre import IDEAL_WHEEL_INERTIA_KG_M2, ideal_wheels
 from porpoise.sim.campaign import CampaignConfigError, CaseKind, load_campaign, parse_campaign
 
 GOOD = {
@@ -163,7 +164,8 @@ def test_ablation_ladder_reaches_the_full_model():
     by = {s.name: s for s in cfg.steps()}
     assert by["touch_only"].mode is Mode.FIALA and by["touch_only"].drive == DriveOptions()
     ideal = by["touch_only"].vehicle(cfg.vehicles[0])
-    assert ideal.front.wheel_inertia_kg_m2 == 1.0 and ideal.front.rolling_resistance == 0.0
+    assert ideal == ideal_wheels(cfg.vehicles[0]) and ideal.front.rolling_resistance == 0.0
+    assert ideal.front.wheel_inertia_kg_m2 == IDEAL_WHEEL_INERTIA_KG_M2
     assert by["drive_torque"].drive.driven_axles is DrivenAxles.BOTH
     assert by["drive_torque"].drive.drawbar_pull_n == 0.0
     assert by["drawbar_pull"].drive.drawbar_pull_n == 1e4

@@ -24,6 +24,7 @@ from porpoise.models import (
     slowest_time_constant_s,
     static_axle_loads,
 )
+from porpoise.models.tyre import ideal_wheels
 from porpoise.postproc import fit_steady_sine
 from porpoise.roads import HarmonicRoad, RandomRoad
 from porpoise.sim import RideConfig, read_ride, run_ride, run_rides, write_ride
@@ -41,13 +42,6 @@ def _axles(vehicle, **kw):
         vehicle,
         front=dataclasses.replace(vehicle.front, **kw),
         rear=dataclasses.replace(vehicle.rear, **kw),
-    )
-
-
-def _ideal(vehicle):
-    """Rolling without slip, spin inertia or rolling resistance: the drive mode's physics."""
-    return _axles(
-        vehicle, wheel_inertia_kg_m2=1.0, longitudinal_slip_stiffness_n=5e6, rolling_resistance=0.0
     )
 
 
@@ -88,13 +82,14 @@ def test_names_mass_and_static_equilibrium(base):
 def test_stiff_slip_without_gate_equals_drive_mode(base, f, speed, amp):
     # The Fiala tyre with the rig's law (gate off), rolling without slip, negligible spin
     # inertia and no rolling resistance is the drive mode with exact geometry: measured
-    # within 1.6e-4 (the slip stiffness's residual compliance and the 1 kg m^2 spins).
+    # within 3.4e-4: the spins leave J (about 1.1e-4 per kg m^2 of ideal_wheels' inertia, linear
+    # in it: 1.0e-4, 3.4e-4, 1.1e-3 at 1, 3, 10 kg m^2, 15 m/s 1.8 Hz 1 mm).
     road = HarmonicRoad.from_frequency(f, speed, amp)
     kw = dict(stats_start_s=10.0)
     drv = run_ride(RideConfig(base, road, speed, 24.0, 200.0, mode=Mode.DRIVE, drive=EXACT, **kw))
     full = run_ride(
         RideConfig(
-            _ideal(base), road, speed, 24.0, 200.0, mode=Mode.FIALA,
+            ideal_wheels(base), road, speed, 24.0, 200.0, mode=Mode.FIALA,
             drive=DriveOptions(touch_only=False), **kw,
         )
     )  # fmt: skip
@@ -107,8 +102,8 @@ def test_small_amplitude_against_the_closed_form(base, f, speed):
     # and the slope moment (tests/test_drive.py). Measured 5e-4 at 1.8 Hz and 15 m/s (second
     # order of the 1 mm input, as in drive mode); the bound is the issue's 0.1 %.
     r = run_ride(
-        RideConfig(_ideal(base), HarmonicRoad.from_frequency(f, speed, 1e-3), speed, 16.0, 100.0,
-                   mode=Mode.FIALA)
+        RideConfig(ideal_wheels(base), HarmonicRoad.from_frequency(f, speed, 1e-3), speed,
+                   16.0, 100.0, mode=Mode.FIALA)
     )  # fmt: skip
     exact = _exact_pitch_amplitude(base, f, speed, True) * 1e-3
     assert _amp(r, f, 8.0) == pytest.approx(exact, rel=1e-3)
@@ -119,7 +114,7 @@ def test_spin_inertia_leaves_the_pitch_inertia(base, f, speed):
     # Rolling wheels do not turn with the body: their spin follows the wheel centre's speed
     # along the road, V + (h - R) phi', so the pitch inertia the road sees is
     # J - sum I_w (1 - ((h - R) / R)^2). Below the resonances that is the whole effect
-    # (measured 4e-6 and 4e-5; near them the rolling radius's variation with the deflection
+    # (measured 1.1e-5 and 4.4e-5; near them the rolling radius's variation with the deflection
     # adds spin accelerations of the same order, 1-2 %, which this closed form omits).
     v = _axles(base, rolling_resistance=0.0)
     h = v.cg_height_m
@@ -184,23 +179,56 @@ def test_liftoff_case_against_an_independent_engine(base):
     # 12 m/s, 1.79 Hz, 15 mm, 30 s ride: an independent multibody engine (rigid spheres
     # rolling on the exact road on touch-only compliant contacts, dt -> 0) gives 30.42 mrad
     # and the front tyre off 39.5 % of the ride. Its assumptions (rolling without slip,
-    # negligible spin inertia, no rolling resistance) measured 30.45 mrad and 39.51 %; the
-    # file's wheels rolling freely (spin inertia and slip, no resistance) 30.61 and 39.9 %.
+    # negligible spin inertia, no rolling resistance) measured 30.44 mrad and 39.51 %; the
+    # file's wheels rolling freely (spin inertia and slip, no resistance) 30.61 and 39.83 %.
     # The issue's bounds: 1 % and 1.5 points. Fitted after the campaign's settle time.
     speed, f = 12.0, 1.79
     settle = math.ceil(10 * (base.wheelbase_m / speed + 7 * slowest_time_constant_s(base))) / 10
     road = HarmonicRoad.from_frequency(f, speed, 0.015)
     rides = run_rides(
         [RideConfig(v, road, speed, 30.0, 200.0, mode=Mode.FIALA)
-         for v in (_ideal(base), _axles(base, rolling_resistance=0.0))]
+         for v in (ideal_wheels(base), _axles(base, rolling_resistance=0.0))]
     )  # fmt: skip
     for r in rides:
         assert _amp(r, f, settle) == pytest.approx(0.03042, rel=0.01)
         assert abs(r.liftoff.share_off_ground[0] - 0.395) < 0.015
     # The touch-only law is what moves it from the rig's law (measured -1.1 %).
-    clamp = run_ride(RideConfig(_ideal(base), road, speed, 30.0, 200.0, mode=Mode.FIALA,
+    clamp = run_ride(RideConfig(ideal_wheels(base), road, speed, 30.0, 200.0, mode=Mode.FIALA,
                                 drive=DriveOptions(touch_only=False)))  # fmt: skip
     assert _amp(clamp, f, settle) / _amp(rides[0], f, settle) == pytest.approx(1.011, abs=0.004)
+
+
+def test_drive_torque_is_limited_by_the_static_traction(base):
+    # The drivetrain delivers at most mu_s F_static R per axle. A drawbar pull of 0.9 m g is
+    # more than the 0.8 m g the tyres can hold: the torque sits at that limit (both axles), the
+    # wheels spin and the vehicle cannot keep its speed. At 0.5 m g the limit is not reached
+    # (measured 0.67 of it).
+    loads = static_axle_loads(base)
+    axles = ((base.front, loads.front_n), (base.rear, loads.rear_n))
+    limit = np.array([a.friction_static * f * a.wheel_radius_m for a, f in axles])
+    peak = {}
+    for share in (0.5, 0.9):
+        opts = DriveOptions(driven_axles=DrivenAxles.BOTH, drawbar_pull_n=share * base.m * 9.81,
+                            drawbar_height_m=0.6)  # fmt: skip
+        r = run_ride(RideConfig(base, HarmonicRoad(10.0, 0.0), 5.0, 6.0, 200.0, mode=Mode.FIALA,
+                                drive=opts))  # fmt: skip
+        peak[share] = np.abs(r.extra["wheel_torque_n_m"]).max(axis=0) / limit
+        speed_end = r.extra["speed_m_s"][-1]
+    assert peak[0.9] == pytest.approx([1.0, 1.0], rel=1e-12) and speed_end < 4.0
+    assert np.all(peak[0.5] < 0.7)
+
+
+def test_driven_wheels_at_walking_pace_through_liftoff(base):
+    # The case that diverged before the tread damping and the rolling-radius bound: 2 m/s,
+    # 1.8 Hz, 15 mm, the rear axle driven, the rear tyre off the road about 38 % of the time.
+    # The wheels spin up in every flight (slip up to about 5: the vehicle hops on its driven
+    # axle), but the ride stays finite and the speed controller holds the mean speed.
+    rear = DriveOptions(driven_axles=DrivenAxles.REAR)
+    road = HarmonicRoad.from_frequency(1.8, 2.0, 0.015)
+    r = run_ride(RideConfig(base, road, 2.0, 20.0, 200.0, mode=Mode.FIALA, drive=rear))
+    assert r.liftoff.share_off_ground[1] > 0.3
+    assert np.all(np.isfinite(r.extra["tyre_slip"]))
+    assert r.extra["speed_m_s"][r.t_s > 10.0].mean() == pytest.approx(2.0, rel=2e-3)
 
 
 def test_slow_ride_and_a_one_second_flight(base, tmp_path):

@@ -9,18 +9,22 @@
 """
 
 from .fiala import (
+    IDEAL_WHEEL_INERTIA_KG_M2,
     PLUGIN_NAME,
     SENSOR_COLUMNS,
     TyrePluginError,
+    ideal_wheels,
     load_plugin,
     plugin_config,
     plugin_library,
 )
 
 __all__ = [
+    "IDEAL_WHEEL_INERTIA_KG_M2",
     "PLUGIN_NAME",
     "SENSOR_COLUMNS",
     "TyrePluginError",
+    "ideal_wheels",
     "load_plugin",
     "plugin_config",
     "plugin_library",

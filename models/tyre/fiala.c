@@ -21,7 +21,12 @@
  *              sigma kappa' = -V_sx - |V_x| kappa, i.e. kappa -> -V_sx / |V_x| within
  *              sigma / |V_x| s; at standstill kappa integrates the slip distance (a tread
  *              spring) instead of dividing by a vanishing speed, so the law stays smooth and
- *              stable at low speed and with light wheels;
+ *              stable at low speed and with light wheels. The tread's damping c_t adds
+ *              c_t sigma kappa' to the force (the slip used below is kappa + (c_t / C) sigma
+ *              kappa'): without it the wheel's spin against the tread spring is a lightly
+ *              damped oscillator at low speed (damping ratio |V_x| / (2 sigma w0), 0.015 at
+ *              1 m/s), which every landing rings; c_t (attribute tread_c_<side>) makes it
+ *              critically damped at standstill;
  *   long.      Fiala: mu = mu_s - (mu_s - mu_k) min(|kappa|, 1), kappa_c = mu F_z / (2 C);
  *              F_x = C kappa for |kappa| <= kappa_c, else sign(kappa) (mu F_z -
  *              (mu F_z)^2 / (4 |kappa| C)); 0 while F_z = 0 (airborne: spin kept);
@@ -30,8 +35,8 @@
  * and applies F_z n + F_x t at the contact point r below the wheel centre, and M_y, to the
  * wheel body. Drive: with drive = 1, 2, 3 (front, rear, both) a PI speed controller on the
  * carriage, F_d = kp (V - x') + ki (x_target - x) with V the drive actuator's ctrl and
- * x_target its activation (integrated with the state), applies torque share_i F_d r_i to
- * each driven wheel and the reaction to the chassis; drive = 0 leaves the carriage to the
+ * x_target its activation (integrated with the state), applies torque share_i F_d R_i to
+ * each driven wheel, at most mu_s F_static,i R_i, and the reaction to the chassis; drive = 0 leaves the carriage to the
  * native servo. Drawbar: a horizontal force -P at height h_d above the static road level,
  * on the chassis. Sensor (dimension 11): F_z front/rear [N], F_x front/rear [N], kappa
  * front/rear [1], wheel torque front/rear [N m], F_d [N], M_y front/rear [N m]. The
@@ -52,15 +57,15 @@
 static const char* kAttr[] = {
   "prefix", "userdata_adr", "touch_only", "drive", "w_eps",
   "k_front", "c_front", "load_front", "radius_front", "slip_front", "mu_s_front", "mu_k_front",
-  "rr_front", "share_front", "relax_front",
+  "rr_front", "share_front", "relax_front", "tread_c_front",
   "k_rear", "c_rear", "load_rear", "radius_rear", "slip_rear", "mu_s_rear", "mu_k_rear",
-  "rr_rear", "share_rear", "relax_rear",
+  "rr_rear", "share_rear", "relax_rear", "tread_c_rear",
   "kp", "ki", "drawbar_n", "drawbar_height_m", "cg_height_m", "rear_distance_m",
 };
 #define NATTR ((int)(sizeof(kAttr) / sizeof(kAttr[0])))
 
 typedef struct {
-  double k, c, load, radius, slip, mu_s, mu_k, rr, share, relax;
+  double k, c, load, radius, slip, mu_s, mu_k, rr, share, relax, tread_c;
   int contact_mocap, centre_site, wheel_body;
 } Axle;
 
@@ -121,7 +126,7 @@ static int init(const mjModel* m, mjData* d, int instance) {
     a->field = attr(m, instance, key, &ok);
     ATTR(k, "k") ATTR(c, "c") ATTR(load, "load") ATTR(radius, "radius") ATTR(slip, "slip")
     ATTR(mu_s, "mu_s") ATTR(mu_k, "mu_k") ATTR(rr, "rr") ATTR(share, "share")
-    ATTR(relax, "relax")
+    ATTR(relax, "relax") ATTR(tread_c, "tread_c")
 #undef ATTR
     char name[64];
     snprintf(name, sizeof(name), "%s_contact", side[i]);
@@ -214,17 +219,23 @@ static void tyre(const mjModel* m, const mjData* d, const Vehicle* v, int i, Tyr
   double fz = a->k * defl + a->c * rate;
   if (v->touch_only && defl <= 0.0) fz = 0.0;
   if (fz < 0.0) fz = 0.0;
-  /* Contact point velocity: v_W + w x (-r n). */
+  /* Contact point velocity: v_W + w x (-r_e n), r_e the rolling radius: the loaded radius,
+   * at most the free radius R + F_static / k (in the air the wheel rolls on nothing: the slip
+   * then relaxes towards what a free wheel of that radius would show, not towards a slip of
+   * the gap). */
+  double free_radius = a->radius + a->load / a->k;
+  double re = r < free_radius ? r : free_radius;
   mjtNum wxn[3];
   mju_cross(wxn, w, out->n);
   double vx = mju_dot3(out->t, vw);
-  double vsx = vx - r * mju_dot3(out->t, wxn);
+  double vsx = vx - re * mju_dot3(out->t, wxn);
   out->kappa = d->act[v->slip_act + i];
   out->kappa_dot = -(vsx + fabs(vx) * out->kappa) / a->relax;
   out->fz = fz;
-  out->fx = fiala_fx(a, out->kappa, fz);
-  out->my = -a->rr * fz * r * tanh(w[1] / v->w_eps);
-  for (int j = 0; j < 3; j++) out->point[j] = W[j] - r * out->n[j];
+  double damped = out->kappa + a->tread_c / a->slip * a->relax * out->kappa_dot;
+  out->fx = fiala_fx(a, damped, fz);
+  out->my = -a->rr * fz * re * tanh(w[1] / v->w_eps);
+  for (int j = 0; j < 3; j++) out->point[j] = W[j] - re * out->n[j];
   out->torque = 0.0;
 }
 
@@ -241,7 +252,14 @@ static void compute(const mjModel* m, mjData* d, int instance, int capability_bi
   double fd = v->drive ? drive_force(m, d, v) : 0.0;
   for (int i = 0; i < 2; i++) {
     tyre(m, d, v, i, &ty[i]);
-    if (v->drive & (1 << i)) ty[i].torque = v->axle[i].share * fd * v->axle[i].radius;
+    if (v->drive & (1 << i)) {
+      /* The drivetrain delivers at most the axle's static traction, mu_s F_static R: an
+       * engine sized to spin the wheels on a level road, not to throw the vehicle over. */
+      const Axle* a = &v->axle[i];
+      double limit = a->mu_s * a->load * a->radius;
+      double torque = a->share * fd * a->radius;
+      ty[i].torque = torque > limit ? limit : (torque < -limit ? -limit : torque);
+    }
   }
   if (capability_bit == mjPLUGIN_SENSOR) {
     if (v->sensor_adr < 0) return;

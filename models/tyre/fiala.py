@@ -34,6 +34,9 @@ __all__ = [
     "load_plugin",
     "plugin_config",
     "plugin_library",
+    "IDEAL_WHEEL_INERTIA_KG_M2",
+    "ideal_wheels",
+    "tread_damping_n_s_m",
 ]
 
 PLUGIN_NAME = "porpoise.fiala"
@@ -128,6 +131,40 @@ def load_plugin() -> None:
     _loaded.add(path)
 
 
+#: Spin inertia of :func:`ideal_wheels` per axle [kg m^2]. The pitch amplitude moves against the
+#: drive mode by about 1.1e-4 per kg m^2 (the spins leave J, see docs/fiala_mode.md), so
+#: smaller is closer; but with ten times the slip stiffness the wheel on its tread spring is a
+#: stiff mode, omega = sqrt((C / sigma) R^2 / I): 3 kg m^2 puts omega dt at 1.5 for 1 ms RK4
+#: steps (stable to 2.8), where 1 kg m^2 (2.5) left the slip jittering at 12 m/s.
+IDEAL_WHEEL_INERTIA_KG_M2 = 3.0
+
+
+def ideal_wheels(vehicle):
+    """``vehicle`` with the wheels of the drive mode in the Fiala model: light spins
+    (:data:`IDEAL_WHEEL_INERTIA_KG_M2`), ten times the file's slip stiffness (rolling nearly
+    without slip) and no rolling resistance: what adds only the touch-only tyre law to the
+    drive mode's exact geometry."""
+    import dataclasses
+
+    def axle(a):
+        return dataclasses.replace(
+            a,
+            wheel_inertia_kg_m2=IDEAL_WHEEL_INERTIA_KG_M2,
+            longitudinal_slip_stiffness_n=10.0 * a.longitudinal_slip_stiffness_n,
+            rolling_resistance=0.0,
+        )
+
+    return dataclasses.replace(vehicle, front=axle(vehicle.front), rear=axle(vehicle.rear))
+
+
+def tread_damping_n_s_m(axle) -> float:
+    """Damping of the tread's longitudinal deflection u = sigma kappa [N s/m]: critical for the
+    wheel spinning against the tread spring C / sigma at standstill, with the effective mass
+    I / R^2: c_t = 2 sqrt((C / sigma) I / R^2) (the relaxation adds |V_x| / sigma on top)."""
+    spring = axle.longitudinal_slip_stiffness_n / axle.longitudinal_relaxation_m
+    return 2.0 * (spring * axle.wheel_inertia_kg_m2 / axle.wheel_radius_m**2) ** 0.5
+
+
 def plugin_config(vehicle, options, loads, userdata_adr: int, prefix: str = "") -> dict:
     """The plugin instance's attributes for one vehicle, as strings.
 
@@ -189,5 +226,6 @@ def plugin_config(vehicle, options, loads, userdata_adr: int, prefix: str = "") 
             f"rr_{side}": repr(axle.rolling_resistance),
             f"share_{side}": repr(float(share)),
             f"relax_{side}": repr(axle.longitudinal_relaxation_m),
+            f"tread_c_{side}": repr(tread_damping_n_s_m(axle)),
         }
     return out
