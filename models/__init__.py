@@ -9,7 +9,8 @@
   :func:`slowest_time_constant_s`, :func:`wheelbase_zero_frequencies_hz`, the lift-off
   onset :func:`dynamic_force_ratio` and :func:`critical_amplitude_m` A_crit(f, V).
 - :mod:`porpoise.models.mjcf`: the MuJoCo vehicle, :func:`build_mjcf` (MJCF text) and
-  :func:`build_model` (``mujoco.MjModel``) for every :class:`Mode` (rig or drive, with
+  :func:`build_model` (``mujoco.MjModel``) for every :class:`Mode`, and
+  :func:`build_model_batch`, many independent vehicles in one model (rig or drive, with
   :class:`DriveOptions`): a rigid body on unilateral Kelvin-Voigt tyres in N/m and N s/m;
   :func:`element_names`, :data:`SENSORS`, :func:`tyre_control`, :func:`tyre_gains`;
   :class:`Integrator`, :data:`DEFAULT_TIMESTEP_S`, :data:`DEFAULT_INTEGRATOR`.
@@ -38,9 +39,11 @@ from .linear import (
 from .mjcf import (
     SENSORS,
     Sensor,
-    axle_inertia_kg_m2,
+    batch_prefix,
     build_mjcf,
+    build_mjcf_batch,
     build_model,
+    build_model_batch,
     element_names,
     sensor_column,
     tyre_control,
@@ -57,6 +60,7 @@ from .mjcf_options import (
     Mode,
 )
 from .nonlinear import NonlinearRide, simulate_nonlinear
+from .tyre import IDEAL_WHEEL_INERTIA_KG_M2, ideal_wheels
 from .vehicle import (
     GRAVITY_M_S2,
     Axle,
@@ -67,6 +71,7 @@ from .vehicle import (
 )
 
 __all__ = [
+    "IDEAL_WHEEL_INERTIA_KG_M2",
     "DEFAULT_INTEGRATOR",
     "DEFAULT_TIMESTEP_S",
     "GRAVITY_M_S2",
@@ -84,11 +89,13 @@ __all__ = [
     "Sensor",
     "Vehicle",
     "VehicleFileError",
-    "axle_inertia_kg_m2",
     "axle_transfer_functions",
     "bounce_transmittance",
+    "batch_prefix",
     "build_mjcf",
+    "build_mjcf_batch",
     "build_model",
+    "build_model_batch",
     "bundled_vehicle_names",
     "coupling_coefficient",
     "critical_amplitude_m",
@@ -105,6 +112,7 @@ __all__ = [
     "static_axle_loads",
     "stiffness_matrix",
     "transmittance",
+    "ideal_wheels",
     "tyre_control",
     "tyre_force_transmittance",
     "tyre_gains",

@@ -21,8 +21,7 @@ Drive mode (:attr:`Mode.DRIVE`)::
     world
       front_contact, rear_contact   mocap bodies, placed each step at the tyre's contact point
       carriage  [drive: slide x]    massless; the speed servo acts here (or at the ground point)
-        chassis [bounce, pitch]     as in the rig
-          front_axle, rear_axle     the file's unsprung masses, welded; site at the wheel centre
+        chassis [bounce, pitch]     as in the rig; sites front/rear_wheel_centre
 
 The contact point is geometry, computed from the road for the nominal path x(t) = x0 + V t
 (:func:`porpoise.roads.wheel_path`) and fed per step (no MuJoCo contacts: a rigid disc or a
@@ -52,12 +51,15 @@ acts on the carriage's x (force at the centre of gravity), or with
 ``DriveOptions.drive_at_ground`` on the fixed tendon ``x + h phi``, the point cg_height_m below
 the centre of gravity.
 
-Unsprung mass (both modes): an unsprung vehicle has its axles rigidly on the body, so each
-axle is a named body welded to the chassis at the axle position and wheel-centre height, with
-the file's ``unsprung_mass_kg`` (a solid cylinder of the wheel radius and length equal to the
-radius, axis along y). The chassis body's own mass, centre of mass and inertia are reduced so
-that the totals are exactly the file's: mass m, centre of gravity at the joint origin, pitch
-inertia J about it.
+Unsprung mass (rig and drive): an unsprung vehicle has its axles rigidly on the body, so the
+chassis is one rigid body with the file's totals, mass m at the joint origin and pitch inertia
+J (the axles' ``unsprung_mass_kg`` is inside them); the wheels are visual geoms and the wheel
+centres sites of that body. One body per vehicle is also what makes a step cheap: three bodies
+(welded axle bodies) cost 1.6 times as much per vehicle-step. The Fiala mode's wheels spin, so
+there they are bodies of their own (:func:`build_mjcf`).
+
+Many vehicles in one model (:func:`build_mjcf_batch`): the same per-vehicle elements, names
+prefixed ``v0_``, ``v1_``, ...
 
 Every element is named (:func:`element_names`, tested); the sensors of both modes come from
 one table, :data:`SENSORS`.
@@ -86,9 +88,11 @@ from .vehicle import GRAVITY_M_S2, Vehicle
 __all__ = [
     "SENSORS",
     "Sensor",
-    "axle_inertia_kg_m2",
+    "batch_prefix",
     "build_mjcf",
+    "build_mjcf_batch",
     "build_model",
+    "build_model_batch",
     "element_names",
     "sensor_column",
     "tyre_control",
@@ -190,7 +194,7 @@ def element_names(mode: Mode = Mode.RIG, drive: DriveOptions | None = None) -> d
         }
     if mode is Mode.RIG:
         return {
-            "body": ("world", "chassis", "front_axle", "rear_axle"),
+            "body": ("world", "chassis"),
             "joint": ("bounce", "pitch"),
             "geom": ("road", "chassis_box", "front_wheel", "rear_wheel"),
             "site": (),
@@ -206,8 +210,6 @@ def element_names(mode: Mode = Mode.RIG, drive: DriveOptions | None = None) -> d
             "rear_contact",
             "carriage",
             "chassis",
-            "front_axle",
-            "rear_axle",
         ),
         "joint": ("drive", "bounce", "pitch"),
         "geom": ("chassis_box", "front_wheel", "rear_wheel"),
@@ -218,41 +220,26 @@ def element_names(mode: Mode = Mode.RIG, drive: DriveOptions | None = None) -> d
     }
 
 
-def axle_inertia_kg_m2(mass_kg: float, wheel_radius_m: float) -> tuple[float, float, float]:
-    """Own inertia of an axle body about its centre (Ixx, Iyy, Izz) [kg m^2].
-
-    A solid cylinder of radius r and length r, axis along y: Iyy = m r^2 / 2,
-    Ixx = Izz = m (3 r^2 + r^2) / 12 = m r^2 / 3 (satisfies MuJoCo's triangle inequality).
-    """
-    r2 = wheel_radius_m * wheel_radius_m
-    return (mass_kg * r2 / 3.0, mass_kg * r2 / 2.0, mass_kg * r2 / 3.0)
-
-
 def _num(x: float) -> str:
     return repr(float(x))
 
 
-def _wheel_parts(vehicle: Vehicle, spinning: bool) -> list[tuple[float, float, float, float]]:
-    """(mass [kg], x [m], z [m], own Iyy [kg m^2]) of each axle's body relative to the CG.
-
-    Welded axles (rig, drive) are solid cylinders of the unsprung mass; spinning wheels (the
-    Fiala mode) carry the unsprung mass (at least :data:`_WHEEL_TOKEN_KG`, so MuJoCo accepts a
+def _wheel_parts(vehicle: Vehicle) -> list[tuple[float, float, float, float]]:
+    """(mass [kg], x [m], z [m], own Iyy [kg m^2]) of each spinning wheel relative to the CG
+    (the Fiala mode): the unsprung mass (at least :data:`_WHEEL_TOKEN_KG`, so MuJoCo accepts a
     moving body) and the file's spin inertia."""
     parts = []
     for axle, x in ((vehicle.front, vehicle.a), (vehicle.rear, -vehicle.b)):
         z = axle.wheel_radius_m - vehicle.cg_height_m
-        if spinning:
-            mass = max(axle.unsprung_mass_kg, _WHEEL_TOKEN_KG)
-            parts.append((mass, x, z, axle.wheel_inertia_kg_m2))
-        else:
-            iyy = axle_inertia_kg_m2(axle.unsprung_mass_kg, axle.wheel_radius_m)[1]
-            parts.append((axle.unsprung_mass_kg, x, z, iyy))
+        mass = max(axle.unsprung_mass_kg, _WHEEL_TOKEN_KG)
+        parts.append((mass, x, z, axle.wheel_inertia_kg_m2))
     return parts
 
 
-def _chassis_inertial(vehicle: Vehicle, spinning: bool = False):
-    """Chassis-only mass [kg], CoM (x, z) [m] and pitch inertia about its CoM [kg m^2]."""
-    parts = _wheel_parts(vehicle, spinning)
+def _chassis_inertial(vehicle: Vehicle):
+    """The Fiala chassis' own mass [kg], CoM (x, z) [m] and pitch inertia about its CoM
+    [kg m^2]: the file's totals less the spinning wheels'."""
+    parts = _wheel_parts(vehicle)
     mass_c = vehicle.m - sum(p[0] for p in parts)
     # Total CoM at the origin: mass_c * r_c + sum(m_i r_i) = 0.
     x_c = -sum(p[0] * p[1] for p in parts) / mass_c
@@ -266,95 +253,90 @@ def _chassis_inertial(vehicle: Vehicle, spinning: bool = False):
     if not j_c > 0.0:
         raise ValueError(
             f"{vehicle.source}: pitch_inertia_kg_m2 = {vehicle.J!r} is too small for the "
-            f"unsprung masses at their axles (the axles alone need {vehicle.J - j_c:.6g} kg m^2); "
-            "allowed: pitch_inertia_kg_m2 > that, or smaller unsprung_mass_kg"
+            f"wheels at their axles (they alone need {vehicle.J - j_c:.6g} kg m^2 in the Fiala "
+            "model); allowed: pitch_inertia_kg_m2 > that, or smaller unsprung_mass_kg or "
+            "wheel_inertia_kg_m2"
         )
     return mass_c, x_c, z_c, j_c
 
 
-def _axle_body(side: str, axle, x_m: float, cg_height_m: float, site: bool) -> str:
-    """An axle welded to the chassis: its unsprung mass at the wheel centre (x_m ahead of the
-    CG, wheel_radius_m above the road), a visual wheel, optionally a ``<side>_wheel_centre``
-    site."""
+def _axle_geoms(side: str, axle, x_m: float, cg_height_m: float, site: bool, p: str = "") -> str:
+    """An axle of the rigid vehicle: its wheel (visual) at the wheel centre, x_m ahead of the
+    CG and wheel_radius_m above the road, optionally a ``<side>_wheel_centre`` site there. The
+    axle is part of the chassis body (the unsprung mass is inside the file's m and J)."""
     r = axle.wheel_radius_m
-    inertial = ""
-    if axle.unsprung_mass_kg > 0.0:
-        ixx, iyy, izz = axle_inertia_kg_m2(axle.unsprung_mass_kg, r)
-        inertial = (
-            f'<inertial pos="0 0 0" mass="{_num(axle.unsprung_mass_kg)}" '
-            f'diaginertia="{_num(ixx)} {_num(iyy)} {_num(izz)}"/>'
-        )
-    centre = f'<site name="{side}_wheel_centre" size="0.02"/>' if site else ""
+    pos = f"{_num(x_m)} 0 {_num(r - cg_height_m)}"
+    centre = ""
+    if site:
+        centre = f'\n      <site name="{p}{side}_wheel_centre" pos="{pos}" size="0.02"/>'
     return f"""
-        <body name="{side}_axle" pos="{_num(x_m)} 0 {_num(r - cg_height_m)}">
-          {inertial}
-          <geom name="{side}_wheel" type="cylinder" size="{_num(r)} {_num(0.25 * r)}"
-                zaxis="0 1 0" rgba="0.15 0.15 0.15 1"/>{centre}
-        </body>"""
+      <geom name="{p}{side}_wheel" type="cylinder" size="{_num(r)} {_num(0.25 * r)}" pos="{pos}"
+            zaxis="0 1 0" rgba="0.15 0.15 0.15 1"/>{centre}"""
 
 
-def _chassis_body(v: Vehicle, sites: bool) -> str:
-    """The chassis at the centre of gravity with its bounce and pitch joints and axles."""
-    mass_c, x_c, z_c, j_c = _chassis_inertial(v)
+def _chassis_body(v: Vehicle, sites: bool, p: str = "") -> str:
+    """The chassis at the centre of gravity with its bounce and pitch joints: one rigid body
+    of the file's mass m and pitch inertia J (axles and all)."""
     h = v.cg_height_m
     box_len = v.wheelbase_m + v.front.wheel_radius_m + v.rear.wheel_radius_m
-    axles = _axle_body("front", v.front, v.a, h, sites) + _axle_body("rear", v.rear, -v.b, h, sites)
+    axles = _axle_geoms("front", v.front, v.a, h, sites, p) + _axle_geoms(
+        "rear", v.rear, -v.b, h, sites, p
+    )
     return f"""
-    <body name="chassis" pos="0 0 {_num(h)}">
-      <joint name="bounce" type="slide" axis="0 0 1"/>
-      <joint name="pitch" type="hinge" axis="0 -1 0"/>
-      <inertial pos="{_num(x_c)} 0 {_num(z_c)}" mass="{_num(mass_c)}"
-                diaginertia="{_num(j_c)} {_num(j_c)} {_num(j_c)}"/>
-      <geom name="chassis_box" type="box" size="{_num(box_len / 2)} 1 0.3"
+    <body name="{p}chassis" pos="0 0 {_num(h)}">
+      <joint name="{p}bounce" type="slide" axis="0 0 1"/>
+      <joint name="{p}pitch" type="hinge" axis="0 -1 0"/>
+      <inertial pos="0 0 0" mass="{_num(v.m)}" diaginertia="{_num(v.J)} {_num(v.J)} {_num(v.J)}"/>
+      <geom name="{p}chassis_box" type="box" size="{_num(box_len / 2)} 1 0.3"
             pos="{_num((v.a - v.b) / 2)} 0 0.3" rgba="0.9 0.6 0.1 1"/>{axles}
     </body>"""
 
 
-def _fiala_chassis(v: Vehicle) -> str:
+def _fiala_chassis(v: Vehicle, p: str = "") -> str:
     """The Fiala mode's chassis: spinning wheels on hinges (axis +y: positive = rolling
     forward), each with the unsprung mass and the file's spin inertia, and the tyre plugin."""
-    mass_c, x_c, z_c, j_c = _chassis_inertial(v, spinning=True)
+    mass_c, x_c, z_c, j_c = _chassis_inertial(v)
     h = v.cg_height_m
     box_len = v.wheelbase_m + v.front.wheel_radius_m + v.rear.wheel_radius_m
     wheels = []
     for (side, axle, x), (mass, _, _, iyy) in zip(
-        (("front", v.front, v.a), ("rear", v.rear, -v.b)), _wheel_parts(v, True), strict=True
+        (("front", v.front, v.a), ("rear", v.rear, -v.b)), _wheel_parts(v), strict=True
     ):
         r = axle.wheel_radius_m
         # A disc's inertia about a diameter is half that about its axis (roll and yaw are not
         # degrees of freedom here; this only keeps MuJoCo's triangle inequality).
         wheels.append(
             f"""
-        <body name="{side}_wheel" pos="{_num(x)} 0 {_num(r - h)}">
-          <joint name="{side}_spin" type="hinge" axis="0 1 0"/>
+        <body name="{p}{side}_wheel" pos="{_num(x)} 0 {_num(r - h)}">
+          <joint name="{p}{side}_spin" type="hinge" axis="0 1 0"/>
           <inertial pos="0 0 0" mass="{_num(mass)}"
                     diaginertia="{_num(iyy / 2)} {_num(iyy)} {_num(iyy / 2)}"/>
-          <geom name="{side}_wheel" type="cylinder" size="{_num(r)} {_num(0.25 * r)}"
+          <geom name="{p}{side}_wheel" type="cylinder" size="{_num(r)} {_num(0.25 * r)}"
                 zaxis="0 1 0" rgba="0.15 0.15 0.15 1"/>
-          <site name="{side}_wheel_centre" size="0.02"/>
+          <site name="{p}{side}_wheel_centre" size="0.02"/>
         </body>"""
         )
     return f"""
-      <body name="chassis" pos="0 0 {_num(h)}">
-        <joint name="bounce" type="slide" axis="0 0 1"/>
-        <joint name="pitch" type="hinge" axis="0 -1 0"/>
+      <body name="{p}chassis" pos="0 0 {_num(h)}">
+        <joint name="{p}bounce" type="slide" axis="0 0 1"/>
+        <joint name="{p}pitch" type="hinge" axis="0 -1 0"/>
         <inertial pos="{_num(x_c)} 0 {_num(z_c)}" mass="{_num(mass_c)}"
                   diaginertia="{_num(j_c)} {_num(j_c)} {_num(j_c)}"/>
-        <geom name="chassis_box" type="box" size="{_num(box_len / 2)} 1 0.3"
+        <geom name="{p}chassis_box" type="box" size="{_num(box_len / 2)} 1 0.3"
               pos="{_num((v.a - v.b) / 2)} 0 0.3" rgba="0.9 0.6 0.1 1"/>
-        <plugin instance="tyres"/>{"".join(wheels)}
+        <plugin instance="{p}tyres"/>{"".join(wheels)}
       </body>"""
 
 
-def _fixed_tendon(name: str, coefs: dict[str, float]) -> str:
-    joints = "".join(f'<joint joint="{j}" coef="{_num(c)}"/>' for j, c in coefs.items())
-    return f'<fixed name="{name}">{joints}</fixed>'
+def _fixed_tendon(name: str, coefs: dict[str, float], p: str = "") -> str:
+    joints = "".join(f'<joint joint="{p}{j}" coef="{_num(c)}"/>' for j, c in coefs.items())
+    return f'<fixed name="{p}{name}">{joints}</fixed>'
 
 
-def _tyre(side: str, transmission: str, bias0_n: float, k: float, c: float) -> str:
+def _tyre(side: str, transmission: str, bias0_n: float, k: float, c: float, p: str = "") -> str:
     """The unilateral tyre actuator: F = clamp(ctrl + bias0 - k L - c L', 0, cap)."""
     return (
-        f'<general name="{side}_tyre" {transmission} gainprm="1" biastype="affine" '
+        f'<general name="{p}{side}_tyre" {transmission} gainprm="1" biastype="affine" '
         f'biasprm="{_num(bias0_n)} {_num(-k)} {_num(-c)}" ctrllimited="false" '
         f'forcelimited="true" forcerange="0 {_FORCE_CAP_N!r}"/>'
     )
@@ -393,6 +375,103 @@ def _check_args(timestep_s, integrator, gravity_m_s2, mode, drive) -> None:
         )
 
 
+def _prefixed(target: str, p: str) -> str:
+    """A sensor's target attributes with the vehicle's name prefix on the element names."""
+    if not p:
+        return target
+    out = []
+    for part in target.split(" "):
+        key, _, value = part.partition("=")
+        out.append(part if key == "objtype" else f'{key}="{p}{value.strip(chr(34))}"')
+    return " ".join(out)
+
+
+@dataclass(frozen=True)
+class _Parts:
+    """One vehicle's MJCF fragments (its names carry the prefix)."""
+
+    world: str
+    tendons: list
+    actuators: list
+    sensors: list
+    plugin: str
+    nuserdata: int
+
+
+def _vehicle_parts(v: Vehicle, mode, drive, gravity_m_s2, p: str, userdata_adr: int) -> _Parts:
+    loads = static_axle_loads(v, gravity_m_s2)
+    sides = (
+        ("front", v.front, v.a, loads.front_n, v.k1, v.c1),
+        ("rear", v.rear, -v.b, loads.rear_n, v.k2, v.c2),
+    )
+    if mode is Mode.FIALA:
+        chassis = _fiala_chassis(v, p)
+    else:
+        chassis = _chassis_body(v, sites=mode is Mode.DRIVE, p=p)
+    tendons, actuators, bodies, plugin, nuserdata = [], [], [], "", 0
+    for side, axle, x, load, k, c in sides:
+        if mode is not Mode.RIG:
+            bodies.append(
+                f'<body name="{p}{side}_contact" mocap="true" pos="{_num(x)} 0 0">'
+                f'<site name="{p}{side}_contact" size="0.02" rgba="0.8 0.1 0.1 1"/></body>'
+            )
+        if mode is Mode.FIALA:
+            continue  # the tyres are the plugin's
+        if mode is Mode.DRIVE and drive.horizontal_forces:
+            site = f'site="{p}{side}_wheel_centre" refsite="{p}{side}_contact" gear="0 0 1 0 0 0"'
+            actuators.append(_tyre(side, site, load + k * axle.wheel_radius_m, k, c, p))
+        else:
+            tendons.append(_fixed_tendon(f"{side}_tyre", {"bounce": 1.0, "pitch": x}, p))
+            actuators.append(_tyre(side, f'tendon="{p}{side}_tyre"', load, k, c, p))
+    if mode is Mode.RIG:
+        world = chassis
+    else:
+        kd = v.m / SERVO_TIME_CONSTANT_S
+        kp = v.m / (4.0 * SERVO_TIME_CONSTANT_S**2)
+        if mode is Mode.FIALA and drive.driven_axles is not DrivenAxles.CG:
+            # The target only: the plugin's controller drives the wheels (or nothing does).
+            kp = kd = 0.0
+        servo = (
+            f'dyntype="integrator" gainprm="{_num(kp)}" biastype="affine" '
+            f'biasprm="0 {_num(-kp)} {_num(-kd)}" ctrllimited="false"'
+        )
+        if mode is Mode.FIALA:
+            from .tyre import plugin_config
+
+            config = plugin_config(v, drive, loads, userdata_adr=userdata_adr, prefix=p)
+            keys = "".join(f'<config key="{k}" value="{x}"/>' for k, x in config.items())
+            plugin = f'<instance name="{p}tyres">{keys}</instance>'
+            nuserdata = 2
+        if drive.drive_at_ground:
+            tendons.append(_fixed_tendon("drive_point", {"drive": 1.0, "pitch": v.cg_height_m}, p))
+            actuators.append(f'<general name="{p}drive" tendon="{p}drive_point" {servo}/>')
+        else:
+            actuators.append(f'<general name="{p}drive" joint="{p}drive" {servo}/>')
+        if mode is Mode.FIALA:
+            # The slip states (the plugin's activations); no force of its own.
+            actuators.append(
+                f'<plugin name="{p}slip" instance="{p}tyres" joint="{p}front_spin" actdim="2"/>'
+            )
+        # MuJoCo refuses a massless body with a joint: the carriage has a negligible mass.
+        world = "\n    ".join(bodies) + (
+            f'\n    <body name="{p}carriage" pos="0 0 0">'
+            f'\n      <joint name="{p}drive" type="slide" axis="1 0 0"/>'
+            '\n      <inertial pos="0 0 0" mass="1e-3" diaginertia="1e-6 1e-6 1e-6"/>'
+            f"{chassis}\n    </body>"
+        )
+    sensors = [
+        f'<{s.element} name="{p}{s.name}" {_prefixed(s.target, p)}/>'
+        for s in SENSORS
+        if mode in s.modes
+    ]
+    return _Parts(world, tendons, actuators, sensors, plugin, nuserdata)
+
+
+def batch_prefix(index: int) -> str:
+    """Name prefix of vehicle ``index`` in a model of several (:func:`build_mjcf_batch`)."""
+    return f"v{index}_"
+
+
 def build_mjcf(
     vehicle: Vehicle,
     timestep_s: float = DEFAULT_TIMESTEP_S,
@@ -424,83 +503,70 @@ def build_mjcf(
         The model; ``qpos = 0`` is static equilibrium on a flat road at height 0 (drive: with
         the carriage at x = 0), element names as :func:`element_names`.
     """
+    return _assemble(
+        [vehicle], [""], timestep_s, integrator, gravity_m_s2, mode, drive, vehicle.name
+    )
+
+
+def build_mjcf_batch(
+    vehicles,
+    timestep_s: float = DEFAULT_TIMESTEP_S,
+    integrator: Integrator = DEFAULT_INTEGRATOR,
+    gravity_m_s2: float = GRAVITY_M_S2,
+    *,
+    mode: Mode = Mode.RIG,
+    drive: DriveOptions | None = None,
+) -> str:
+    """MJCF XML of several independent vehicles in one model (one native step moves them all).
+
+    Vehicle i is :func:`build_mjcf`'s model with every element name prefixed by
+    :func:`batch_prefix` ``(i)`` (``v0_chassis``, ``v1_front_tyre``, ...); nothing couples
+    them (no contacts, no shared element), so each moves as in its own model. Its elements
+    are contiguous and in that model's order: every part of the state, the controls and the
+    sensors of the batch is the vehicles' own parts one after another
+    (:class:`porpoise.sim.ride` packs and unpacks them that way, and checks it). Parameters as
+    :func:`build_mjcf`; ``vehicles`` may differ in their parameters, not in mode or options.
+    """
+    vehicles = list(vehicles)
+    if not vehicles:
+        raise ValueError("vehicles is empty; allowed: one or more porpoise.models.Vehicle")
+    prefixes = [batch_prefix(i) for i in range(len(vehicles))]
+    name = f"batch_{len(vehicles)}_{vehicles[0].name}"
+    return _assemble(vehicles, prefixes, timestep_s, integrator, gravity_m_s2, mode, drive, name)
+
+
+def _assemble(vehicles, prefixes, timestep_s, integrator, gravity_m_s2, mode, drive, name) -> str:
     drive = DriveOptions() if drive is None else drive
     _check_args(timestep_s, integrator, gravity_m_s2, mode, drive)
-    v = vehicle
-    loads = static_axle_loads(v, gravity_m_s2)
-    sides = (
-        ("front", v.front, v.a, loads.front_n, v.k1, v.c1),
-        ("rear", v.rear, -v.b, loads.rear_n, v.k2, v.c2),
-    )
+    parts, userdata = [], 0
+    for v, p in zip(vehicles, prefixes, strict=True):
+        parts.append(_vehicle_parts(v, mode, drive, gravity_m_s2, p, userdata))
+        userdata += parts[-1].nuserdata
+    extension = size = ""
     if mode is Mode.FIALA:
-        chassis = _fiala_chassis(v)
-    else:
-        chassis = _chassis_body(v, sites=mode is Mode.DRIVE)
-    tendons, actuators, bodies, extension, size = [], [], [], "", ""
-    for side, axle, x, load, k, c in sides:
-        if mode is not Mode.RIG:
-            bodies.append(
-                f'<body name="{side}_contact" mocap="true" pos="{_num(x)} 0 0">'
-                f'<site name="{side}_contact" size="0.02" rgba="0.8 0.1 0.1 1"/></body>'
-            )
-        if mode is Mode.FIALA:
-            continue  # the tyres are the plugin's
-        if mode is Mode.DRIVE and drive.horizontal_forces:
-            site = f'site="{side}_wheel_centre" refsite="{side}_contact" gear="0 0 1 0 0 0"'
-            actuators.append(_tyre(side, site, load + k * axle.wheel_radius_m, k, c))
-        else:
-            tendons.append(_fixed_tendon(f"{side}_tyre", {"bounce": 1.0, "pitch": x}))
-            actuators.append(_tyre(side, f'tendon="{side}_tyre"', load, k, c))
+        from .tyre import PLUGIN_NAME, load_plugin
+
+        load_plugin()
+        instances = "".join(q.plugin for q in parts)
+        extension = f'<extension><plugin plugin="{PLUGIN_NAME}">{instances}</plugin></extension>'
+        size = f'<size nuserdata="{userdata}"/>'
+    world = "".join(q.world for q in parts)
     if mode is Mode.RIG:
+        v = vehicles[0]
         box_len = v.wheelbase_m + v.front.wheel_radius_m + v.rear.wheel_radius_m
         world = (
             f'<geom name="road" type="plane" size="{_num(2 * box_len)} 2 0.1" pos="0 0 0"\n'
-            f'          rgba="0.5 0.5 0.45 1"/>{chassis}'
+            f'          rgba="0.5 0.5 0.45 1"/>{world}'
         )
-    else:
-        kd = v.m / SERVO_TIME_CONSTANT_S
-        kp = v.m / (4.0 * SERVO_TIME_CONSTANT_S**2)
-        if mode is Mode.FIALA and drive.driven_axles is not DrivenAxles.CG:
-            # The target only: the plugin's controller drives the wheels (or nothing does).
-            kp = kd = 0.0
-        servo = (
-            f'dyntype="integrator" gainprm="{_num(kp)}" biastype="affine" '
-            f'biasprm="0 {_num(-kp)} {_num(-kd)}" ctrllimited="false"'
-        )
-        if mode is Mode.FIALA:
-            from .tyre import PLUGIN_NAME, load_plugin, plugin_config
-
-            load_plugin()
-            config = plugin_config(v, drive, loads, userdata_adr=0)
-            keys = "".join(f'<config key="{k}" value="{x}"/>' for k, x in config.items())
-            extension = (
-                f'<extension><plugin plugin="{PLUGIN_NAME}"><instance name="tyres">{keys}'
-                "</instance></plugin></extension>"
-            )
-            size = '<size nuserdata="2"/>'
-        if drive.drive_at_ground:
-            tendons.append(_fixed_tendon("drive_point", {"drive": 1.0, "pitch": v.cg_height_m}))
-            actuators.append(f'<general name="drive" tendon="drive_point" {servo}/>')
-        else:
-            actuators.append(f'<general name="drive" joint="drive" {servo}/>')
-        if mode is Mode.FIALA:
-            # The slip states (the plugin's activations); no force of its own.
-            actuators.append('<plugin name="slip" instance="tyres" joint="front_spin" actdim="2"/>')
-        # MuJoCo refuses a massless body with a joint: the carriage has a negligible mass.
-        world = "\n    ".join(bodies) + (
-            '\n    <body name="carriage" pos="0 0 0">'
-            '\n      <joint name="drive" type="slide" axis="1 0 0"/>'
-            '\n      <inertial pos="0 0 0" mass="1e-3" diaginertia="1e-6 1e-6 1e-6"/>'
-            f"{chassis}\n    </body>"
-        )
-    sensors = "\n    ".join(
-        f'<{s.element} name="{s.name}" {s.target}/>' for s in SENSORS if mode in s.modes
-    )
     nl = "\n    "
+    tendons = [t for q in parts for t in q.tendons]
+    actuators = [a for q in parts for a in q.actuators]
+    sensors = [x for q in parts for x in q.sensors]
     tendon_block = f"<tendon>\n    {nl.join(tendons)}\n  </tendon>" if tendons else ""
     suffix = "" if mode is Mode.RIG else f"_{mode.value}"
-    return f"""<mujoco model="porpoise_{v.name}{suffix}">
-  <!-- Generated by porpoise.models.build_mjcf from {v.source}; do not edit by hand. -->
+    sources = sorted({v.source for v in vehicles}, key=str)
+    return f"""<mujoco model="porpoise_{name}{suffix}">
+  <!-- Generated by porpoise.models from {", ".join(map(str, sources))}; do not edit. -->
   <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>
   <option timestep="{_num(timestep_s)}" integrator="{integrator.value}"
           gravity="0 0 {_num(-gravity_m_s2)}">
@@ -520,7 +586,7 @@ def build_mjcf(
     {nl.join(actuators)}
   </actuator>
   <sensor>
-    {sensors}
+    {nl.join(sensors)}
   </sensor>
 </mujoco>
 """
@@ -537,6 +603,20 @@ def build_model(
 ) -> mujoco.MjModel:
     """Compiled :class:`mujoco.MjModel` of :func:`build_mjcf` (same parameters)."""
     xml = build_mjcf(vehicle, timestep_s, integrator, gravity_m_s2, mode=mode, drive=drive)
+    return mujoco.MjModel.from_xml_string(xml)
+
+
+def build_model_batch(
+    vehicles,
+    timestep_s: float = DEFAULT_TIMESTEP_S,
+    integrator: Integrator = DEFAULT_INTEGRATOR,
+    gravity_m_s2: float = GRAVITY_M_S2,
+    *,
+    mode: Mode = Mode.RIG,
+    drive: DriveOptions | None = None,
+) -> mujoco.MjModel:
+    """Compiled :class:`mujoco.MjModel` of :func:`build_mjcf_batch` (same parameters)."""
+    xml = build_mjcf_batch(vehicles, timestep_s, integrator, gravity_m_s2, mode=mode, drive=drive)
     return mujoco.MjModel.from_xml_string(xml)
 
 

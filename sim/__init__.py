@@ -1,7 +1,8 @@
 """What happens: time-domain rides of the MuJoCo vehicle and batch campaigns.
 
 - :class:`RideConfig` -> :func:`run_ride` / :func:`run_rides` (one engine for every
-  :class:`~porpoise.models.Mode`, batched native rollouts) -> :class:`RideResult` (series at
+  :class:`~porpoise.models.Mode`, batched native rollouts of many vehicles per model,
+  :data:`VEHICLES_PER_MODEL`) -> :class:`RideResult` (series at
   the output rate, :data:`DATASET_UNITS`) with :class:`LiftOffStats` (step rate);
   :class:`RideDivergedError` for runs that diverge.
 - :func:`write_ride`, :func:`read_ride` -> :class:`RideFile`: one ride in HDF5
@@ -44,6 +45,7 @@ from .ride import (
     COMMON_DATASETS,
     DATASET_UNITS,
     DEFAULT_OUTPUT_RATE_HZ,
+    VEHICLES_PER_MODEL,
     RideConfig,
     RideResult,
     run_ride,
@@ -76,6 +78,7 @@ __all__ = [
     "RideDivergedError",
     "RideFile",
     "RideResult",
+    "VEHICLES_PER_MODEL",
     "SchedulerError",
     "bundled_campaign_names",
     "campaign_path",

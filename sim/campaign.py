@@ -79,10 +79,10 @@ from porpoise.models import (
     Mode,
     Vehicle,
     VehicleFileError,
+    ideal_wheels,
     load_vehicle,
     slowest_time_constant_s,
 )
-from porpoise.models.tyre import ideal_wheels
 from porpoise.roads import (
     HarmonicRoad,
     IsoClass,

@@ -49,54 +49,55 @@ class LiftOffStats:
 
 
 class LiftOffCounter:
-    """Accumulates :class:`LiftOffStats` over chunks (flights may span chunk boundaries)."""
+    """Accumulates :class:`LiftOffStats` of ``n_rides`` rides over chunks of steps (flights
+    may span chunk boundaries), all rides at once."""
 
-    def __init__(self, start_step: int, dt: float):
+    def __init__(self, start_step: int, dt: float, n_rides: int = 1):
         self.start_step, self.dt = start_step, dt
+        shape = (n_rides, 2)
         self.n = 0
-        self.off = np.zeros(2, dtype=np.int64)
-        self.run = np.zeros(2, dtype=np.int64)  # current flight length [steps]
-        self.longest = np.zeros(2, dtype=np.int64)
-        self.liftoffs = np.zeros(2, dtype=np.int64)
-        self.was_off = np.zeros(2, dtype=bool)
-        self.min_force = np.full(2, np.inf)
-        self.max_force = np.full(2, -np.inf)
+        self.off = np.zeros(shape, dtype=np.int64)
+        self.run = np.zeros(shape, dtype=np.int64)  # current flight length [steps]
+        self.longest = np.zeros(shape, dtype=np.int64)
+        self.liftoffs = np.zeros(shape, dtype=np.int64)
+        self.was_off = np.zeros(shape, dtype=bool)
+        self.min_force = np.full(shape, np.inf)
+        self.max_force = np.full(shape, -np.inf)
 
     def add(self, first_step: int, force: np.ndarray) -> None:
+        """Count steps ``first_step ...`` of the tyre forces ``force`` (n_rides, n, 2) [N]
+        (or (n, 2) for one ride)."""
+        force = np.asarray(force)
+        if force.ndim == 2:
+            force = force[None]
         skip = max(0, self.start_step - first_step)
-        force = force[skip:]
-        if force.shape[0] == 0:
+        force = force[:, skip:]
+        n = force.shape[1]
+        if n == 0:
             return
         off = force <= 0.0
-        self.n += off.shape[0]
-        self.off += off.sum(axis=0)
-        self.min_force = np.minimum(self.min_force, force.min(axis=0))
-        self.max_force = np.maximum(self.max_force, force.max(axis=0))
-        for j in range(2):
-            o = off[:, j]
-            prev = np.concatenate([[self.was_off[j]], o[:-1]])
-            self.liftoffs[j] += np.count_nonzero(o & ~prev)
-            # Lengths of the runs of True, the first one continuing the carried run.
-            edges = np.flatnonzero(np.diff(np.concatenate([[0], o.astype(np.int8), [0]])))
-            starts, ends = edges[0::2], edges[1::2]
-            lengths = ends - starts
-            if lengths.size and starts[0] == 0:
-                lengths[0] += self.run[j]
-            elif self.run[j]:
-                self.longest[j] = max(self.longest[j], self.run[j])
-            if lengths.size:
-                self.longest[j] = max(self.longest[j], lengths.max())
-                self.run[j] = lengths[-1] if ends[-1] == o.shape[0] else 0
-            else:
-                self.run[j] = 0
-            self.was_off[j] = o[-1]
+        self.n += n
+        self.off += off.sum(axis=1)
+        self.min_force = np.minimum(self.min_force, force.min(axis=1))
+        self.max_force = np.maximum(self.max_force, force.max(axis=1))
+        prev = np.concatenate([self.was_off[:, None], off[:, :-1]], axis=1)
+        self.liftoffs += np.count_nonzero(off & ~prev, axis=1)
+        # Length of the flight at each step: steps since the last step on the road, the
+        # steps before the first one continuing the carried flight.
+        steps = np.arange(n)[None, :, None]
+        last_on = np.maximum.accumulate(np.where(off, -1, steps), axis=1)
+        run = np.where(last_on < 0, steps + 1 + self.run[:, None], steps - last_on)
+        self.longest = np.maximum(self.longest, run.max(axis=1))
+        self.run = run[:, -1]
+        self.was_off = off[:, -1]
 
-    def result(self, start_s: float) -> LiftOffStats:
+    def result(self, start_s: float, ride: int = 0) -> LiftOffStats:
+        """The statistics of ride ``ride``."""
         return LiftOffStats(
-            share_off_ground=self.off / max(self.n, 1),
-            longest_flight_s=self.longest * self.dt,
-            n_liftoffs=self.liftoffs.copy(),
-            min_tyre_force_n=self.min_force,
-            max_tyre_force_n=self.max_force,
+            share_off_ground=self.off[ride] / max(self.n, 1),
+            longest_flight_s=self.longest[ride] * self.dt,
+            n_liftoffs=self.liftoffs[ride].copy(),
+            min_tyre_force_n=self.min_force[ride].copy(),
+            max_tyre_force_n=self.max_force[ride].copy(),
             start_s=start_s,
         )

@@ -20,6 +20,7 @@ change (:mod:`porpoise.sim.divergence`).
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 from dataclasses import dataclass, field
@@ -35,11 +36,13 @@ from porpoise.models import (
     Integrator,
     Mode,
     Vehicle,
+    build_mjcf_batch,
     sensor_column,
 )
 from porpoise.roads import Road
 
-from .divergence import check_chunk
+from .batch import BatchLayout
+from .divergence import RideDivergedError, check_chunk
 from .liftoff import LiftOffCounter, LiftOffStats
 from .road_input import control_time_s, road_input
 
@@ -50,12 +53,21 @@ __all__ = [
     "DEFAULT_OUTPUT_RATE_HZ",
     "RideConfig",
     "RideResult",
+    "VEHICLES_PER_MODEL",
     "run_ride",
     "run_rides",
 ]
 
 DEFAULT_OUTPUT_RATE_HZ = 200.0
 CHUNK_STEPS = 20_000
+# Most values (state and sensors of every ride) held per chunk: 1e7 doubles, 80 MB.
+_CHUNK_VALUES = 10_000_000
+_FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
+
+#: Vehicles per MuJoCo model by mode (:func:`run_rides`), chosen by
+#: ``benchmarks/bench_ride.py``: per-vehicle step rate against vehicles per model, the
+#: smallest count within a few percent of the best.
+VEHICLES_PER_MODEL = {Mode.RIG: 32, Mode.DRIVE: 16, Mode.FIALA: 16}
 
 #: Every dataset a ride can record, with its units.
 DATASET_UNITS = {
@@ -302,8 +314,22 @@ def run_ride(config: RideConfig) -> RideResult:
     return run_rides([config], nthread=1)[0]
 
 
-def run_rides(configs, nthread: int | None = None, initial_states=None) -> list[RideResult]:
-    """Simulate several rides in one batched rollout.
+def run_rides(
+    configs,
+    nthread: int | None = None,
+    initial_states=None,
+    *,
+    vehicles_per_model: int | None = None,
+    errors: str = "raise",
+) -> list:
+    """Simulate several rides in one native rollout, many vehicles per MuJoCo model.
+
+    The rides are packed into models of up to ``vehicles_per_model`` independent vehicles
+    (:func:`porpoise.models.build_model_batch`; :mod:`porpoise.sim.batch` maps the vectors),
+    as many models as threads at least, and stepped together: one step of a model moves all
+    its vehicles, so the per-step overhead is shared. Each ride's result equals its ride in a
+    model of its own to round-off (tested: bit for bit on this machine), whatever it was
+    packed with.
 
     Parameters
     ----------
@@ -315,66 +341,154 @@ def run_rides(configs, nthread: int | None = None, initial_states=None) -> list[
     initial_states : sequence of (ndarray or None), optional
         Per ride, a ``final_state`` of an earlier ride of the same model to continue from
         (its time is reset to 0, the ride's own clock); None starts at rest on the road.
+    vehicles_per_model : int, optional
+        Most vehicles in one model; default :data:`VEHICLES_PER_MODEL` of the mode (measured,
+        benchmarks/bench_ride.py). 1 gives one model per ride.
+    errors : {"raise", "return"}
+        On a diverging ride: raise its :class:`RideDivergedError` (default), or return it in
+        that ride's place and finish the others. A diverging vehicle stops its whole model, so
+        its model's rides are then run again one vehicle per model (the others' results are
+        unchanged by that, to round-off).
 
     Returns
     -------
-    list of RideResult
-        In the order of ``configs``; each equals :func:`run_ride` of that config bit for bit.
+    list of RideResult (or RideDivergedError with ``errors="return"``)
+        In the order of ``configs``.
 
     Raises
     ------
     RideDivergedError
-        If any ride diverges; checked after each chunk.
+        If any ride diverges (``errors="raise"``); checked after each chunk.
     """
     configs = list(configs)
     if not configs:
         return []
+    if errors not in ("raise", "return"):
+        raise ValueError(f"errors = {errors!r} is not allowed; allowed: 'raise', 'return'")
     _check_batch(configs)
     c0 = configs[0]
     nb = len(configs)
     nthread = min(nb, os.cpu_count() or 1) if nthread is None else max(1, min(nthread, nb))
-    dt, dec, n_steps = c0.timestep_s, c0.decimation, c0.n_steps
+    if vehicles_per_model is None:
+        vehicles_per_model = VEHICLES_PER_MODEL[c0.mode]
+    if not (isinstance(vehicles_per_model, int) and vehicles_per_model >= 1):
+        raise ValueError(
+            f"vehicles_per_model = {vehicles_per_model!r} is out of range; allowed: an integer >= 1"
+        )
     inputs = [road_input(c) for c in configs]
-    models = [i.model for i in inputs]
-    m0 = models[0]
-    state0 = _initial_states(inputs, initial_states)
-    datas = [mujoco.MjData(m0) for _ in range(nthread)]
+    starts = _initial_states(inputs, initial_states)
+    n_models = max(nthread, -(-nb // vehicles_per_model))
+    size = -(-nb // n_models)
+    n_models = -(-nb // size)
+    # Vehicle j of model p is ride packs[p][j]; a short last model repeats its first ride
+    # (stepped, never returned), so that every model has the same size for one rollout.
+    packs = [list(range(p * size, min(nb, (p + 1) * size))) for p in range(n_models)]
+    packs = [pack + [pack[0]] * (size - len(pack)) for pack in packs]
+    try:
+        return _run_packs(configs, inputs, starts, packs, nthread)
+    except RideDivergedError as error:
+        if size == 1:
+            if errors == "raise":
+                raise
+            return _one_by_one(configs, inputs, starts, nthread, error)
+    return _one_by_one(configs, inputs, starts, nthread, None, errors)
+
+
+def _gather(batch: np.ndarray, index: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """The rides' own vectors (n_rides, n, width) from the models' (n_models, n, batch_width):
+    ``index`` (size, width) maps each vehicle's columns, ``rows`` picks model * size + vehicle."""
+    n_models, n = batch.shape[:2]
+    size, width = index.shape
+    if size == 1 and np.array_equal(index[0], np.arange(width)) and width == batch.shape[2]:
+        return batch[rows]
+    own = batch[:, :, index]  # (n_models, n, size, width)
+    return own.transpose(0, 2, 1, 3).reshape(n_models * size, n, width)[rows]
+
+
+def _one_by_one(configs, inputs, starts, nthread, error, errors="return") -> list:
+    """Each ride in a model of its own, its divergence its own (in place, or raised)."""
+    if error is not None and len(configs) == 1:
+        return [error]
+    out = []
+    for i in range(len(configs)):
+        try:
+            out.append(_run_packs([configs[i]], [inputs[i]], starts[i : i + 1], [[0]], 1)[0])
+        except RideDivergedError as e:
+            if errors == "raise":
+                raise
+            out.append(e)
+    return out
+
+
+def _run_packs(configs, inputs, starts, packs, nthread) -> list[RideResult]:
+    """The rides stepped in ``packs`` (lists of ride indices, all of one size) of vehicles per
+    model; raises the first divergence."""
+    c0 = configs[0]
+    nb, size = len(configs), len(packs[0])
+    dt, dec, n_steps = c0.timestep_s, c0.decimation, c0.n_steps
+    m0 = inputs[0].model
+    spec = inputs[0].control_spec
+    if size == 1:
+        models = [inputs[p[0]].model for p in packs]
+    else:
+        models = [_batch_model(tuple(configs[j].vehicle for j in p), c0) for p in packs]
+    state_map = BatchLayout(m0, models[0], size, _FULL)
+    ctrl_map = BatchLayout(m0, models[0], size, spec)
+    sensor_cols = BatchLayout.sensors(m0, models[0], size)
+    state0 = np.stack([state_map.pack(starts[p]) for p in packs])
+    datas = [mujoco.MjData(models[0]) for _ in range(min(nthread, len(packs)))]
     tyre_cols = [sensor_column(m0, f"{s}_tyre_force_n") for s in ("front", "rear")]
     qadr = [m0.joint(j).qposadr[0] for j in ("bounce", "pitch")]
     n_out = c0.n_output
     recorded = np.empty((nb, n_out, m0.nsensordata))  # the sensors at the output samples
     start_step = math.ceil(c0.stats_start_s / dt - 1e-9)
-    counters = [LiftOffCounter(start_step, dt) for _ in configs]
-    chunk = max(dec, (CHUNK_STEPS // dec) * dec)  # whole output periods per chunk
+    counter = LiftOffCounter(start_step, dt, nb)
+    # Whole output periods per chunk, and a bounded chunk memory for large batches.
+    per_step = len(packs) * size * (state_map.width + m0.nsensordata)
+    chunk = min(CHUNK_STEPS, max(1, _CHUNK_VALUES // per_step))
+    chunk = max(dec, (chunk // dec) * dec)
+    # Ride i is vehicle j of model k at its first place: row k * size + j of the gathered.
+    first = {}
+    for k, p in enumerate(packs):
+        for j, i in enumerate(p):
+            first.setdefault(i, k * size + j)
+    rows_of = np.array([first[i] for i in range(nb)])
     k_out = 0
     for i0 in range(0, n_steps, chunk):
         n = min(chunk, n_steps - i0)
         t_ctrl = control_time_s(c0, i0, n)
-        ctrl = np.array([i.controls(t_ctrl) for i in inputs])
-        if i0 == 0 or n != chunk:  # buffers reused by every full chunk
-            state = np.empty((nb, n, state0.shape[1]))
-            sensordata = np.empty((nb, n, m0.nsensordata))
-        rollout.rollout(
-            models,
-            datas,
-            state0,
-            ctrl,
-            control_spec=inputs[0].control_spec,
-            state=state,
-            sensordata=sensordata,
+        own = np.array([inp.controls(t_ctrl) for inp in inputs])
+        ctrl = np.stack([ctrl_map.pack(own[p]) for p in packs])
+        state, sensordata = rollout.rollout(
+            models, datas, state0, ctrl, control_spec=spec, persistent_pool=len(datas) > 1
         )
-        check_chunk(configs, datas, state, sensordata, i0, n, dt, qadr)
-        for b in range(nb):
-            counters[b].add(i0, sensordata[b][:, tyre_cols])
+        ride_state = _gather(state, state_map.index, rows_of)
+        ride_sensors = _gather(sensordata, sensor_cols, rows_of)
+        check_chunk(configs, datas, ride_state, ride_sensors, i0, n, dt, qadr)
+        counter.add(i0, ride_sensors[:, :, tyre_cols])
         pick = np.arange((-i0) % dec, n, dec)
-        recorded[:, k_out : k_out + pick.size] = sensordata[:, pick]
+        recorded[:, k_out : k_out + pick.size] = ride_sensors[:, pick]
         k_out += pick.size
         state0 = np.ascontiguousarray(state[:, -1, :])
+        final = ride_state[:, -1, :]
     t_out = np.arange(n_out) * (dec * dt)
     return [
-        _result(inp, recorded[b], t_out, counters[b].result(start_step * dt), state0[b])
+        _result(inp, recorded[b], t_out, counter.result(start_step * dt, b), final[b])
         for b, inp in enumerate(inputs)
     ]
+
+
+@functools.lru_cache(maxsize=64)
+def _batch_model_cached(xml: str) -> mujoco.MjModel:
+    return mujoco.MjModel.from_xml_string(xml)
+
+
+def _batch_model(vehicles: tuple, config: RideConfig) -> mujoco.MjModel:
+    """The compiled model of ``vehicles`` in the mode of ``config`` (cached by its MJCF)."""
+    xml = build_mjcf_batch(
+        vehicles, config.timestep_s, config.integrator, mode=config.mode, drive=config.drive
+    )
+    return _batch_model_cached(xml)
 
 
 def _initial_states(inputs, given) -> np.ndarray:

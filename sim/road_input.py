@@ -31,6 +31,9 @@ poses) are sampled at t_i + dt/2 (a zero-order hold at t_i would lag by dt/2: 0.
 
 from __future__ import annotations
 
+import functools
+import threading
+
 import mujoco
 import numpy as np
 
@@ -50,6 +53,31 @@ from porpoise.roads import WheelContact
 __all__ = ["DriveInput", "FialaInput", "RigInput", "control_time_s", "road_input"]
 
 _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
+
+
+@functools.lru_cache(maxsize=256)
+def _model(vehicle, timestep_s, integrator, mode, drive) -> mujoco.MjModel:
+    """The one-vehicle model, compiled once per vehicle, step, integrator, mode and options
+    (read only: rides never change their model)."""
+    return build_model(vehicle, timestep_s, integrator, mode=mode, drive=drive)
+
+
+_DATAS = threading.local()
+
+
+def _fresh_data(model: mujoco.MjModel) -> mujoco.MjData:
+    """A data of ``model`` in its reset state: one per model and thread, reused (initial
+    states only set and read it)."""
+    cache = getattr(_DATAS, "by_model", None)
+    if cache is None:
+        cache = _DATAS.by_model = {}
+    entry = cache.get(id(model))
+    if entry is None or entry[0] is not model:
+        if len(cache) > 64:
+            cache.clear()
+        entry = cache[id(model)] = (model, mujoco.MjData(model))
+    mujoco.mj_resetData(model, entry[1])
+    return entry[1]
 
 
 def control_time_s(config, first_step: int, n_steps: int) -> np.ndarray:
@@ -74,13 +102,18 @@ def _at_rest_on(model, data, surface_m: tuple[float, float], vehicle) -> None:
 
 
 class RigInput:
-    """The rig: each tyre driven from below by the road at its axle (module docstring)."""
+    """The rig: each tyre driven from below by the road at its axle (module docstring).
+
+    ``model`` is shared by every input of the same vehicle, step, integrator, mode and
+    options (compiled once): read only."""
 
     control_spec = mujoco.mjtState.mjSTATE_CTRL
 
     def __init__(self, config):
         self.config = config
-        self.model = build_model(config.vehicle, config.timestep_s, config.integrator)
+        self.model = _model(
+            config.vehicle, config.timestep_s, config.integrator, Mode.RIG, config.drive
+        )
         self._act = [self.model.actuator(f"{s}_tyre").id for s in ("front", "rear")]
 
     def initial_state(self) -> np.ndarray:
@@ -89,7 +122,7 @@ class RigInput:
         road rate, a finite force). Also fails early if the road is too short."""
         c = self.config
         h, _ = c.wheel_inputs(np.array([0.0, c.n_steps * c.timestep_s]))
-        d = mujoco.MjData(self.model)
+        d = _fresh_data(self.model)
         _at_rest_on(self.model, d, (h[0, 0], h[0, 1]), c.vehicle)
         return _state(self.model, d)
 
@@ -115,9 +148,7 @@ class DriveInput:
     def __init__(self, config):
         v, opts = config.vehicle, config.drive
         self.config = config
-        self.model = build_model(
-            v, config.timestep_s, config.integrator, mode=config.mode, drive=opts
-        )
+        self.model = _model(v, config.timestep_s, config.integrator, config.mode, opts)
         # The Fiala mode always rides the rigid disc with the exact geometry.
         self.disc = opts.wheel_radius or config.mode is Mode.FIALA
         self.exact = opts.horizontal_forces or config.mode is Mode.FIALA
@@ -187,7 +218,7 @@ class DriveInput:
     def initial_state(self) -> np.ndarray:
         """At rest vertically on the effective road at t = 0, the carriage at V."""
         c, v, model = self.config, self.config.vehicle, self.model
-        d = mujoco.MjData(model)
+        d = _fresh_data(model)
         self._start(d)
         # Length of the servo's transmission at t = 0: x, or x + h phi at the ground point.
         length = c.start_distance_m - v.a
@@ -247,7 +278,7 @@ class FialaInput(DriveInput):
         preloaded with the steady resistance (rolling resistance and drawbar pull), so the
         ride starts in equilibrium on a flat road."""
         c, v, model = self.config, self.config.vehicle, self.model
-        d = mujoco.MjData(model)
+        d = _fresh_data(model)
         self._start(d)
         for side, axle in (("front", v.front), ("rear", v.rear)):
             d.qvel[model.joint(f"{side}_spin").dofadr[0]] = c.speed_m_s / axle.wheel_radius_m

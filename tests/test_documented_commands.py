@@ -461,10 +461,12 @@ def test_ablation_campaign_on_a_dask_cluster(tmp_path, monkeypatch):
     ladder = _rows(out / "figures" / "ablation_harmonic.csv")
     assert [float(r["freq_hz"]) for r in ladder] == [1.5, 1.8]
     for row in ladder:
-        # The steps' shares of the simulation-linear difference add up to all of it.
+        # The steps' shares of the simulation-linear difference add up to all of it, to the
+        # CSV's 6 significant digits: each share rounded by at most 5e-6 of itself.
         shares = [float(v) for k, v in row.items() if k.startswith("share_")]
         assert len(shares) == len(ladder_steps)
-        assert sum(shares) == pytest.approx(1.0, abs=1e-6)
+        rounding = 5e-6 * sum(abs(x) for x in shares)
+        assert sum(shares) == pytest.approx(1.0, abs=rounding)
     page = (out / "report.html").read_text()
     assert "Assumption ablation" in page
     # The ladder's two figures share its CSV (ablation_harmonic.csv, checked above).

@@ -14,7 +14,6 @@ from porpoise.models import (
     DriveOptions,
     Integrator,
     Mode,
-    axle_inertia_kg_m2,
     build_mjcf,
     build_model,
     element_names,
@@ -80,24 +79,23 @@ def test_total_mass_cg_and_pitch_inertia_exact(base, unsprung, pitch_rad):
     data.qpos[model.joint("pitch").qposadr[0]] = pitch_rad
     mujoco.mj_forward(model, data)
     chassis = model.body("chassis").id
-    # Exact up to rounding (1e-12): the chassis' own inertial is reduced by the axles'.
+    # Exact up to rounding (1e-12).
     assert model.body_subtreemass[chassis] == pytest.approx(v.m, rel=1e-12)
     np.testing.assert_allclose(data.subtree_com[chassis], data.xpos[chassis], atol=1e-12)
     mass_matrix = np.zeros((model.nv, model.nv))
     mujoco.mj_fullM(model, data, mass_matrix)
     # Joint-space inertia diag(m, J): bounce and pitch about the CG decouple exactly.
     np.testing.assert_allclose(mass_matrix, np.diag([v.m, v.J]), rtol=1e-12, atol=1e-9)
-    if unsprung:
-        assert model.body("front_axle").mass[0] == 900.0
-        np.testing.assert_allclose(
-            model.body("front_axle").inertia, axle_inertia_kg_m2(900.0, base.front.wheel_radius_m)
-        )
+    # One rigid body per vehicle: the axles' unsprung mass is inside the file's totals.
+    assert model.nbody == 2 and model.body("chassis").mass[0] == v.m
 
 
-def test_too_small_inertia_for_the_axles_is_refused(base):
+def test_too_small_inertia_for_the_wheels_is_refused(base):
+    # The Fiala model's wheels are bodies of their own: the chassis keeps J less theirs.
     v = dataclasses.replace(with_unsprung(base, 3000.0, 3000.0), pitch_inertia_kg_m2=1000.0)
     with pytest.raises(ValueError, match="pitch_inertia_kg_m2"):
-        build_mjcf(v)
+        build_mjcf(v, mode=Mode.FIALA)
+    build_mjcf(v)  # the rigid rig has nothing to take off J
 
 
 def test_bad_arguments_are_refused(base):

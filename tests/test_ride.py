@@ -1,5 +1,6 @@
 """Rides: the numbers that must hold (linear regime, lift-off, divergence) and the plumbing."""
 
+import copy
 import dataclasses
 import math
 
@@ -245,6 +246,9 @@ def test_road_input_reads_tyre_gains_from_the_model(base):
 
     road = HarmonicRoad.from_frequency(1.5, 6.0, 0.01)
     inp = RigInput(RideConfig(base, road, 6.0, 1.0))
+    # Rides of one vehicle share one compiled model (read only): change a copy of it.
+    shared = inp.model
+    inp.model = copy.copy(shared)
     t = np.linspace(0.0, 1.0, 7)
     h, rate = inp.config.wheel_inputs(t)
     before = inp.controls(t)
@@ -256,3 +260,4 @@ def test_road_input_reads_tyre_gains_from_the_model(base):
         after[:, 0], 2.0 * base.k1 * h[:, 0] + 3.0 * base.c1 * rate[:, 0], rtol=1e-15
     )
     assert np.array_equal(after[:, 1], before[:, 1])
+    assert RigInput(RideConfig(base, road, 6.0, 1.0)).model is shared

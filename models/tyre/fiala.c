@@ -74,6 +74,7 @@ typedef struct {
   int userdata_adr, touch_only, drive;
   double w_eps, kp, ki, drawbar_n, drawbar_height_m, cg_height_m, rear_distance_m;
   int chassis_body, drive_joint, drive_actuator, sensor_adr, slip_actuator, slip_act;
+  const mjModel* model;  /* the model these parameters were read from */
 } Vehicle;
 
 static double attr(const mjModel* m, int instance, const char* name, int* ok) {
@@ -101,10 +102,13 @@ static int nstate(const mjModel* m, int instance) { return 0; }
 
 static int nsensordata(const mjModel* m, int instance, int sensor_id) { return NSENSOR; }
 
-static int init(const mjModel* m, mjData* d, int instance) {
-  Vehicle* v = (Vehicle*)calloc(1, sizeof(Vehicle));
-  if (!v) return -1;
+/* Read the instance's parameters and element ids from the model into v; 1 if all is well.
+ * Called at init and again whenever the data is stepped with another model: MuJoCo's
+ * rollout steps one mjData per thread with any of the models it was given (models of the
+ * same structure, e.g. other vehicles), and the parameters must be that model's. */
+static int configure(const mjModel* m, int instance, Vehicle* v) {
   int ok = 1;
+  v->model = m;
   const char* prefix = mj_getPluginConfig(m, instance, "prefix");
   if (!prefix) prefix = "";
   v->userdata_adr = (int)attr(m, instance, "userdata_adr", &ok);
@@ -165,7 +169,13 @@ static int init(const mjModel* m, mjData* d, int instance) {
                 v->userdata_adr + 2);
     ok = 0;
   }
-  if (!ok) {
+  return ok;
+}
+
+static int init(const mjModel* m, mjData* d, int instance) {
+  Vehicle* v = (Vehicle*)calloc(1, sizeof(Vehicle));
+  if (!v) return -1;
+  if (!configure(m, instance, v)) {
     free(v);
     return -1;
   }
@@ -246,8 +256,17 @@ static double drive_force(const mjModel* m, const mjData* d, const Vehicle* v) {
   return v->kp * (speed - d->qvel[jv]) + v->ki * (d->act[act] - d->qpos[jq]);
 }
 
-static void compute(const mjModel* m, mjData* d, int instance, int capability_bit) {
+/* The instance's parameters for model m (re-read if the data was last used with another). */
+static Vehicle* vehicle_for(const mjModel* m, mjData* d, int instance) {
   Vehicle* v = (Vehicle*)d->plugin_data[instance];
+  if (v->model != m && !configure(m, instance, v)) {
+    mju_error("porpoise.fiala: instance %d of another model does not fit this data", instance);
+  }
+  return v;
+}
+
+static void compute(const mjModel* m, mjData* d, int instance, int capability_bit) {
+  Vehicle* v = vehicle_for(m, d, instance);
   Tyre ty[2];
   double fd = v->drive ? drive_force(m, d, v) : 0.0;
   for (int i = 0; i < 2; i++) {
@@ -305,7 +324,7 @@ static void compute(const mjModel* m, mjData* d, int instance, int capability_bi
 }
 
 static void act_dot(const mjModel* m, mjData* d, int instance) {
-  Vehicle* v = (Vehicle*)d->plugin_data[instance];
+  Vehicle* v = vehicle_for(m, d, instance);
   for (int i = 0; i < 2; i++) {
     Tyre ty;
     tyre(m, d, v, i, &ty);

@@ -1,0 +1,107 @@
+"""Many rides in one MuJoCo model: how a batch model's vectors are the rides' own.
+
+A model of N vehicles (:func:`porpoise.models.build_model_batch`) holds each vehicle's
+elements contiguously and in the order of its one-vehicle model. So every component of a
+state or control vector (``mjSTATE_QPOS``, ``mjSTATE_CTRL``, ``mjSTATE_MOCAP_POS``, ...) of the
+batch is the N vehicles' components one after another, and the sensors likewise; only the
+time is shared. :class:`BatchLayout` maps between the two: the rides keep computing their
+controls, initial states and series in their one-vehicle layout (the layout that is stored,
+resumed from and continued in a sweep), and the batch steps them all in one native call.
+
+The layout is checked when it is built (each component of the batch exactly N times the
+vehicle's), so a model that shares an element between vehicles is refused, not misread.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+__all__ = ["BatchLayout"]
+
+_TIME = int(mujoco.mjtState.mjSTATE_TIME)
+
+
+def _bits(spec: int) -> list[int]:
+    return [1 << i for i in range(int(spec).bit_length()) if int(spec) >> i & 1]
+
+
+class BatchLayout:
+    """Index maps between a one-vehicle layout and a batch of ``n`` vehicles.
+
+    Parameters
+    ----------
+    single : mujoco.MjModel
+        The one-vehicle model (:func:`porpoise.models.build_model`).
+    batch : mujoco.MjModel
+        ``n`` vehicles of that structure in one model.
+    n : int
+    spec : int
+        An ``mjtState`` specification (a state or a control spec).
+
+    Attributes
+    ----------
+    index : (n, width) ndarray of int
+        Column of the batch vector holding column j of vehicle i's vector.
+    width, batch_width : int
+        Size of the one-vehicle and of the batch vector.
+    """
+
+    def __init__(self, single: mujoco.MjModel, batch: mujoco.MjModel, n: int, spec: int):
+        self.n = int(n)
+        self.width = int(mujoco.mj_stateSize(single, spec))
+        self.batch_width = int(mujoco.mj_stateSize(batch, spec))
+        index = np.empty((self.n, self.width), dtype=np.intp)
+        at_single = at_batch = 0
+        for bit in _bits(spec):
+            size = int(mujoco.mj_stateSize(single, bit))
+            size_b = int(mujoco.mj_stateSize(batch, bit))
+            if bit == _TIME:
+                index[:, at_single] = at_batch
+            else:
+                if size_b != self.n * size:
+                    raise ValueError(
+                        f"batch model: state component {mujoco.mjtState(bit).name} has "
+                        f"{size_b} values; allowed: {self.n} vehicles x {size}"
+                    )
+                offsets = at_batch + size * np.arange(self.n)[:, None] + np.arange(size)
+                index[:, at_single : at_single + size] = offsets
+            at_single += size
+            at_batch += size_b
+        self.index = index
+
+    def pack(self, rows, out: np.ndarray | None = None) -> np.ndarray:
+        """The batch vector(s) from the vehicles' own: ``rows`` (n, ..., width) ->
+        (..., batch_width). The shared time is vehicle 0's."""
+        rows = np.asarray(rows)
+        if out is None:
+            out = np.empty(rows.shape[1:-1] + (self.batch_width,))
+        for i in range(self.n - 1, -1, -1):  # vehicle 0 writes the shared time last
+            out[..., self.index[i]] = rows[i]
+        return out
+
+    def unpack(self, batch: np.ndarray) -> np.ndarray:
+        """The vehicles' own vector(s) from the batch's: (..., batch_width) ->
+        (n, ..., width)."""
+        batch = np.asarray(batch)
+        return np.stack([batch[..., self.index[i]] for i in range(self.n)])
+
+    @classmethod
+    def sensors(cls, single: mujoco.MjModel, batch: mujoco.MjModel, n: int) -> np.ndarray:
+        """(n, nsensordata) columns of the batch's sensordata holding each vehicle's, checked
+        against the one-vehicle model's sensor names."""
+        ns = single.nsensordata
+        if batch.nsensordata != n * ns or batch.nsensor != n * single.nsensor:
+            raise ValueError(
+                f"batch model: {batch.nsensordata} sensor values; allowed: {n} vehicles x {ns}"
+            )
+        for k in range(single.nsensor):
+            name = single.sensor(k).name
+            for i in (0, n - 1):
+                other = batch.sensor(i * single.nsensor + k)
+                if not other.name.endswith(name) or other.adr[0] != i * ns + single.sensor_adr[k]:
+                    raise ValueError(
+                        f"batch model: sensor {other.name!r} at {other.adr[0]} is not vehicle "
+                        f"{i}'s {name!r}"
+                    )
+        return np.arange(n)[:, None] * ns + np.arange(ns)
