@@ -14,7 +14,8 @@ Two ways of writing the same one-sided displacement PSD of a road profile h(s):
 The same variance lies under both: G(n) dn = G(Omega) dOmega with Omega = 2 pi n, so
 ``G_n(n) = 2 pi G_Omega(2 pi n)`` and, for the power law,
 ``G_n(n0) = 2 pi G_d(Omega0) (Omega0 / (2 pi n0))**w`` (:func:`omega_form_to_iso`). For the
-paper's road (1.55e-4 m^3, w = 2) that is G_d(n0) = 2.467e-3 m^3, between ISO classes D and E.
+paper's road (1.55e-4 m^3, w = 2) that is G_d(n0) = 2.467e-3 m^3: ISO class E (2.048e-3 to
+8.192e-3 m^3, :meth:`RoadSpectrum.iso_class`).
 
 Driving at constant speed V turns distance into time, s = V t, so the temporal frequency is
 f = V n [Hz] (and w_t = V Omega [rad/s]). Conserving variance, G_f(f) df = G_n(n) dn with

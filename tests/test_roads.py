@@ -293,6 +293,8 @@ def test_constructors():
     paper = RandomRoad.paper(seed=3)
     assert paper.spectrum == RoadSpectrum.paper()
     assert paper.spectrum.gd_n0_m3 == pytest.approx(2.467e-3, rel=1e-3)
+    # ISO 8608 class E spans a factor 2 either side of 4.096e-3 m^3: 2.048e-3 to 8.192e-3.
+    assert paper.spectrum.iso_class().name == "E"
     assert RandomRoad.from_omega_form(1.55e-4, seed=3) == paper
     assert RandomRoad.from_iso("d", seed=1).spectrum.gd_n0_m3 == 1024e-6
     assert RandomRoad.from_gd_n0(5e-4, seed=1, waviness=2.5).spectrum == RoadSpectrum(5e-4, 2.5)
