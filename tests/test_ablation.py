@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from porpoise.postproc import CampaignAnalysis, HarmonicTable, build_ladder, ladder_sentences
-from porpoise.postproc.studies import report_campaign
+from porpoise.postproc.studies import TableBlock, report_campaign
 from porpoise.sim.campaign import parse_campaign
 from porpoise.sim.campaign_run import run_campaign
 from porpoise.sim.store import ResultsStore
@@ -102,9 +102,13 @@ def test_ablation_campaign_end_to_end(tmp_path):
     # (the rig step); the unsprung mass changes nothing (it is part of m and J).
     share_rig = re.search(r"1\.79 Hz: .*? of that difference (-?\d+) % from lift-off", page)
     assert share_rig and 95 <= int(share_rig.group(1)) <= 105
-    assert re.search(r"unsprung_mass [0-9.e+-]+ mrad", page)
-    unsprung = float(re.search(r"unsprung_mass ([0-9.e+-]+) mrad", page).group(1))
-    assert unsprung < 1e-6
+    # The section's table of each step's largest change [mrad], as data.
+    (section,) = [s for s in out.sections if s.title.startswith("Assumption ablation")]
+    tables = [b for b in section.blocks if isinstance(b, TableBlock)]
+    largest = next(t for t in tables if t.columns[0].label == "step")
+    change = {row[0]: row[1] for row in largest.rows}
+    assert change["unsprung mass"] < 1e-6
+    assert '<td class="l">unsprung mass</td>' in page
     # Every switch is recorded with each result.
     with h5py.File(store.path, "r") as f:
         steps = set()

@@ -25,6 +25,8 @@ The linear model's predictions (:mod:`~postproc.analysis.linear_prediction`)
 - :func:`predict_band_rms` -> :class:`BandPrediction`; :func:`amplitude_map`,
   :func:`pitch_psd_map` -> :class:`FrequencySpeedMap`; :func:`peak_table` ->
   :class:`PeakTable`.
+- :func:`wheelbase_residual`, :func:`wheelbase_zeros_are_exact` -- are the lines
+  f = nV/(a+b) zeros of |T| or only a filter (:data:`WHEELBASE_ZERO_RESIDUAL`)?
 
 One ride (:mod:`~postproc.analysis.ride_summary`)
 =================================================
@@ -40,7 +42,8 @@ Cross-validation of a campaign (:mod:`~postproc.analysis.cross_validation`, ``me
   -> :class:`PeakShift`.
 - :func:`case_metrics` -> :class:`CaseMetric` (the rows of ``summary.csv``),
   :func:`overall_metrics` -> :class:`OverallMetrics`, :func:`verdict`;
-  :data:`AMPLITUDE_RTOL`.
+  :func:`verdict_findings` -> :class:`Finding` (each sentence marked "holds", "fails" or
+  "note"); :data:`AMPLITUDE_RTOL`, :data:`COVERAGE_SLACK`.
 
 Nonlinear steady states (:mod:`~postproc.analysis.branches`)
 ============================================================
@@ -106,6 +109,7 @@ from .cross_validation import (
     compare_random,
 )
 from .linear_prediction import (
+    WHEELBASE_ZERO_RESIDUAL,
     BandPrediction,
     FrequencySpeedMap,
     PeakTable,
@@ -115,8 +119,19 @@ from .linear_prediction import (
     pitch_psd,
     pitch_psd_map,
     predict_band_rms,
+    wheelbase_residual,
+    wheelbase_zeros_are_exact,
 )
-from .metrics import CaseMetric, OverallMetrics, case_metrics, overall_metrics, verdict
+from .metrics import (
+    COVERAGE_SLACK,
+    CaseMetric,
+    Finding,
+    OverallMetrics,
+    case_metrics,
+    overall_metrics,
+    verdict,
+    verdict_findings,
+)
 from .onset import OnsetPoint, critical_amplitude_map, onset_agreement
 from .ride_summary import RideSummary, summarize_ride
 from .sensitivity import (
@@ -143,12 +158,14 @@ from .third_octave import (
 
 __all__ = [
     "AMPLITUDE_RTOL",
+    "COVERAGE_SLACK",
     "BRANCH_BOUNCE_RTOL",
     "BRANCH_PITCH_RTOL",
     "BRANCH_SHARE_ATOL",
     "DEFAULT_LOG_STEP",
     "PERIODIC_SPREAD",
     "STEP_LABELS",
+    "WHEELBASE_ZERO_RESIDUAL",
     "AblationLadder",
     "BandConfidence",
     "BandPrediction",
@@ -156,6 +173,7 @@ __all__ = [
     "CaseMetric",
     "Coexistence",
     "Elasticities",
+    "Finding",
     "FrequencySpeedMap",
     "HarmonicLadder",
     "HarmonicTable",
@@ -209,4 +227,7 @@ __all__ = [
     "stroboscopic_spread",
     "summarize_ride",
     "verdict",
+    "verdict_findings",
+    "wheelbase_residual",
+    "wheelbase_zeros_are_exact",
 ]

@@ -21,12 +21,19 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from porpoise.models import Vehicle, coupling_coefficient, modes, transmittance
+from porpoise.models import (
+    Vehicle,
+    axle_transfer_functions,
+    coupling_coefficient,
+    modes,
+    transmittance,
+)
 from porpoise.roads import RoadSpectrum
 
 from .third_octave import ThirdOctaveBands, band_rms_from_function
 
 __all__ = [
+    "WHEELBASE_ZERO_RESIDUAL",
     "BandPrediction",
     "FrequencySpeedMap",
     "PeakTable",
@@ -36,7 +43,14 @@ __all__ = [
     "pitch_psd",
     "pitch_psd_map",
     "predict_band_rms",
+    "wheelbase_residual",
+    "wheelbase_zeros_are_exact",
 ]
+
+#: Below this :func:`wheelbase_residual` the lines f = nV/(a+b) are (near) zeros of |T|; above
+#: it they are only a filter. The bundled vehicles lie either side by far (over 0.2-10 Hz):
+#: base and v3-v5 0.053-0.104, v1 and v2 (coupling s of +-40 1/(m s^2), Tab. 2) 0.963-0.971.
+WHEELBASE_ZERO_RESIDUAL = 0.25
 
 
 def pitch_psd(vehicle: Vehicle, road: RoadSpectrum, freq_hz, speed_m_s) -> np.ndarray:
@@ -59,6 +73,32 @@ def pitch_acceleration_psd(vehicle: Vehicle, road: RoadSpectrum, freq_hz, speed_
     """Pitch acceleration PSD (2 pi f)^4 |T|^2 G_f(f) [(rad/s^2)^2/Hz]; as :func:`pitch_psd`."""
     w = 2.0 * np.pi * np.asarray(freq_hz, dtype=float)
     return w**4 * pitch_psd(vehicle, road, freq_hz, speed_m_s)
+
+
+def wheelbase_residual(vehicle: Vehicle, freq_hz) -> float:
+    """How far |T| stays from zero where the wheelbase is a whole number of wavelengths.
+
+    There both axles see the same input, T = PHI/X1 + PHI/X2 (eqs. 1-5), which vanishes only
+    if the rear axle's pitch response cancels the front one's; the residual is
+    max over ``freq_hz`` of |PHI/X1 + PHI/X2| / (|PHI/X1| + |PHI/X2|) [1]: 0 for exact zeros,
+    1 for no cancellation at all.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    freq_hz : (n,) array_like
+        Frequencies [Hz] > 0 at which the lines are drawn.
+    """
+    tf = axle_transfer_functions(vehicle, _check_axis("freq_hz", freq_hz))
+    front, rear = tf["pitch_x1"], tf["pitch_x2"]
+    return float(np.max(np.abs(front + rear) / (np.abs(front) + np.abs(rear))))
+
+
+def wheelbase_zeros_are_exact(vehicle: Vehicle, freq_hz) -> bool:
+    """True when the lines f = nV/(a+b) are zeros of |T| ("wheelbase zeros"), False when the
+    vehicle's asymmetry leaves pitch there ("wheelbase filter"); see
+    :data:`WHEELBASE_ZERO_RESIDUAL`."""
+    return wheelbase_residual(vehicle, freq_hz) < WHEELBASE_ZERO_RESIDUAL
 
 
 def _check_axis(name: str, values, *, positive: bool = True) -> np.ndarray:

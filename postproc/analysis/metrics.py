@@ -15,7 +15,16 @@ import numpy as np
 
 from .cross_validation import AMPLITUDE_RTOL, CampaignAnalysis
 
-__all__ = ["CaseMetric", "OverallMetrics", "case_metrics", "overall_metrics", "verdict"]
+__all__ = [
+    "COVERAGE_SLACK",
+    "CaseMetric",
+    "Finding",
+    "OverallMetrics",
+    "case_metrics",
+    "overall_metrics",
+    "verdict",
+    "verdict_findings",
+]
 
 
 @dataclass(frozen=True)
@@ -234,21 +243,75 @@ def overall_metrics(an: CampaignAnalysis) -> OverallMetrics:
     return OverallMetrics(**harm, **rnd)
 
 
+def _sig(x: float, digits: int = 2) -> str:
+    """``x`` to ``digits`` significant digits without an exponent (0.0042, 0.04, 1.3)."""
+    if not np.isfinite(x) or x == 0.0:
+        return f"{x:g}"
+    decimals = max(0, digits - 1 - int(np.floor(np.log10(abs(x)))))
+    return f"{x:.{decimals}f}"
+
+
+def _span(lo: float, hi: float, fmt: str) -> str:
+    """'1.78' for a single value, '1.60-2.40' for a range."""
+    a, b = format(lo, fmt), format(hi, fmt)
+    return a if a == b else f"{a}-{b}"
+
+
+#: A random-road group "holds" while the share of its bands whose linear value lies inside
+#: the simulated interval is at most this far below the nominal confidence: with some 17
+#: correlated bands per ride, chance alone moves the share by several points.
+COVERAGE_SLACK = 0.10
+
+
+@dataclass(frozen=True)
+class Finding:
+    """One sentence of the verdict and what it says of the linear model.
+
+    Attributes
+    ----------
+    kind : str
+        "holds" (the linear model agrees with the rides), "fails" (it does not, or is not
+        valid there) or "note" (context: counts, record length).
+    text : str
+    """
+
+    kind: str
+    text: str
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("holds", "fails", "note"):
+            raise ValueError(f"kind = {self.kind!r}; allowed: 'holds', 'fails', 'note'")
+
+
 def verdict(an: CampaignAnalysis) -> list[str]:
     """A few sentences naming where the linear model holds and where it fails."""
+    return [f.text for f in verdict_findings(an)]
+
+
+def verdict_findings(an: CampaignAnalysis) -> list[Finding]:
+    """The verdict's sentences, each marked "holds", "fails" or "note"."""
     m = overall_metrics(an)
-    out = []
+    out: list[Finding] = []
     h = an.harmonic
     if h is not None and len(h):
         n_un = m.n_harmonic - m.n_harmonic_lifted
+        ok = n_un and m.n_unlifted_within_tol == n_un
         out.append(
-            f"Harmonic roads: in {n_un} of {m.n_harmonic} cases both tyres stayed on the road; "
-            f"there the simulated pitch amplitude agrees with |T| A within "
-            f"{100 * m.max_abs_amplitude_error_unlifted:.2f} % (phase within "
-            f"{m.max_abs_phase_error_deg_unlifted:.2f}°), and {m.n_unlifted_within_tol} of "
-            f"{n_un} are within the {100 * AMPLITUDE_RTOL:g} % target: the linear model holds."
-            if n_un
-            else "Harmonic roads: a tyre left the road in every case."
+            Finding(
+                "holds" if ok else "fails",
+                f"Harmonic roads: in {n_un} of {m.n_harmonic} cases both tyres stayed on the road; "
+                f"there the simulated pitch amplitude agrees with |T| A within "
+                f"{_sig(100 * m.max_abs_amplitude_error_unlifted)} % (phase within "
+                f"{_sig(m.max_abs_phase_error_deg_unlifted)}°), and {m.n_unlifted_within_tol} of "
+                f"{n_un} are within the {100 * AMPLITUDE_RTOL:g} % target: "
+                + (
+                    "the linear model holds."
+                    if ok
+                    else f"{n_un - m.n_unlifted_within_tol} miss it."
+                )
+                if n_un
+                else "Harmonic roads: a tyre left the road in every case.",
+            )
         )
         if m.n_harmonic_lifted:
             lifted = h.lifted
@@ -259,42 +322,58 @@ def verdict(an: CampaignAnalysis) -> list[str]:
             speeds = np.unique(h.speed_m_s[lifted])
             freqs = h.freq_hz[lifted]
             out.append(
-                f"It fails where a tyre leaves the road: {m.n_harmonic_lifted} cases, at "
-                f"{speeds.min():g}-{speeds.max():g} m/s and {freqs.min():.2f}-"
-                f"{freqs.max():.2f} Hz around the pitch and bounce resonances. There the "
-                f"simulated amplitude is {m.lifted_ratio_min:.2f}-{m.lifted_ratio_max:.2f} "
-                f"times the linear one. Largest difference at {h.speed_m_s[worst]:g} m/s, "
-                f"{h.freq_hz[worst]:.2f} Hz: {1e3 * h.sim_amplitude_rad[worst]:.1f} mrad "
-                f"against {1e3 * h.lin_amplitude_rad[worst]:.1f} mrad linear "
-                f"(ratio {h.amplitude_ratio[worst]:.2f}), with the front tyre off the ground "
-                f"{100 * h.share_off_ground[worst, 0]:.0f} % and the rear "
-                f"{100 * h.share_off_ground[worst, 1]:.0f} % of the time."
+                Finding(
+                    "fails",
+                    f"It fails where a tyre leaves the road: {m.n_harmonic_lifted} cases, at "
+                    f"{_span(speeds.min(), speeds.max(), 'g')} m/s and "
+                    f"{_span(freqs.min(), freqs.max(), '.2f')} Hz around the pitch and bounce "
+                    "resonances. There the simulated amplitude is "
+                    f"{_span(m.lifted_ratio_min, m.lifted_ratio_max, '.2f')} times the linear "
+                    f"one. Largest difference at {h.speed_m_s[worst]:g} m/s, "
+                    f"{h.freq_hz[worst]:.2f} Hz: {1e3 * h.sim_amplitude_rad[worst]:.1f} mrad "
+                    f"against {1e3 * h.lin_amplitude_rad[worst]:.1f} mrad linear "
+                    f"(ratio {h.amplitude_ratio[worst]:.2f}), with the front tyre off the ground "
+                    f"{100 * h.share_off_ground[worst, 0]:.0f} % and the rear "
+                    f"{100 * h.share_off_ground[worst, 1]:.0f} % of the time.",
+                )
             )
         onset = np.max(h.lin_force_ratio, axis=1) >= 1.0
         agree = int(np.sum(onset == h.lifted))
         out.append(
-            f"The linear model's own lift-off criterion (dynamic tyre force = static load) "
-            f"predicts lift-off correctly in {agree} of {m.n_harmonic} cases."
+            Finding(
+                "holds" if agree == m.n_harmonic else "fails",
+                f"The linear model's own lift-off criterion (dynamic tyre force = static load) "
+                f"predicts lift-off correctly in {agree} of {m.n_harmonic} cases.",
+            )
         )
         if m.n_coexisting or len(set(h.branch)) > 1 or len(set(h.start)) > 1:
             inputs = h.input_groups()
             n_coex = sum(1 for rows in inputs.values() if h.coexisting[rows[0]])
             out.append(
-                f"Where a tyre lifts off the answer need not be unique: at {n_coex} of "
-                f"{len(inputs)} inputs (speed, frequency) two or more steady states coexist "
-                f"({m.n_coexisting} rides), and which one a ride shows depends on how it "
-                "started or from which side a sweep came."
+                Finding(
+                    "fails" if n_coex else "note",
+                    f"Where a tyre lifts off the answer need not be unique: at {n_coex} of "
+                    f"{len(inputs)} inputs (speed, frequency) two or more steady states coexist "
+                    f"({m.n_coexisting} rides), and which one a ride shows depends on how it "
+                    "started or from which side a sweep came.",
+                )
             )
         if m.n_not_periodic:
             out.append(
-                f"{m.n_not_periodic} of {m.n_harmonic} rides are not periodic at the input "
-                "frequency; their amplitudes are first-harmonic fits of a modulated motion."
+                Finding(
+                    "fails",
+                    f"{m.n_not_periodic} of {m.n_harmonic} rides are not periodic at the input "
+                    "frequency; their amplitudes are first-harmonic fits of a modulated motion.",
+                )
             )
     if an.random:
         out.append(
-            f"Random road: the linear band RMS of pitch angle lies within the simulated "
-            f"value's {100 * an.confidence:g} % interval in {m.pitch_bands_within_ci} of "
-            f"{m.bands_total} bands, of pitch acceleration in {m.acc_bands_within_ci}."
+            Finding(
+                "note",
+                f"Random road: the linear band RMS of pitch angle lies within the simulated "
+                f"value's {100 * an.confidence:g} % interval in {m.pitch_bands_within_ci} of "
+                f"{m.bands_total} bands, of pitch acceleration in {m.acc_bands_within_ci}.",
+            )
         )
         for label, group in (
             (
@@ -310,29 +389,42 @@ def verdict(an: CampaignAnalysis) -> list[str]:
                 inside = sum(int(np.sum(c.pitch_within_ci)) for c in group)
                 total = sum(len(c.bands) for c in group)
                 speeds = sorted({c.speed_m_s for c in group})
+                holds = inside / total >= an.confidence - COVERAGE_SLACK
                 out.append(
-                    f"At {', '.join(f'{v:g}' for v in speeds)} m/s ({label}): "
-                    f"{inside} of {total} bands ({100 * inside / total:.0f} %) within the "
-                    f"interval (expected {100 * an.confidence:g} % if the linear model holds)."
+                    Finding(
+                        "holds" if holds else "fails",
+                        f"At {', '.join(f'{v:g}' for v in speeds)} m/s ({label}): "
+                        f"{inside} of {total} bands ({100 * inside / total:.0f} %) within the "
+                        f"interval (expected {100 * an.confidence:g} % if the linear model "
+                        "holds).",
+                    )
                 )
         if m.bands_too_short:
             out.append(
-                f"A record of {m.record_s:.0f} s gives the band RMS to +-10 % (at "
-                f"{100 * an.confidence:g} % confidence) only from the "
-                f"{m.bands_long_enough[0] if m.bands_long_enough else '-'} Hz band up; in the "
-                f"bands {', '.join(m.bands_too_short)} Hz it is too short, as the paper "
-                "suspected of its 150 s."
+                Finding(
+                    "note",
+                    f"A record of {m.record_s:.0f} s gives the band RMS to ±10 % (at "
+                    f"{100 * an.confidence:g} % confidence) only from the "
+                    f"{m.bands_long_enough[0] if m.bands_long_enough else '-'} Hz band up; in the "
+                    f"bands {', '.join(m.bands_too_short)} Hz it is too short, as the paper "
+                    "suspected of its 150 s.",
+                )
             )
         else:
-            out.append(f"A record of {m.record_s:.0f} s gives every band RMS to +-10 %.")
+            out.append(
+                Finding("note", f"A record of {m.record_s:.0f} s gives every band RMS to ±10 %.")
+            )
         lifted = [c for c in an.random if c.lifted]
         if lifted:
             out.append(
-                "Tyres left the random road at "
-                + ", ".join(
-                    f"{c.speed_m_s:g} m/s ({100 * np.max(c.share_off_ground):.1f} %)"
-                    for c in lifted
+                Finding(
+                    "fails",
+                    "Tyres left the random road at "
+                    + ", ".join(
+                        f"{c.speed_m_s:g} m/s ({100 * np.max(c.share_off_ground):.1f} %)"
+                        for c in lifted
+                    )
+                    + "; there the linear model is not valid.",
                 )
-                + "; there the linear model is not valid."
             )
     return out

@@ -14,7 +14,14 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-__all__ = ["DataFigure", "Table", "panel_grid", "save_figure", "write_table"]
+__all__ = [
+    "DataFigure",
+    "Table",
+    "panel_grid",
+    "save_figure",
+    "wheelbase_lines",
+    "write_table",
+]
 
 
 @dataclass(frozen=True)
@@ -108,3 +115,16 @@ def save_figure(drawn: DataFigure, stem: Path) -> list[Path]:
     return [png] + [
         write_table(t, stem.with_name(stem.name + t.suffix + ".csv")) for t in drawn.tables
     ]
+
+
+def wheelbase_lines(ax, wheelbase_m: float, exact: bool, f_max_hz: float, v_min_m_s: float):
+    """The lines f = nV/(a+b), i.e. V = f (a+b)/n, on a (frequency, speed) map, named for what
+    they are: "wheelbase zeros" where |T| vanishes on them (``exact``, a symmetric vehicle),
+    "wheelbase filter" where the vehicle's asymmetry leaves pitch there
+    (:func:`~porpoise.postproc.analysis.wheelbase_zeros_are_exact`)."""
+    name = "wheelbase zeros" if exact else "wheelbase filter"
+    f = np.array([0.0, f_max_hz])
+    n_max = min(int(f_max_hz * wheelbase_m / v_min_m_s), 12)  # the first dozen that reach v_min
+    for n in range(1, n_max + 1):
+        label = f"{name} f = nV/(a+b)" if n == 1 else None
+        ax.plot(f, f * wheelbase_m / n, color="w", lw=0.6, ls="--", alpha=0.8, label=label)

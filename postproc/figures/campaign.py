@@ -1,4 +1,5 @@
-"""Figures of a campaign's cross-validation: simulation and linear model together (Figs. 2-3, 6-8).
+"""Figures of a campaign's cross-validation: simulation and linear model together (Figs. 6-8
+and porpoise's own maps beside Figs. 2-3).
 
 Each function takes a :class:`~porpoise.postproc.analysis.CampaignAnalysis` and a vehicle
 name and returns a :class:`~porpoise.postproc.figures.DataFigure`: the figure and the table
@@ -9,21 +10,24 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib import colormaps
+from matplotlib.cm import ScalarMappable
+from matplotlib.collections import LineCollection
+from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm
 from matplotlib.figure import Figure
 
 from porpoise.models import dynamic_force_ratio, transmittance
 
-from ..analysis import CampaignAnalysis
-from ._files import DataFigure, Table, panel_grid
+from ..analysis import CampaignAnalysis, wheelbase_zeros_are_exact
+from ._files import DataFigure, Table, panel_grid, wheelbase_lines
 
 __all__ = [
     "sim_amplitude_figure",
     "time_history_figure",
     "amplitude_ratio_map_figure",
-    "band_rms_figure",
+    "band_speed_figure",
     "liftoff_map_figure",
     "onset_map_figure",
-    "pitch_psd_figure",
+    "pitch_psd_map_figure",
 ]
 
 _DPI = 110
@@ -203,7 +207,8 @@ def _branch_mask(h, branch: str, start: str) -> np.ndarray:
 
 
 def amplitude_ratio_map_figure(an: CampaignAnalysis, vehicle: str) -> DataFigure:
-    """Fig. 2 counterpart: simulated amplitude / A map beside |T|, and their ratio.
+    """MuJoCo's amplitude map beside Fig. 2: simulated amplitude / A beside |T| (one colour
+    scale), and their ratio.
 
     Drawn for one branch, the first present of: single rides (abrupt, then ramped), sweep
     up, sweep down (the lift-off map shows every branch).
@@ -248,7 +253,7 @@ def liftoff_map_figure(an: CampaignAnalysis, vehicle: str) -> DataFigure:
     share = np.max(h.share_off_ground, axis=1)
     coexisting = h.coexisting.astype(float)
     amp = float(h.amplitude_m[sel_v][0])
-    fig = Figure(figsize=(5.2 * len(keys) + 1.2, 5))
+    fig = Figure(figsize=(max(7.5, 5.2 * len(keys) + 1.2), 5))
     axes = np.atleast_1d(fig.subplots(1, len(keys), sharey=True, squeeze=False)[0])
     vmax = max(1.0, 100 * float(np.nanmax(share[sel_v])))
     tables = []
@@ -256,127 +261,266 @@ def liftoff_map_figure(an: CampaignAnalysis, vehicle: str) -> DataFigure:
         sel = sel_v & _branch_mask(h, branch, start)
         speeds, freqs, grid = _grid(h, sel, share)
         _, _, coex = _grid(h, sel, coexisting)
-        fs = np.linspace(freqs.min(), freqs.max(), 300)
-        vs = np.linspace(speeds.min(), speeds.max(), 200)
-        ratio = np.max(dynamic_force_ratio(v, fs[:, None], vs[None, :], amp), axis=-1)
         m = ax.pcolormesh(
             speeds, freqs, 100 * grid, shading="nearest", cmap="magma_r", vmin=0, vmax=vmax
         )
         fi, vi = np.nonzero(np.nan_to_num(coex) > 0.5)
         ax.plot(speeds[vi], freqs[fi], "x", color="tab:cyan", ms=5, mew=1.2)
-        if speeds.size > 1 and freqs.size > 1:
-            cs = ax.contour(vs, fs, ratio, levels=[1.0], colors="cyan", linewidths=2)
-            ax.clabel(cs, fmt={1.0: "linear onset"}, fontsize=8)
+        # Per cell, as drawn: the worse tyre's linear force ratio at the case's own (f, V).
+        lin = np.max(dynamic_force_ratio(v, freqs[:, None], speeds[None, :], amp), axis=-1)
+        # The linear onset outlines the cells where it predicts lift-off, on the rides' own
+        # grid: a contour of the continuous ratio between the rides' speeds would follow
+        # every wheelbase lobe at low speed and loop through cells no ride sampled.
+        predicted = (lin >= 1.0) & np.isfinite(grid)
+        ax.add_collection(
+            LineCollection(_outline(predicted, speeds, freqs), colors="cyan", linewidths=2)
+        )
+        ax.set(xlim=_edges(speeds)[[0, -1]], ylim=_edges(freqs)[[0, -1]])
         ax.set_xlabel("speed [m/s]")
         ax.set_title(_BRANCH_MARKERS[(branch, start)][1], fontsize=9)
-        # Per cell, as drawn: the worse tyre's linear force ratio at the case's own (f, V).
-        lin = np.array([[np.max(dynamic_force_ratio(v, f, s, amp)) for s in speeds] for f in freqs])
         header = ("speed_m_s", "freq_hz", "sim_share_off_ground", "coexisting", "lin_force_ratio")
         suffix = "" if len(tables) == 0 else f"_{branch}_{start}"
         table = _grid_table(header, speeds, freqs, grid, coex, lin)
         tables.append(Table(table.header, table.rows, suffix=suffix))
     fig.colorbar(m, ax=list(axes), label="time off the ground, worse tyre [%]")
     axes[0].set_ylabel("input frequency [Hz]")
+    axes[0].legend(
+        handles=[
+            axes[0].plot([], [], "-", color="cyan", lw=2, label="linear onset: lift-off inside")[0],
+            axes[0].plot([], [], "x", color="tab:cyan", ms=5, mew=1.2, label="branches coexist")[0],
+        ],
+        fontsize=7,
+        loc="upper right",
+    )
     fig.suptitle(
-        f"{vehicle}: tyre lift-off, road amplitude {1e3 * amp:g} mm; colour: MuJoCo; line: linear "
-        "model's dynamic tyre force = static load; x: branches coexist",
+        f"{vehicle}: tyre lift-off, road amplitude {1e3 * amp:g} mm\ncolour: MuJoCo; outline: "
+        "cells where the linear model's dynamic tyre force reaches the static load",
         fontsize=9,
     )
     return DataFigure(fig, tuple(tables), dpi=_DPI)
 
 
-def band_rms_figure(an: CampaignAnalysis, vehicle: str, quantity: str) -> DataFigure:
-    """Figs. 7 (``quantity="pitch"``) and 8 (``"acc"``): third-octave RMS per speed."""
-    cases = sorted((c for c in an.random if c.vehicle == vehicle), key=lambda c: c.speed_m_s)
-    fig, axes = panel_grid(len(cases), (3.6, 2.9), sharex=True)
-    unit, scale, label = (
-        ("mrad", 1e3, "pitch angle")
-        if quantity == "pitch"
-        else ("rad/s²", 1.0, "pitch acceleration")
+def _random_cases(an: CampaignAnalysis, vehicle: str) -> list:
+    return sorted(
+        (c for c in an.random if c.vehicle == vehicle), key=lambda c: (c.speed_m_s, c.seed)
     )
+
+
+def _share_label(share: float) -> str:
+    """Time off the road as a tag: '0 %', '0.7 %', '22 %'."""
+    p = 100.0 * share
+    if p == 0.0:
+        return "0 %"
+    return "< 0.1 %" if p < 0.05 else f"{p:.1f} %" if p < 10 else f"{p:.0f} %"
+
+
+def _edges(centres: np.ndarray) -> np.ndarray:
+    """Cell edges around ``centres`` (n,) as ``pcolormesh(shading="nearest")`` draws them."""
+    c = np.asarray(centres, dtype=float)
+    if c.size == 1:
+        return np.array([c[0] - 0.5, c[0] + 0.5])
+    mid = 0.5 * (c[1:] + c[:-1])
+    return np.concatenate([[2 * c[0] - mid[0]], mid, [2 * c[-1] - mid[-1]]])
+
+
+def _outline(inside: np.ndarray, speeds: np.ndarray, freqs: np.ndarray) -> list:
+    """Segments of the boundary of the cells ``inside`` (n_f, n_v) on the nearest-cell grid:
+    every edge between a cell inside and one outside (or the grid's border)."""
+    ve, fe = _edges(speeds), _edges(freqs)
+    pad = np.pad(inside, 1, constant_values=False)
+    segments = []
+    for i, j in zip(*np.nonzero(inside), strict=True):
+        pi, pj = i + 1, j + 1
+        if not pad[pi - 1, pj]:
+            segments.append([(ve[j], fe[i]), (ve[j + 1], fe[i])])
+        if not pad[pi + 1, pj]:
+            segments.append([(ve[j], fe[i + 1]), (ve[j + 1], fe[i + 1])])
+        if not pad[pi, pj - 1]:
+            segments.append([(ve[j], fe[i]), (ve[j], fe[i + 1])])
+        if not pad[pi, pj + 1]:
+            segments.append([(ve[j + 1], fe[i]), (ve[j + 1], fe[i + 1])])
+    return segments
+
+
+def band_speed_figure(an: CampaignAnalysis, vehicle: str, quantity: str) -> DataFigure:
+    """Figs. 7 (``quantity="pitch"``) and 8 (``"acc"``): third-octave RMS against speed.
+
+    One curve per band on a log scale (so the small bands above 4 Hz stay visible), coloured
+    by band centre: MuJoCo's band RMS with its confidence interval as markers and bars, the
+    linear model's as a line. Below, the share of time each tyre is off the road at each
+    speed, written out (0.7 % is not 22 %).
+    """
+    cases = _random_cases(an, vehicle)
+    if quantity == "pitch":
+        unit, scale, label, col = "mrad", 1e3, "pitch angle", "rad"
+    else:
+        unit, scale, label, col = "rad/s²", 1.0, "pitch acceleration", "rad_s2"
+    bands = cases[0].bands
+    n_b = len(bands)
+    fig = Figure(figsize=(10.0, 7.2))
+    grid = fig.add_gridspec(2, 2, height_ratios=(4.2, 1.0), width_ratios=(1.0, 0.025))
+    ax = fig.add_subplot(grid[0, 0])
+    ax_off = fig.add_subplot(grid[1, 0], sharex=ax)
+    cax = fig.add_subplot(grid[0, 1])
+    cmap = colormaps["viridis"]
+    colours = cmap(np.linspace(0.0, 0.92, n_b))
+    speeds = np.array([c.speed_m_s for c in cases])
+    unique = np.unique(speeds)
+    step = float(np.min(np.diff(unique))) if unique.size > 1 else 1.0
     rows = []
-    for ax, c in zip(axes.flat, cases, strict=False):
-        if quantity == "pitch":
-            sim, lin, lo, hi = (
-                c.sim_pitch_rms_rad,
-                c.lin_pitch_rms_rad,
-                c.pitch_ci_lo,
-                c.pitch_ci_hi,
+    for k in range(n_b):
+        # A small offset per band keeps neighbouring bands' interval bars apart.
+        dx = (k - (n_b - 1) / 2) * 0.25 * step / n_b
+        sim, lo, hi, lin = (
+            np.array([getattr(c, name)[k] for c in cases])
+            for name in (
+                ("sim_pitch_rms_rad", "pitch_ci_lo", "pitch_ci_hi", "lin_pitch_rms_rad")
+                if quantity == "pitch"
+                else ("sim_acc_rms_rad_s2", "acc_ci_lo", "acc_ci_hi", "lin_acc_rms_rad_s2")
             )
-        else:
-            sim, lin, lo, hi = (
-                c.sim_acc_rms_rad_s2,
-                c.lin_acc_rms_rad_s2,
-                c.acc_ci_lo,
-                c.acc_ci_hi,
-            )
-        x = np.arange(len(c.bands))
-        ax.bar(x, scale * sim, color="tab:blue", alpha=0.6, label="MuJoCo")
+        )
+        lin_u = np.array([lin[speeds == v][0] for v in unique])
+        ax.plot(unique, scale * lin_u, "-", color=colours[k], lw=1.1)
         ax.errorbar(
-            x,
+            speeds + dx,
             scale * sim,
             yerr=[scale * (sim - lo), scale * (hi - sim)],
-            fmt="none",
-            ecolor="k",
-            lw=0.8,
+            fmt="o",
+            ms=3.2,
+            mfc="none",
+            color=colours[k],
+            elinewidth=0.8,
             capsize=1.5,
         )
-        ax.plot(x, scale * lin, "r.-", lw=1, label="linear")
-        ax.set_title(f"{c.speed_m_s:g} m/s" + ("  (lift-off)" if c.lifted else ""), fontsize=9)
-        ax.set_xticks(x[::3], [c.bands.labels[i] for i in x[::3]], fontsize=7)
-        ax.tick_params(axis="y", labelsize=7)
         rows += [
             (
-                c.speed_m_s,
-                c.bands.labels[i],
-                float(sim[i]),
-                float(lo[i]),
-                float(hi[i]),
-                float(lin[i]),
+                float(c.speed_m_s),
+                int(c.seed),
+                bands.labels[k],
+                float(sim[j]),
+                float(lo[j]),
+                float(hi[j]),
+                float(lin[j]),
+                float(c.share_off_ground[0]),
+                float(c.share_off_ground[1]),
             )
-            for i in x
+            for j, c in enumerate(cases)
         ]
-    axes[0, 0].legend(fontsize=7)
-    fig.supxlabel("third-octave band centre [Hz]")
-    fig.supylabel(f"band RMS {label} [{unit}]")
+    ax.set_yscale("log")
+    ax.set_ylabel(f"band RMS of {label} [{unit}]")
+    ax.grid(alpha=0.3, which="both")
+    ax.tick_params(labelbottom=False)
+    ax.plot([], [], "k-", lw=1.1, label="linear model")
+    ax.errorbar([], [], yerr=[], fmt="o", ms=3.2, mfc="none", color="k", label="MuJoCo")
+    ax.legend(fontsize=8, loc="lower right")
+    norm = BoundaryNorm(np.arange(n_b + 1) - 0.5, n_b)
+    bar = fig.colorbar(
+        ScalarMappable(norm=norm, cmap=ListedColormap(colours)), cax=cax, ticks=np.arange(n_b)
+    )
+    bar.ax.set_yticklabels(bands.labels, fontsize=7)
+    bar.set_label("third-octave band centre [Hz]")
+    width = 0.35 * step
+    for j, (name, colour) in enumerate((("front", "tab:blue"), ("rear", "tab:orange"))):
+        share = np.array([100.0 * c.share_off_ground[j] for c in cases])
+        ax_off.bar(speeds + (j - 0.5) * width, share, width, color=colour, label=name)
+    worse = [float(np.max(c.share_off_ground)) for c in cases]
+    top = max(1.0, 100.0 * max(worse))
+    for v, w in zip(speeds, worse, strict=True):
+        ax_off.text(
+            v, 100.0 * w + 0.04 * top, _share_label(w), ha="center", va="bottom", fontsize=7
+        )
+    ax_off.set_ylim(0, 1.3 * top)
+    ax_off.set_ylabel("off the road [%]", fontsize=8)
+    ax_off.set_xlabel("speed [m/s]")
+    ax_off.legend(fontsize=7, loc="upper left", ncol=2)
+    ax_off.grid(alpha=0.3, axis="y")
+    ax_off.set_xticks(unique)
     fig.suptitle(
-        f"{vehicle}: third-octave RMS of {label} on the random road "
+        f"{vehicle}: third-octave RMS of {label} against speed on the random road "
         f"({100 * an.confidence:g} % intervals)",
         fontsize=10,
     )
-    header = ("speed_m_s", "band_hz", "sim_rms", "ci_lo", "ci_hi", "lin_rms")
-    fig.tight_layout()
-    return DataFigure(fig, (Table(header, tuple(rows)),), dpi=_DPI)
-
-
-def pitch_psd_figure(an: CampaignAnalysis, vehicle: str) -> DataFigure:
-    """Fig. 3 counterpart: Welch PSD of pitch on the random road against |T|^2 G(f)."""
-    cases = sorted((c for c in an.random if c.vehicle == vehicle), key=lambda c: c.speed_m_s)
-    fig = Figure(figsize=(8, 5))
-    ax = fig.add_subplot()
-    colours = colormaps["plasma"](np.linspace(0, 0.9, len(cases)))
-    rows = []
-    for colour, c in zip(colours, cases, strict=True):
-        ax.semilogy(
-            c.psd_freq_hz, c.sim_pitch_psd, color=colour, lw=0.8, label=f"{c.speed_m_s:g} m/s"
-        )
-        ax.semilogy(c.psd_freq_hz, c.lin_pitch_psd, color=colour, lw=1.2, ls="--")
-        rows += [
-            (c.speed_m_s, float(f), float(s), float(ll))
-            for f, s, ll in zip(c.psd_freq_hz, c.sim_pitch_psd, c.lin_pitch_psd, strict=True)
-        ]
-    ax.set_xlim(0, 8)
-    ax.set_xlabel("frequency [Hz]")
-    ax.set_ylabel("pitch PSD [rad²/Hz]")
-    ax.set_title(
-        f"{vehicle}: pitch PSD on the random road (solid: MuJoCo Welch; dashed: linear)",
-        fontsize=10,
+    fig.subplots_adjust(left=0.08, right=0.9, top=0.94, bottom=0.08, hspace=0.08, wspace=0.04)
+    header = (
+        "speed_m_s",
+        "seed",
+        "band_hz",
+        f"sim_rms_{col}",
+        f"ci_lo_{col}",
+        f"ci_hi_{col}",
+        f"lin_rms_{col}",
+        "share_off_ground_front",
+        "share_off_ground_rear",
     )
-    ax.legend(ncol=3, fontsize=7)
-    ax.grid(alpha=0.3, which="both")
-    header = ("speed_m_s", "freq_hz", "sim_psd_rad2_hz", "lin_psd_rad2_hz")
-    fig.tight_layout()
+    rows.sort(key=lambda r: (r[0], r[1]))
     return DataFigure(fig, (Table(header, tuple(rows)),), dpi=_DPI)
+
+
+def pitch_psd_map_figure(an: CampaignAnalysis, vehicle: str) -> DataFigure:
+    """Counterpart of Fig. 3 on the rides' road: pitch PSD over frequency and speed, the linear
+    |T|^2 G(f) beside MuJoCo's Welch estimate, on one log colour scale.
+
+    Rows are the campaign's speeds (rides of several seeds averaged); the labels on the right
+    give the worse tyre's time off the road at each speed. (The ratio of the two, per
+    third-octave band and with its statistics, is in the random-road tables.)
+    """
+    cases = _random_cases(an, vehicle)
+    v = an.vehicles[vehicle]
+    speeds = np.unique([c.speed_m_s for c in cases])
+    freq = cases[0].psd_freq_hz
+    keep = (freq >= 0.2) & (freq <= 10.0)
+    f = freq[keep]
+
+    def mean_of(name):
+        return np.array(
+            [
+                np.mean([getattr(c, name)[keep] for c in cases if c.speed_m_s == s], axis=0)
+                for s in speeds
+            ]
+        )
+
+    sim, lin = mean_of("sim_pitch_psd"), mean_of("lin_pitch_psd")
+    share = [
+        max(float(np.max(c.share_off_ground)) for c in cases if c.speed_m_s == s) for s in speeds
+    ]
+    positive = np.concatenate([sim[sim > 0], lin[lin > 0]])
+    vmax = float(positive.max())
+    norm = LogNorm(vmin=vmax * 1e-5, vmax=vmax)
+    fig = Figure(figsize=(12.0, 5.0))
+    grid = fig.add_gridspec(1, 3, width_ratios=(1.0, 1.0, 0.035), wspace=0.16)
+    axes = [fig.add_subplot(grid[0, 0])]
+    axes.append(fig.add_subplot(grid[0, 1], sharey=axes[0]))
+    exact = wheelbase_zeros_are_exact(v, f)
+    for ax, data, title in (
+        (axes[0], lin, "linear model |T|² G(f)"),
+        (axes[1], sim, "MuJoCo, Welch estimate (right: time off the road)"),
+    ):
+        m = ax.pcolormesh(
+            f, speeds, np.ma.masked_less_equal(data, 0.0), shading="nearest", norm=norm
+        )
+        wheelbase_lines(ax, v.wheelbase_m, exact, f[-1], speeds[0])
+        ax.set(xlim=(f[0], f[-1]), ylim=(speeds[0] - 0.5, speeds[-1] + 0.5))
+        ax.set_title(title, fontsize=9)
+        ax.set_xlabel("frequency f [Hz]")
+    axes[1].tick_params(labelleft=False)
+    right = axes[1].twinx()
+    right.set_ylim(axes[1].get_ylim())
+    right.set_yticks(speeds, [_share_label(x) for x in share], fontsize=7)
+    fig.colorbar(m, cax=fig.add_subplot(grid[0, 2]), label="pitch PSD [rad²/Hz]")
+    axes[0].legend(loc="upper right", fontsize=7, framealpha=0.8)
+    axes[0].set_ylabel("speed V [m/s]")
+    axes[0].set_yticks(speeds)
+    fig.suptitle(
+        f"{vehicle}: pitch PSD on the random road against frequency and speed", fontsize=10
+    )
+    fig.subplots_adjust(left=0.06, right=0.92, bottom=0.11, top=0.89)
+    header = ("speed_m_s", "freq_hz", "sim_psd_rad2_hz", "lin_psd_rad2_hz")
+    rows = tuple(
+        (float(s), float(ff), float(sim[j, i]), float(lin[j, i]))
+        for j, s in enumerate(speeds)
+        for i, ff in enumerate(f)
+    )
+    return DataFigure(fig, (Table(header, rows),), dpi=_DPI)
 
 
 def onset_map_figure(amap, points) -> DataFigure:

@@ -9,11 +9,11 @@ numbers drawn as its tables.
 from __future__ import annotations
 
 import numpy as np
-from matplotlib.colors import LogNorm
+from matplotlib.colors import LogNorm, Normalize
 from matplotlib.figure import Figure
 
 from ..analysis import FrequencySpeedMap
-from ._files import DataFigure, Table
+from ._files import DataFigure, Table, wheelbase_lines
 
 __all__ = [
     "amplitude_curves_figure",
@@ -25,26 +25,26 @@ __all__ = [
 _DPI = 120
 
 
-def _zero_lines(ax, wheelbase_m: float, f_max_hz: float, v_min_m_s: float) -> None:
-    """Wheelbase zeros f = n V/(a+b), i.e. V = f (a+b)/n, as lines in the (f, V) plane."""
-    f = np.array([0.0, f_max_hz])
-    n_max = min(int(f_max_hz * wheelbase_m / v_min_m_s), 12)  # the first dozen that reach v_min
-    for n in range(1, n_max + 1):
-        label = "wheelbase zeros f = nV/(a+b)" if n == 1 else None
-        ax.plot(f, f * wheelbase_m / n, color="w", lw=0.6, ls="--", alpha=0.8, label=label)
-
-
-def _map_figure(m: FrequencySpeedMap, resonance_hz: float, title: str, *, log: bool) -> Figure:
+def _map_figure(
+    m: FrequencySpeedMap,
+    resonance_hz: float,
+    title: str,
+    *,
+    log: bool,
+    vmax: float | None,
+    zeros_exact: bool,
+) -> Figure:
     fig = Figure(figsize=(7.5, 5.0))
     fig.subplots_adjust(left=0.09, right=0.98, bottom=0.1, top=0.93)  # no layout engine: fast
     ax = fig.add_subplot()
-    values = np.maximum(m.values, np.max(m.values) * 1e-8) if log else m.values
-    norm = LogNorm(vmin=values.max() * 1e-5, vmax=values.max()) if log else None
+    top = float(np.max(m.values)) if vmax is None else float(vmax)
+    values = np.maximum(m.values, top * 1e-8) if log else m.values
+    norm = LogNorm(vmin=top * 1e-5, vmax=top) if log else Normalize(vmin=0.0, vmax=top)
     mesh = ax.pcolormesh(
         m.freq_hz, m.speed_m_s, values.T, shading="auto", norm=norm, cmap="viridis"
     )
     fig.colorbar(mesh, ax=ax, label=f"{m.quantity} [{m.units}]")
-    _zero_lines(ax, m.wheelbase_m, m.freq_hz[-1], m.speed_m_s[0])
+    wheelbase_lines(ax, m.wheelbase_m, zeros_exact, m.freq_hz[-1], m.speed_m_s[0])
     ax.axvline(
         resonance_hz,
         color="r",
@@ -64,23 +64,60 @@ def _map_figure(m: FrequencySpeedMap, resonance_hz: float, title: str, *, log: b
     return fig
 
 
-def amplitude_map_figure(m: FrequencySpeedMap, resonance_hz: float) -> DataFigure:
-    """|T| against frequency and speed (Fig. 2) with the wheelbase zeros and the resonance."""
-    fig = _map_figure(m, resonance_hz, f"{m.vehicle_name}: amplitude characteristic |T|", log=False)
+def amplitude_map_figure(
+    m: FrequencySpeedMap,
+    resonance_hz: float,
+    *,
+    vmax: float | None = None,
+    zeros_exact: bool = True,
+) -> DataFigure:
+    """|T| against frequency and speed (Fig. 2) with the wheelbase lines and the resonance.
+
+    ``vmax``: top of the colour scale [rad/m] (default the map's maximum; give the same to
+    every vehicle compared); ``zeros_exact``: the lines f = nV/(a+b) are zeros of |T|
+    ("wheelbase zeros") or, for an asymmetric vehicle, only a filter
+    (:func:`~porpoise.postproc.analysis.wheelbase_zeros_are_exact`).
+    """
+    fig = _map_figure(
+        m,
+        resonance_hz,
+        f"{m.vehicle_name}: amplitude characteristic |T|",
+        log=False,
+        vmax=vmax,
+        zeros_exact=zeros_exact,
+    )
     header = ("freq_hz", "speed_m_s", "gain_rad_m")
     return DataFigure(fig, (Table.from_columns(header, m.long_form().T),), dpi=_DPI)
 
 
-def psd_map_figure(m: FrequencySpeedMap, resonance_hz: float, road: str) -> DataFigure:
+def psd_map_figure(
+    m: FrequencySpeedMap,
+    resonance_hz: float,
+    road: str,
+    *,
+    vmax: float | None = None,
+    zeros_exact: bool = True,
+) -> DataFigure:
     """Pitch PSD against frequency and speed on the random road ``road`` (a description;
-    Fig. 3), log colour scale."""
-    fig = _map_figure(m, resonance_hz, f"{m.vehicle_name}: pitch PSD on {road}", log=True)
+    Fig. 3), log colour scale over five decades below ``vmax`` [rad^2/Hz]; as
+    :func:`amplitude_map_figure`."""
+    fig = _map_figure(
+        m,
+        resonance_hz,
+        f"{m.vehicle_name}: pitch PSD on {road}",
+        log=True,
+        vmax=vmax,
+        zeros_exact=zeros_exact,
+    )
     header = ("freq_hz", "speed_m_s", "pitch_psd_rad2_hz")
     return DataFigure(fig, (Table.from_columns(header, m.long_form().T),), dpi=_DPI)
 
 
-def amplitude_curves_figure(m: FrequencySpeedMap, resonance_hz: float) -> DataFigure:
-    """|T| against frequency at the few speeds of ``m``, zeros marked, resonance line."""
+def amplitude_curves_figure(
+    m: FrequencySpeedMap, resonance_hz: float, *, zeros_exact: bool = True
+) -> DataFigure:
+    """|T| against frequency at the few speeds of ``m``, the wheelbase lines f = nV/(a+b)
+    marked (zeros or filter, as :func:`amplitude_map_figure`), resonance line."""
     fig = Figure(figsize=(7.5, 4.5))
     fig.subplots_adjust(left=0.09, right=0.97, bottom=0.11, top=0.92)
     ax = fig.add_subplot()
@@ -89,7 +126,8 @@ def amplitude_curves_figure(m: FrequencySpeedMap, resonance_hz: float) -> DataFi
         fz = speed / m.wheelbase_m * np.arange(1, int(m.freq_hz[-1] * m.wheelbase_m / speed) + 1)
         fz = fz[fz >= m.freq_hz[0]]
         ax.plot(fz, np.interp(fz, m.freq_hz, m.values[:, j]), "v", color=line.get_color(), ms=5)
-    ax.plot([], [], "kv", ms=5, label="wheelbase zeros f = nV/(a+b)")
+    name = "wheelbase zeros" if zeros_exact else "wheelbase filter"
+    ax.plot([], [], "kv", ms=5, label=f"{name} f = nV/(a+b)")
     ax.axvline(resonance_hz, color="r", ls=":", label=f"pitch resonance {resonance_hz:.3f} Hz")
     ax.set(
         xlabel="input frequency f [Hz]",

@@ -17,7 +17,12 @@ The campaign report (:mod:`~postproc.studies.campaign_report`)
   results into an open results file (:mod:`~postproc.studies.campaign_store`).
 - :func:`ablation_section`, :func:`write_ladder_csv` -- the assumption ladder's part
   (:mod:`~postproc.studies.ablation_section`).
-- :func:`write_report` -- the self-contained HTML page (:mod:`~postproc.studies.html_report`).
+- :func:`write_report` -- the self-contained HTML page (:mod:`~postproc.studies.html_report`),
+  rendered from sections as data (:mod:`~postproc.studies.report_content`):
+  :class:`Section` of :class:`Paragraph`, :class:`TableBlock` (:class:`Column`,
+  :class:`Cell`) and :class:`FigureBlock` (numbered as the paper's Figs. 2-8, or named);
+  :func:`format_number` -- numbers for people (11 053 kg, 0.042 %, 1.55 × 10⁻⁴). The
+  report's tables of an analysis: :mod:`~postproc.studies.report_tables`.
 
 The linear study, the paper's section 3 (:mod:`~postproc.studies.linear_study`)
 ===============================================================================
@@ -26,7 +31,8 @@ The linear study, the paper's section 3 (:mod:`~postproc.studies.linear_study`)
 
 The sensitivity study (:mod:`~postproc.studies.sensitivity_study`, ``sensitivity_sim``)
 =======================================================================================
-- :func:`run_sensitivity_study` -> :class:`SensitivityStudy`; :func:`paper_verdict`,
+- :func:`run_sensitivity_study` -> :class:`SensitivityStudy`; :func:`paper_verdict` (its
+  numbers and sentences: :func:`paper_verdict_parts`),
   :func:`format_simulation`; :data:`SIM_POINTS`.
 - :func:`simulated_elasticity` -> :class:`SimulatedElasticity` -- the elasticities checked
   by MuJoCo rides on common random numbers.
@@ -37,12 +43,14 @@ from .campaign_report import CampaignOutputs, campaign_figures, format_summary, 
 from .campaign_store import analyse_cases, write_derived
 from .html_report import write_report
 from .linear_study import COMPARISONS, LinearStudyResult, StudyGrid, format_table, run_linear_study
+from .report_content import Cell, Column, FigureBlock, Paragraph, Section, TableBlock, format_number
 from .sensitivity_sim import SimulatedElasticity, simulated_elasticity
 from .sensitivity_study import (
     SIM_POINTS,
     SensitivityStudy,
     format_simulation,
     paper_verdict,
+    paper_verdict_parts,
     run_sensitivity_study,
 )
 
@@ -50,6 +58,13 @@ __all__ = [
     "COMPARISONS",
     "SIM_POINTS",
     "CampaignOutputs",
+    "Cell",
+    "Column",
+    "FigureBlock",
+    "Paragraph",
+    "Section",
+    "TableBlock",
+    "format_number",
     "LinearStudyResult",
     "SensitivityStudy",
     "SimulatedElasticity",
@@ -61,6 +76,7 @@ __all__ = [
     "format_summary",
     "format_table",
     "paper_verdict",
+    "paper_verdict_parts",
     "report_campaign",
     "run_linear_study",
     "run_sensitivity_study",

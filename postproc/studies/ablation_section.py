@@ -15,7 +15,7 @@ import numpy as np
 
 from porpoise.sim import CampaignConfig, ResultsStore
 
-from ..analysis import AblationLadder, build_ladder, ladder_sentences
+from ..analysis import AblationLadder, build_ladder, ladder_sentences, step_label
 from ..figures import (
     ablation_amplitude_figure,
     ablation_band_figure,
@@ -23,79 +23,124 @@ from ..figures import (
     save_figure,
 )
 from .campaign_store import analyse_cases
+from .report_content import Column, FigureBlock, Paragraph, Section, TableBlock
 
 __all__ = ["ablation_section", "write_ladder_csv"]
 
 
-def ablation_section(
-    store: ResultsStore, config: CampaignConfig, fig_dir: Path, figures: dict
-) -> tuple[str, str]:
+def ablation_section(store: ResultsStore, config: CampaignConfig, fig_dir: Path) -> Section:
     """The assumption ladder: each step analysed against the linear model, then stacked.
 
-    Writes the ladder's CSV files and figures into ``fig_dir``, adds the figures to
-    ``figures`` ({caption: PNG path}) and returns the report section (title, text).
+    Writes the ladder's CSV files and figures into ``fig_dir`` and returns the report
+    section: the steps, each step's largest change, the cases that change most, figures.
     """
     analyses = [
         (step, analyse_cases(store, cases, config.postproc))
         for step, cases in config.step_cases().items()
     ]
     ladder = build_ladder(analyses)
-    write_ladder_csv(ladder, fig_dir)
+    csvs = tuple(write_ladder_csv(ladder, fig_dir))
+    harmonic_csv = tuple(p for p in csvs if p.name == "ablation_harmonic.csv")
+    figures = []
     for name in analyses[0][1].vehicles:
         if ladder.harmonic is not None:
-            figures[f"Ablation: pitch amplitude per step ({name})"] = save_figure(
-                ablation_amplitude_figure(ladder, name), fig_dir / f"ablation_amplitude_{name}"
-            )[0]
-            figures[f"Ablation: contribution of each step ({name})"] = save_figure(
-                ablation_share_figure(ladder, name), fig_dir / f"ablation_share_{name}"
-            )[0]
+            figures.append(
+                FigureBlock(
+                    f"Ablation: pitch amplitude per step ({name}).",
+                    save_figure(
+                        ablation_amplitude_figure(ladder, name),
+                        fig_dir / f"ablation_amplitude_{name}",
+                    )[0],
+                    data=harmonic_csv,
+                )
+            )
+            figures.append(
+                FigureBlock(
+                    f"Ablation: contribution of each step ({name}).",
+                    save_figure(
+                        ablation_share_figure(ladder, name), fig_dir / f"ablation_share_{name}"
+                    )[0],
+                    data=harmonic_csv,
+                )
+            )
         if any(r.vehicle == name for r in ladder.random):
-            figures[f"Ablation: third-octave RMS per step ({name})"] = save_figure(
-                ablation_band_figure(ladder, name), fig_dir / f"ablation_bands_{name}"
-            )[0]
-    text = ["Steps: " + " -> ".join(ladder.steps), ""]
+            figures.append(
+                FigureBlock(
+                    f"Ablation: third-octave RMS per step ({name}).",
+                    save_figure(
+                        ablation_band_figure(ladder, name), fig_dir / f"ablation_bands_{name}"
+                    )[0],
+                )
+            )
+    blocks: list = [Paragraph("Steps: " + " → ".join(step_label(s) for s in ladder.steps) + ".")]
     h = ladder.harmonic
     if h is not None:
         largest = np.max(np.abs(h.contribution_rad), axis=0)
-        text.append(
-            "Largest change of a harmonic pitch amplitude made by each step: "
-            + ", ".join(
-                f"{name} {1e3 * x:.3g} mrad"
-                for name, x in zip(ladder.steps[1:], largest, strict=True)
+        blocks.append(
+            TableBlock(
+                (Column("step", "text"), Column("largest change of a pitch amplitude [mrad]")),
+                tuple(
+                    (step_label(name), 1e3 * float(x))
+                    for name, x in zip(ladder.steps[1:], largest, strict=True)
+                ),
+                caption="What each step changes at most, over the harmonic cases.",
             )
-            + "."
         )
         if "unsprung_mass" in ladder.steps:
-            text.append(
-                "unsprung_mass: the axles of an unsprung vehicle are rigid with the body; with "
-                "the file's m, J and centre of gravity kept as totals (models.mjcf) they change "
-                "nothing in bounce and pitch, which the step confirms."
+            blocks.append(
+                Paragraph(
+                    "unsprung_mass: the axles of an unsprung vehicle are rigid with the body; "
+                    "with the file's m, J and centre of gravity kept as totals (models.mjcf) "
+                    "they change nothing in bounce and pitch, which the step confirms."
+                )
             )
-        text.append("")
-    text += ladder_sentences(ladder, top=5)
-    for r in ladder.random:
-        q = r.broadband_pitch_rms_rad()
-        text.append(
-            f"{r.vehicle} at {r.speed_m_s:g} m/s, random road: broadband pitch RMS per "
-            "step "
-            + " -> ".join(f"{name} {1e3 * x:.2f}" for name, x in zip(ladder.steps, q, strict=True))
-            + " mrad; tyres off the ground "
-            + " -> ".join(f"{100 * np.max(o):.1f} %" for o in r.share_off_ground[1:])
-            + "."
+    blocks += [Paragraph(t) for t in ladder_sentences(ladder, top=5)]
+    if ladder.random:
+        rows = []
+        for r in ladder.random:
+            q = r.broadband_pitch_rms_rad()
+            off = [None, *(float(np.max(o)) for o in r.share_off_ground[1:])]
+            for k, name in enumerate(ladder.steps):
+                rows.append((r.vehicle, r.speed_m_s, r.seed, step_label(name), 1e3 * q[k], off[k]))
+        blocks.append(
+            TableBlock(
+                (
+                    Column("vehicle", "text"),
+                    Column("speed [m/s]"),
+                    Column("seed", "int"),
+                    Column("step", "text"),
+                    Column("broadband pitch RMS [mrad]", ".2f"),
+                    Column("tyres off the road", "percent"),
+                ),
+                tuple(rows),
+                caption="Random road: broadband pitch RMS and time off the road per step.",
+            )
         )
-    h = ladder.harmonic
     if h is not None:
-        text += [
-            "",
-            "Harmonic cases, pitch amplitude [mrad] per step:",
-            "V [m/s]  f [Hz]  " + "  ".join(f"{s:>17s}" for s in ladder.steps),
-        ]
-        for i in np.argsort(-np.abs(h.amplitude_rad[:, -1] - h.amplitude_rad[:, 0]))[:15]:
-            text.append(
-                f"{h.speed_m_s[i]:7g}  {h.freq_hz[i]:6.2f}  "
-                + "  ".join(f"{1e3 * x:17.2f}" for x in h.amplitude_rad[i])
+        order = np.argsort(-np.abs(h.amplitude_rad[:, -1] - h.amplitude_rad[:, 0]))[:15]
+        blocks.append(
+            TableBlock(
+                (
+                    Column("speed [m/s]"),
+                    Column("f [Hz]", ".2f"),
+                    *(Column(f"{step_label(s)} [mrad]", ".2f") for s in ladder.steps),
+                ),
+                tuple(
+                    (
+                        float(h.speed_m_s[i]),
+                        float(h.freq_hz[i]),
+                        *(1e3 * float(x) for x in h.amplitude_rad[i]),
+                    )
+                    for i in order
+                ),
+                caption=f"The {len(order)} harmonic cases the steps change most: pitch "
+                "amplitude per step.",
             )
-    return ("Assumption ablation: which neglected effect causes which difference", "\n".join(text))
+        )
+    blocks += figures
+    return Section(
+        "Assumption ablation: which neglected effect causes which difference", tuple(blocks)
+    )
 
 
 def write_ladder_csv(ladder: AblationLadder, out_dir: Path) -> list[Path]:

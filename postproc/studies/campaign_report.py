@@ -6,8 +6,11 @@ its cases and :class:`~porpoise.sim.PostprocSpec`) and its :class:`~porpoise.sim
 - analyses the rides against the linear model (:func:`.campaign_store.analyse_cases`; with
   an ablation, the main figures show its first step, the rig with lift-off);
 - draws the campaign's figures into ``DIR/figures`` and the linear study (Figs. 2-5) into
-  ``DIR/linear_study``, each PNG with its data as CSV;
-- adds the sensitivity ranking and, with an ablation, the ladder (:mod:`.ablation_section`);
+  ``DIR/linear_study``, each PNG with its data as CSV; the report shows the paper's figures
+  numbered once each, in its order (Figs. 2-8), and porpoise's own figures named beside them;
+- adds the lift-off section (:mod:`.nonlinear_section`), with an ablation the ladder
+  (:mod:`.ablation_section`), and the sensitivity ranking, each a
+  :class:`~.report_content.Section` of paragraphs, tables and figures;
 - rewrites ``DIR/results.h5`` with the derived results (:func:`.campaign_store.write_derived`),
   writes ``DIR/summary.csv`` and ``DIR/report.html`` (:mod:`.html_report`).
 """
@@ -28,10 +31,10 @@ from porpoise.sim import CampaignConfig, ResultsStore, campaign_keys, code_versi
 from ..analysis import CampaignAnalysis, case_metrics, elasticities
 from ..figures import (
     amplitude_ratio_map_figure,
-    band_rms_figure,
+    band_speed_figure,
     elasticities_figure,
     liftoff_map_figure,
-    pitch_psd_figure,
+    pitch_psd_map_figure,
     ranking_figure,
     save_figure,
     sim_amplitude_figure,
@@ -41,7 +44,9 @@ from .campaign_store import analyse_cases, write_derived
 from .html_report import write_report
 from .linear_study import run_linear_study
 from .nonlinear_section import nonlinear_section
-from .sensitivity_study import paper_verdict
+from .report_content import Column, FigureBlock, Paragraph, Section, TableBlock, format_number
+from .report_tables import peak_shift_table, random_blocks
+from .sensitivity_study import paper_verdict_parts
 
 __all__ = ["CampaignOutputs", "campaign_figures", "format_summary", "report_campaign"]
 
@@ -55,13 +60,17 @@ class CampaignOutputs:
     analysis : CampaignAnalysis
     report, summary_csv : Path
     figures : dict of str -> Path
-        Caption -> PNG, in report order.
+        Caption (with its "Fig. n" label where it has one) -> PNG, in report order.
+    sections : tuple of Section
+        The campaign's own report sections as data (figures as the paper draws them,
+        lift-off, ablation, sensitivity).
     """
 
     analysis: CampaignAnalysis
     report: Path
     summary_csv: Path
     figures: dict
+    sections: tuple = ()
 
 
 def _road_spectrum(config: CampaignConfig) -> RoadSpectrum:
@@ -109,74 +118,141 @@ def format_summary(an: CampaignAnalysis) -> str:
     return "\n".join(lines)
 
 
-def campaign_figures(an: CampaignAnalysis, out_dir) -> dict[str, Path]:
-    """Every figure of the cross-validation into ``out_dir`` (created); {caption: PNG path}."""
+def campaign_figures(an: CampaignAnalysis, out_dir) -> dict[str, list[FigureBlock]]:
+    """The cross-validation's figures, drawn into ``out_dir`` (created), in the paper's order.
+
+    Returns ``{"harmonic": [...], "random": [...]}``: per vehicle, Fig. 6 with the named
+    MuJoCo amplitude map and lift-off map; Figs. 7-8 with the named PSD map.
+    """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    drawn = []
+    parts: dict[str, list] = {"harmonic": [], "random": []}
     for name in an.vehicles:
         if an.harmonic is not None and name in an.harmonic.vehicle:
-            drawn += [
+            parts["harmonic"] += [
                 (
-                    f"Fig. 6 — pitch amplitude on harmonic roads ({name})",
+                    6,
+                    f"Steady pitch amplitude against input frequency on harmonic roads, one "
+                    f"panel per speed, MuJoCo against |T| A ({name}).",
                     f"fig6_amplitude_{name}",
                     sim_amplitude_figure,
                 ),
                 (
-                    f"Fig. 2 — amplitude maps, simulation and linear ({name})",
-                    f"fig2_amplitude_map_{name}",
+                    None,
+                    f"Amplitude map, MuJoCo against the linear model: simulated amplitude / A "
+                    f"beside |T| on one colour scale, and their ratio ({name}).",
+                    f"amplitude_map_sim_{name}",
                     amplitude_ratio_map_figure,
                 ),
-                (f"Tyre lift-off map ({name})", f"liftoff_map_{name}", liftoff_map_figure),
+                (
+                    None,
+                    f"Tyre lift-off map: time off the road against speed and frequency, with "
+                    f"the linear model's predicted lift-off ({name}).",
+                    f"liftoff_map_{name}",
+                    liftoff_map_figure,
+                ),
             ]
         if any(c.vehicle == name for c in an.random):
-            drawn += [
+            parts["random"] += [
                 (
-                    f"Fig. 7 — third-octave RMS pitch angle ({name})",
+                    7,
+                    f"Third-octave RMS of pitch angle against speed, one curve per band, "
+                    f"MuJoCo with its {100 * an.confidence:g} % interval against the linear "
+                    f"model; time off the road per speed below ({name}).",
                     f"fig7_band_rms_pitch_{name}",
-                    partial(band_rms_figure, quantity="pitch"),
+                    partial(band_speed_figure, quantity="pitch"),
                 ),
                 (
-                    f"Fig. 8 — third-octave RMS pitch acceleration ({name})",
+                    8,
+                    f"Third-octave RMS of pitch acceleration against speed, as Fig. 7 ({name}).",
                     f"fig8_band_rms_acc_{name}",
-                    partial(band_rms_figure, quantity="acc"),
+                    partial(band_speed_figure, quantity="acc"),
                 ),
                 (
-                    f"Fig. 3 — pitch PSD on the random road ({name})",
-                    f"fig3_pitch_psd_{name}",
-                    pitch_psd_figure,
+                    None,
+                    f"Pitch PSD over speed and frequency, MuJoCo beside the linear model on "
+                    f"one colour scale: the counterpart of Fig. 3 on the rides' road, with each "
+                    f"speed's time off the road ({name}).",
+                    f"psd_map_sim_{name}",
+                    pitch_psd_map_figure,
                 ),
             ]
-    return {caption: save_figure(draw(an, name), out / stem)[0] for caption, stem, draw in drawn}
+    return {
+        part: [
+            FigureBlock(caption, save_figure(draw(an, name), out / stem)[0], number)
+            for number, caption, stem, draw in drawn
+        ]
+        for part, drawn in parts.items()
+    }
 
 
-def _sensitivity(
-    an: CampaignAnalysis, config: CampaignConfig, fig_dir: Path, figures: dict
-) -> list[tuple[str, str]]:
+def _sensitivity(an: CampaignAnalysis, config: CampaignConfig, fig_dir: Path) -> list[Section]:
     """The linear model's parameter elasticities at the campaign's speeds and road (issue 5)."""
     spectrum = _road_spectrum(config)
     sections = []
     for name, vehicle in an.vehicles.items():
         e = elasticities(vehicle, spectrum, np.asarray(config.speeds_m_s, dtype=float))
         ranking = e.ranking()
-        figures[f"Sensitivity: elasticities against speed ({name})"] = save_figure(
-            elasticities_figure(e), fig_dir / f"sensitivity_{name}"
-        )[0]
-        figures[f"Sensitivity: ranking ({name})"] = save_figure(
-            ranking_figure(ranking), fig_dir / f"sensitivity_ranking_{name}"
-        )[0]
+        lo, hi = ranking.speed_range_m_s
+        stats, sentences = paper_verdict_parts(e)
+        blocks = [
+            TableBlock(
+                (
+                    Column("rank", "int"),
+                    Column("parameter", "text"),
+                    Column("mean |E|, peak PSD", ".3f"),
+                    Column("mean |E|, RMS", ".3f"),
+                    Column("RMS rank", "int"),
+                    Column("description", "text"),
+                ),
+                tuple(
+                    (
+                        i + 1,
+                        p.value,
+                        float(ranking.mean_abs_peak_psd[i]),
+                        float(ranking.mean_abs_broadband_rms[i]),
+                        int(ranking.rms_rank[i]),
+                        p.description,
+                    )
+                    for i, p in enumerate(ranking.parameters)
+                ),
+                caption=f"Mean |elasticity| d ln Q / d ln p over {lo:g}-{hi:g} m/s of the "
+                "peak pitch PSD and of the broadband pitch RMS, ranked by the peak PSD.",
+            ),
+            TableBlock(
+                (
+                    Column("paper's group", "text"),
+                    Column("mean |E|, peak PSD", ".3f"),
+                    Column("mean |E|, broadband RMS", ".3f"),
+                ),
+                tuple((_GROUP_NAMES.get(k, k), peak, rms) for k, (peak, rms) in stats.items()),
+                caption="The parameters as the paper varied them (c1 and c2 together).",
+            ),
+            *(Paragraph(t) for t in sentences),
+            FigureBlock(
+                f"Sensitivity: elasticities against speed ({name}).",
+                save_figure(elasticities_figure(e), fig_dir / f"sensitivity_{name}")[0],
+            ),
+            FigureBlock(
+                f"Sensitivity: ranking ({name}).",
+                save_figure(ranking_figure(ranking), fig_dir / f"sensitivity_ranking_{name}")[0],
+            ),
+        ]
         sections.append(
-            (
-                f"Sensitivity of the pitch ride ({name}, linear model)",
-                ranking.format() + "\n\n" + paper_verdict(e),
-            )
+            Section(f"Sensitivity of the pitch ride ({name}, linear model)", tuple(blocks))
         )
     return sections
 
 
-def _linear_study(
-    an: CampaignAnalysis, config: CampaignConfig, out_dir: Path, figures: dict
-) -> None:
+_GROUP_NAMES = {
+    "J": "J (pitch inertia)",
+    "c": "c = c1 + c2 (tyre damping)",
+    "m": "m (mass)",
+    "s": "s (coupling, eq. 7)",
+}
+
+
+def _linear_study(an: CampaignAnalysis, config: CampaignConfig, out_dir: Path) -> list:
     """The paper's section-3 figures (Figs. 2-5) from the linear model, beside the rides."""
     spectrum = _road_spectrum(config)
     vehicles = list(an.vehicles.values())
@@ -185,19 +261,87 @@ def _linear_study(
     vehicles += [load_vehicle(n) for n in bundled_vehicle_names() if n not in names]
     result = run_linear_study(vehicles, out_dir, road=spectrum)
     pngs = {p.name: p for p in result.files if p.suffix == ".png"}
+    road = f"G_d(Ω0) = {format_number(spectrum.gd_omega0_m3, 'sci')} m³, w = {spectrum.waviness:g}"
+    figs = []
     for name in an.vehicles:
-        figures[f"Linear model: |T| against speed and frequency, Fig. 2 ({name})"] = pngs[
-            f"amplitude_map_{name}.png"
-        ]
-        figures[f"Linear model: pitch PSD on the random road, Fig. 3 ({name})"] = pngs[
-            f"pitch_psd_map_{name}.png"
-        ]
-    figures["Linear model: versions 1-2 against base (coupling s), Fig. 4"] = pngs[
-        "comparison_fig4.png"
+        figs.append(
+            FigureBlock(
+                f"Amplitude characteristic |T| against speed and frequency, linear model, with "
+                f"the pitch resonance and the wheelbase lines f = nV/(a+b) ({name}).",
+                pngs[f"amplitude_map_{name}.png"],
+                2,
+            )
+        )
+    for name in an.vehicles:
+        figs.append(
+            FigureBlock(
+                f"Pitch PSD against speed and frequency on the random road {road}, linear "
+                f"model ({name}).",
+                pngs[f"pitch_psd_map_{name}.png"],
+                3,
+            )
+        )
+    figs += [
+        FigureBlock(
+            "Versions 1-2 against base (coupling coefficient s, Tab. 2): pitch PSD at each "
+            "one's resonance against speed, and against frequency at one speed.",
+            pngs["comparison_fig4.png"],
+            4,
+        ),
+        FigureBlock(
+            "Versions 3-5 against base (mass, pitch inertia, tyre damping, Tab. 3), as Fig. 4.",
+            pngs["comparison_fig5.png"],
+            5,
+        ),
     ]
-    figures["Linear model: versions 3-5 against base (m, J, damping), Fig. 5"] = pngs[
-        "comparison_fig5.png"
+    return figs
+
+
+def _paper_figures(
+    an: CampaignAnalysis, config: CampaignConfig, out_dir: Path
+) -> tuple[Section, dict]:
+    """Figs. 2-8 in the paper's order, each with porpoise's own figures beside it, and the
+    harmonic and random tables; also ``{"harmonic": ..., "random": ...}`` figure lists."""
+    linear = _linear_study(an, config, out_dir / "linear_study")
+    drawn = campaign_figures(an, out_dir / "figures")
+    subsections = [
+        Section(
+            "The linear model (Figs. 2-5)",
+            (
+                Paragraph(
+                    "The paper's section 3 from the linear model: its spectral transmittance "
+                    "T(jω) = φ/x1 and the pitch PSD on the random road, and the versions of "
+                    "Tab. 2-3 against the base vehicle. Maps of several versions share one "
+                    "colour scale."
+                ),
+                *linear,
+            ),
+        )
     ]
+    if drawn["harmonic"]:
+        peaks = peak_shift_table(an)
+        subsections.append(
+            Section(
+                "Harmonic roads (Fig. 6)",
+                (*drawn["harmonic"][:1], *((peaks,) if peaks else ()), *drawn["harmonic"][1:]),
+            )
+        )
+    if drawn["random"]:
+        subsections.append(
+            Section("Random road (Figs. 7-8)", (*drawn["random"], *random_blocks(an)))
+        )
+    section = Section(
+        "Figures as the paper draws them",
+        (
+            Paragraph(
+                "Numbered figures are the paper's (Figs. 2-8), in its order; the named ones "
+                "are porpoise's own, next to the paper's figure they extend. Each figure's "
+                "numbers are in the CSV files named under it, beside its PNG."
+            ),
+        ),
+        tuple(subsections),
+    )
+    return section, drawn
 
 
 def report_campaign(
@@ -217,15 +361,15 @@ def report_campaign(
     # With an ablation the main figures show its first step (the rig with lift-off).
     first_step = next(iter(config.step_cases().values()))
     an = analyse_cases(store, first_step, config.postproc)
-    figures: dict = {}
-    _linear_study(an, config, store.out_dir / "linear_study", figures)
-    figures |= campaign_figures(an, store.out_dir / "figures")
-    sections = _sensitivity(an, config, store.out_dir / "figures", figures)
-    lift = nonlinear_section(store, config, an, store.out_dir / "figures", figures)
+    fig_dir = store.out_dir / "figures"
+    paper, _ = _paper_figures(an, config, store.out_dir)
+    sections = [paper]
+    lift = nonlinear_section(store, config, an, fig_dir)
     if lift is not None:
-        sections.insert(0, lift)
+        sections.append(lift)
     if config.ablation:
-        sections.insert(0, ablation_section(store, config, store.out_dir / "figures", figures))
+        sections.append(ablation_section(store, config, fig_dir))
+    sections += _sensitivity(an, config, fig_dir)
     # The expanded cases and the stored rides of the campaign's onset searches.
     keep = campaign_keys(config, store)
     store.consolidate(attrs, keep_keys=keep, extra=lambda f: write_derived(f, an))
@@ -233,10 +377,16 @@ def report_campaign(
     report = write_report(
         an,
         config,
-        figures,
+        sections,
         store.out_dir / "report.html",
         code_version=code_version(),
         timings=timings,
-        sections=sections,
     )
-    return CampaignOutputs(analysis=an, report=report, summary_csv=summary, figures=figures)
+    figures = {
+        (f"{f.label}: " if f.label else "") + f.caption: f.path
+        for s in sections
+        for f in s.figures()
+    }
+    return CampaignOutputs(
+        analysis=an, report=report, summary_csv=summary, figures=figures, sections=tuple(sections)
+    )

@@ -1,4 +1,10 @@
-"""The cross-validation report: one self-contained HTML page (figures embedded as base64 PNG)."""
+"""The cross-validation report: one self-contained HTML page (figures embedded as base64 PNG).
+
+The page reads at any width from 800 px up without sideways scrolling: text wraps, figures
+scale to the column, and a wide table scrolls inside its own box. A table of contents links
+every section; the verdict comes first, split into what holds and what fails. Everything
+shown is data (:mod:`.report_content`): this module only renders it.
+"""
 
 from __future__ import annotations
 
@@ -7,25 +13,52 @@ import datetime as _dt
 import html
 from pathlib import Path
 
-import numpy as np
-
-from porpoise.models import coupling_coefficient, modes
 from porpoise.sim import CampaignConfig
 
-from ..analysis import CampaignAnalysis, case_metrics, overall_metrics, verdict
+from ..analysis import CampaignAnalysis, Finding, overall_metrics, verdict_findings
+from .report_content import (
+    Cell,
+    FigureBlock,
+    Paragraph,
+    Section,
+    TableBlock,
+    anchor_of,
+    format_number,
+)
+from .report_tables import campaign_table, case_table, overall_table, run_table, vehicle_table
 
-__all__ = ["write_report"]
+__all__ = ["report_sections", "write_report"]
 
 _CSS = """
-body{font-family:system-ui,sans-serif;max-width:1150px;margin:2em auto;padding:0 1em;
-color:#222;line-height:1.45}
-h1{font-size:1.6em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:1.8em}
-table{border-collapse:collapse;font-size:.85em;margin:.6em 0}
-td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}th{background:#f3f3f3}
-td.l,th.l{text-align:left}tr.lift td{background:#fff1e6}td.out{background:#f6c9c9}
-.verdict{background:#eef6ee;border-left:4px solid #4a4;padding:.6em 1em}
-img{max-width:100%;border:1px solid #ddd;margin:.4em 0}
-figure{margin:1em 0}figcaption{font-size:.9em;color:#555}
+*,*::before,*::after{box-sizing:border-box}
+html{-webkit-text-size-adjust:100%}
+body{font-family:system-ui,sans-serif;max-width:1150px;margin:1.5em auto;padding:0 1em;
+color:#222;line-height:1.45;overflow-wrap:break-word}
+h1{font-size:1.6em;margin-bottom:.3em}
+h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:1.8em}
+h3{margin-top:1.4em}
+p,li,figcaption,td,th{overflow-wrap:anywhere}
+nav.toc{background:#f7f7f7;border:1px solid #ddd;padding:.5em 1em;margin:1em 0}
+nav.toc ol{margin:.2em 0;padding-left:1.4em}nav.toc>ol>li{margin:.15em 0}
+nav.toc a{text-decoration:none}nav.toc a:hover{text-decoration:underline}
+@media (min-width:1000px){nav.toc>ol{columns:2;column-gap:2em}nav.toc>ol>li{break-inside:avoid}}
+.scroll{max-width:100%;overflow-x:auto;margin:.6em 0}
+table{border-collapse:collapse;font-size:.85em}
+caption{caption-side:top;text-align:left;font-size:.95em;color:#444;padding:.2em 0}
+td,th{border:1px solid #ccc;padding:2px 6px;text-align:right;white-space:nowrap;
+overflow-wrap:normal}
+th{background:#f3f3f3}td.l,th.l{text-align:left;white-space:normal;min-width:8em}td.l:first-child{min-width:11em}
+tr.lift td{background:#fff1e6}td.out{background:#f6c9c9}
+.verdict{border-left:5px solid;padding:.4em 1em;margin:.8em 0}
+.verdict h3{margin:.3em 0}.verdict ul{margin:.3em 0;padding-left:1.3em}
+.verdict li{margin:.3em 0}
+.holds{background:#eef6ee;border-color:#3a8f3a}.holds li::marker{content:"✓  ";color:#3a8f3a}
+.fails{background:#fbeeee;border-color:#c0392b}.fails li::marker{content:"✗  ";color:#c0392b}
+.notes{background:#f4f4f4;border-color:#999}
+img{max-width:100%;height:auto;border:1px solid #ddd;margin:.4em 0;display:block}
+figure{margin:1.2em 0}figcaption{font-size:.9em;color:#444}
+figcaption .label{font-weight:600}figcaption .data{color:#666}
+details>summary{cursor:pointer;color:#225;margin:.4em 0}
 """
 
 
@@ -34,123 +67,155 @@ def _img(path: Path) -> str:
     return f'<img alt="{html.escape(Path(path).name)}" src="data:image/png;base64,{data}">'
 
 
-def _table(header: list[str], rows: list[list], classes: list[str] | None = None) -> str:
-    out = ["<table><tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in header) + "</tr>"]
-    for i, r in enumerate(rows):
-        cls = f' class="{classes[i]}"' if classes and classes[i] else ""
-        cells = []
-        for x in r:
-            if isinstance(x, float):
-                cells.append(f"<td>{x:.4g}</td>")
-            else:
-                cells.append(f'<td class="l">{html.escape(str(x))}</td>')
-        out.append(f"<tr{cls}>" + "".join(cells) + "</tr>")
-    return "\n".join(out) + "</table>"
-
-
-def _vehicle_section(an: CampaignAnalysis) -> str:
-    rows = []
-    for v in an.vehicles.values():
-        md = modes(v)
-        rows.append(
-            [
-                v.name,
-                v.description,
-                v.m,
-                v.J,
-                v.a,
-                v.b,
-                v.k1,
-                v.k2,
-                v.c1,
-                v.c2,
-                coupling_coefficient(v),
-                md.frequency_of("bounce"),
-                md.frequency_of("pitch"),
-            ]
-        )
-    return _table(
-        [
-            "name",
-            "description",
-            "m [kg]",
-            "J [kg m²]",
-            "a [m]",
-            "b [m]",
-            "k1 [N/m]",
-            "k2 [N/m]",
-            "c1 [N s/m]",
-            "c2 [N s/m]",
-            "s [1/(m s²)]",
-            "f bounce [Hz]",
-            "f pitch [Hz]",
-        ],
-        rows,
+def _csv_files(f: FigureBlock) -> list[Path]:
+    """The figure's data files: as given, else ``<stem>.csv`` and ``<stem>_<suffix>.csv``."""
+    if f.data:
+        return list(f.data)
+    png = Path(f.path)
+    return sorted(
+        p
+        for p in png.parent.glob(png.stem + "*.csv")
+        if p.name == png.stem + ".csv" or p.name.startswith(png.stem + "_")
     )
 
 
-def _campaign_section(config: CampaignConfig) -> str:
-    """The campaign's settings as listed in ``results.h5`` (its post-processing aside)."""
-    c = config.to_attrs()
-    items = [
-        f"<li>{html.escape(k)}: {html.escape(str(v))}</li>"
-        for k, v in c.items()
-        if k not in ("postproc",)
-    ]
-    return "<ul>" + "".join(items) + "</ul>"
+def _cell(value, fmt: str, left: bool) -> str:
+    mark = ""
+    if isinstance(value, Cell):
+        mark, value = value.mark, value.value
+    text = value if fmt == "text" and isinstance(value, str) else format_number(value, fmt)
+    classes = " ".join(c for c in ("l" if left else "", mark) if c)
+    cls = f' class="{classes}"' if classes else ""
+    return f"<td{cls}>{html.escape(text)}</td>"
 
 
-def _random_tables(an: CampaignAnalysis) -> str:
-    """Per band and speed: sim/linear band RMS ratio (outside the interval shaded) and the
-    record length needed for +-10 % at the campaign's confidence."""
-    cases = sorted(an.random, key=lambda c: (c.vehicle, c.speed_m_s, c.seed))
-    labels = cases[0].bands.labels
-    head = "".join(f"<th>{html.escape(lab)}</th>" for lab in labels)
-
-    def row(c, values, bad):
+def _table(t: TableBlock) -> str:
+    head = "".join(
+        f"<th{' class=l' if c.fmt == 'text' else ''}>{html.escape(c.label)}</th>" for c in t.columns
+    )
+    body = []
+    for i, row in enumerate(t.rows):
+        mark = t.row_marks[i] if t.row_marks else ""
+        cls = f' class="{mark}"' if mark else ""
         cells = "".join(
-            f"<td{' class=out' if b else ''}>{x:.3g}</td>" for x, b in zip(values, bad, strict=True)
+            _cell(x, c.fmt, c.fmt == "text") for x, c in zip(row, t.columns, strict=True)
         )
-        lift = f" ({100 * float(np.max(c.share_off_ground)):.1f} % off)" if c.lifted else ""
-        return (
-            f'<tr><td class="l">{html.escape(c.vehicle)} {c.speed_m_s:g} m/s '
-            f"seed {c.seed}{lift}</td>{cells}</tr>"
-        )
+        body.append(f"<tr{cls}>{cells}</tr>")
+    caption = f"<caption>{html.escape(t.caption)}</caption>" if t.caption else ""
+    out = (
+        f'<div class="scroll"><table>{caption}<thead><tr>{head}</tr></thead>'
+        f"<tbody>{''.join(body)}</tbody></table></div>"
+    )
+    if t.collapsed:
+        out = f"<details><summary>{html.escape(t.collapsed)}</summary>{out}</details>"
+    return out
 
-    out = [
-        "<h3>Band RMS of pitch angle, simulated / linear</h3>",
-        f"<p>Shaded: the linear value lies outside the simulated value's "
-        f"{100 * an.confidence:g} % interval.</p>",
-        f"<table><tr><th>case \\ band [Hz]</th>{head}</tr>",
+
+def _figure(f: FigureBlock, report_dir: Path) -> str:
+    data = []
+    for csv in _csv_files(f):
+        try:
+            href = csv.resolve().relative_to(report_dir.resolve()).as_posix()
+        except ValueError:  # not below the report: name it only
+            data.append(html.escape(csv.name))
+            continue
+        data.append(f'<a href="{html.escape(href)}">{html.escape(csv.name)}</a>')
+    label = f'<span class="label">{html.escape(f.label)}.</span> ' if f.label else ""
+    files = f' <span class="data">(data: {", ".join(data)})</span>' if data else ""
+    return (
+        f'<figure id="fig-{html.escape(anchor_of(Path(f.path).stem))}">{_img(f.path)}'
+        f"<figcaption>{label}{html.escape(f.caption)}{files}</figcaption></figure>"
+    )
+
+
+def _block(b, report_dir: Path) -> str:
+    if isinstance(b, Paragraph):
+        return f"<p>{html.escape(b.text)}</p>"
+    if isinstance(b, TableBlock):
+        return _table(b)
+    if isinstance(b, FigureBlock):
+        return _figure(b, report_dir)
+    raise TypeError(f"a report block is a Paragraph, TableBlock or FigureBlock, not {b!r}")
+
+
+def _section(s: Section, report_dir: Path, level: int = 2) -> str:
+    h = f"h{min(level, 4)}"
+    parts = [f'<section id="{html.escape(s.anchor)}"><{h}>{html.escape(s.title)}</{h}>']
+    parts += [_block(b, report_dir) for b in s.blocks]
+    parts += [_section(sub, report_dir, level + 1) for sub in s.subsections]
+    parts.append("</section>")
+    return "\n".join(parts)
+
+
+def _toc(sections: list[Section]) -> str:
+    def items(ss) -> str:
+        out = []
+        for s in ss:
+            sub = f"<ol>{items(s.subsections)}</ol>" if s.subsections else ""
+            out.append(
+                f'<li><a href="#{html.escape(s.anchor)}">{html.escape(s.title)}</a>{sub}</li>'
+            )
+        return "".join(out)
+
+    return (
+        f'<nav class="toc" id="contents"><strong>Contents</strong><ol>{items(sections)}</ol></nav>'
+    )
+
+
+def _verdict(findings: list[Finding]) -> str:
+    boxes = []
+    for kind, css, title in (
+        ("holds", "holds", "What holds"),
+        ("fails", "fails", "What fails"),
+        ("note", "notes", "Notes"),
+    ):
+        mine = [f.text for f in findings if f.kind == kind]
+        if mine:
+            items = "".join(f"<li>{html.escape(t)}</li>" for t in mine)
+            boxes.append(f'<div class="verdict {css}"><h3>{title}</h3><ul>{items}</ul></div>')
+    return "\n".join(boxes)
+
+
+def _unique_anchors(sections: list[Section], seen: set | None = None) -> list[Section]:
+    """The sections with a distinct anchor each (a repeated title gets -2, -3, ...)."""
+    seen = set() if seen is None else seen
+    out = []
+    for s in sections:
+        anchor, k = s.anchor, 2
+        while anchor in seen:
+            anchor, k = f"{s.anchor}-{k}", k + 1
+        seen.add(anchor)
+        subs = tuple(_unique_anchors(list(s.subsections), seen))
+        out.append(Section(s.title, s.blocks, subs, anchor))
+    return out
+
+
+def report_sections(
+    an: CampaignAnalysis, config: CampaignConfig, sections: list[Section], timings: dict | None
+) -> list[Section]:
+    """The page's sections in order: verdict, vehicles, campaign, overall metrics, the given
+    ``sections``, every case."""
+    campaign = [campaign_table(config)]
+    if timings:
+        campaign.append(run_table(timings))
+    return [
+        Section("Verdict"),
+        Section("Vehicles", (vehicle_table(an),)),
+        Section("Campaign", tuple(campaign)),
+        Section("Overall metrics", (overall_table(overall_metrics(an)),)),
+        *sections,
+        Section("Metrics per case", (case_table(an),)),
     ]
-    out += [row(c, c.sim_pitch_rms_rad / c.lin_pitch_rms_rad, ~c.pitch_within_ci) for c in cases]
-    out.append("</table><h3>Band RMS of pitch acceleration, simulated / linear</h3>")
-    out.append(f"<table><tr><th>case \\ band [Hz]</th>{head}</tr>")
-    out += [row(c, c.sim_acc_rms_rad_s2 / c.lin_acc_rms_rad_s2, ~c.acc_within_ci) for c in cases]
-    out.append(
-        "</table><h3>Is the record long enough? Record needed for a ±10 % band RMS "
-        f"at {100 * an.confidence:g} % confidence [s]</h3>"
-    )
-    out.append(
-        f"<p>Shaded: longer than the record used ({cases[0].record_s:.0f} s after the "
-        "transient). Degrees of freedom from the linear PSD's shape in each band and the "
-        "Hann window (postproc.analysis.confidence).</p>"
-    )
-    out.append(f"<table><tr><th>case \\ band [Hz]</th>{head}</tr>")
-    out += [row(c, c.required_record_s, c.required_record_s > c.record_s) for c in cases]
-    out.append("</table>")
-    return "\n".join(out)
 
 
 def write_report(
     an: CampaignAnalysis,
     config: CampaignConfig,
-    figures: dict[str, Path],
+    sections: list[Section],
     path,
     *,
     code_version: str = "",
     timings: dict | None = None,
-    sections: list | None = None,
 ) -> Path:
     """Write the report to ``path`` and return it.
 
@@ -159,140 +224,40 @@ def write_report(
     an : CampaignAnalysis
     config : CampaignConfig
         The campaign: its name, description and settings head the page.
-    figures : dict {caption: PNG path}
-        Embedded in this order.
+    sections : list of Section
+        The campaign's own sections (figures as the paper draws them, lift-off, ablation,
+        sensitivity), shown after the overall metrics, in this order.
     path : output HTML path
+        Figures are embedded; their CSV files are linked relative to it.
     code_version : str
     timings : dict, optional
-        Run figures (wall time, cases run/skipped, speed-up) to show.
-    sections : list of (title, preformatted text), optional
-        Further sections (e.g. the sensitivity ranking), shown before the figures.
+        Run figures (cases run/skipped, wall time, speed-up) to show.
     """
-    m = overall_metrics(an)
-    parts = [
-        "<!doctype html><html><head><meta charset='utf-8'>",
+    path = Path(path)
+    all_sections = _unique_anchors(report_sections(an, config, sections, timings))
+    body = []
+    for s in all_sections:
+        if s.anchor == "verdict":
+            body.append(
+                f'<section id="verdict"><h2>Verdict</h2>{_verdict(verdict_findings(an))}</section>'
+            )
+        else:
+            body.append(_section(s, path.parent))
+    page = [
+        "<!doctype html><html lang='en'><head><meta charset='utf-8'>",
+        "<meta name='viewport' content='width=device-width, initial-scale=1'>",
         f"<title>porpoise report: {html.escape(config.name)}</title>",
         f"<style>{_CSS}</style></head><body>",
-        f"<h1>porpoise cross-validation report: {html.escape(config.name)}</h1>",
+        f"<header><h1>porpoise cross-validation report: {html.escape(config.name)}</h1>",
         f"<p>{html.escape(config.description)}</p>",
         f"<p>Generated {_dt.datetime.now(_dt.UTC).strftime('%Y-%m-%d %H:%M UTC')} by porpoise "
         f"{html.escape(code_version)}. MuJoCo rigid body on unilateral Kelvin-Voigt tyres "
         "(they leave the road when they would pull) against the paper's linear spectral "
-        "transmittance T(jw) = phi/x1.</p>",
-        "<h2>Verdict</h2><div class='verdict'>"
-        + "".join(f"<p>{html.escape(s)}</p>" for s in verdict(an))
-        + "</div>",
-        "<h2>Vehicle</h2>",
-        _vehicle_section(an),
-        "<h2>Campaign</h2>",
-        _campaign_section(config),
+        "transmittance T(jω) = φ/x1. Figures are numbered as in the paper (Figs. 2-8); "
+        "porpoise's own figures are named.</p></header>",
+        _toc(all_sections),
+        *body,
+        "</body></html>",
     ]
-    if timings:
-        parts.append(
-            "<p>"
-            + ", ".join(f"{html.escape(k)}: {html.escape(str(v))}" for k, v in timings.items())
-            + "</p>"
-        )
-    parts.append("<h2>Overall metrics</h2>")
-    parts.append(
-        _table(
-            ["metric", "value"],
-            [
-                [k, v if not isinstance(v, list) else ", ".join(v) or "-"]
-                for k, v in m.__dict__.items()
-            ],
-        )
-    )
-    shifts = an.peak_shift()
-    if shifts:
-        parts.append("<h3>Peak frequency per speed</h3>")
-        parts.append(
-            _table(
-                [
-                    "vehicle",
-                    "speed [m/s]",
-                    "branch",
-                    "sim peak [Hz]",
-                    "linear peak [Hz]",
-                    "shift [Hz]",
-                    "lift-off",
-                ],
-                [
-                    [
-                        s.vehicle,
-                        s.speed_m_s,
-                        s.branch,
-                        s.sim_peak_hz,
-                        s.lin_peak_hz,
-                        s.shift_hz,
-                        "yes" if s.lifted else "no",
-                    ]
-                    for s in shifts
-                ],
-                ["lift" if s.lifted else "" for s in shifts],
-            )
-        )
-    if an.random:
-        parts.append(_random_tables(an))
-    for title, text in sections or []:
-        parts.append(f"<h2>{html.escape(title)}</h2><pre>{html.escape(text)}</pre>")
-    parts.append("<h2>Figures</h2>")
-    for caption, p in figures.items():
-        parts.append(
-            f"<figure>{_img(p)}<figcaption>{html.escape(caption)} "
-            f"(data: {html.escape(Path(p).with_suffix('.csv').name)})</figcaption>"
-            "</figure>"
-        )
-    rows = case_metrics(an)
-    parts.append(
-        "<h2>Metrics per case</h2><p>Rows shaded: a tyre left the road, so the "
-        "linear model is not valid there. Ratio: simulated over linear pitch "
-        "amplitude (harmonic) or broadband 0.5-20 Hz pitch RMS (random).</p>"
-    )
-    parts.append("<details><summary>show all cases</summary>")
-    parts.append(
-        _table(
-            [
-                "kind",
-                "speed [m/s]",
-                "f [Hz]",
-                "seed",
-                "sim [mrad]",
-                "linear [mrad]",
-                "ratio",
-                "phase err [°]",
-                "bands in CI",
-                "off front",
-                "off rear",
-                "longest flight [s]",
-                "min force / static, front",
-                "rear",
-                "steady",
-            ],
-            [
-                [
-                    r.kind,
-                    r.speed_m_s,
-                    r.freq_hz,
-                    r.seed,
-                    1e3 * r.sim_value,
-                    1e3 * r.lin_value,
-                    r.ratio,
-                    r.phase_error_deg,
-                    r.bands_within_ci,
-                    r.share_off_front,
-                    r.share_off_rear,
-                    r.longest_flight_s,
-                    r.min_force_ratio_front,
-                    r.min_force_ratio_rear,
-                    "yes" if r.steady else "no",
-                ]
-                for r in rows
-            ],
-            ["lift" if r.lifted else "" for r in rows],
-        )
-    )
-    parts.append("</details></body></html>")
-    path = Path(path)
-    path.write_text("\n".join(parts))
+    path.write_text("\n".join(page))
     return path

@@ -5,9 +5,11 @@
 and returns a :class:`LinearStudyResult`. Files in
 the output folder (``<name>`` is each vehicle's name):
 
-- ``amplitude_map_<name>.png/.csv``: |T| against frequency and speed (Fig. 2);
+- ``amplitude_map_<name>.png/.csv``: |T| against frequency and speed (Fig. 2), on one colour
+  scale for all the vehicles studied, the lines f = nV/(a+b) named "wheelbase zeros" or,
+  for an asymmetric vehicle (v1, v2), "wheelbase filter";
 - ``amplitude_curves_<name>.png/.csv``: |T| against frequency at selected speeds;
-- ``pitch_psd_map_<name>.png/.csv``: pitch PSD on the random road (Fig. 3);
+- ``pitch_psd_map_<name>.png/.csv``: pitch PSD on the random road (Fig. 3), likewise;
 - ``comparison_fig4.png`` (base, v1, v2) and ``comparison_fig5.png`` (base, v3, v4, v5), with
   ``_vs_speed.csv`` and ``_at_<V>_m_s.csv``; drawn when a member besides base is studied;
 - ``table_<name>.csv``: natural frequencies, s, peak gain and its frequency per speed;
@@ -32,6 +34,7 @@ from ..analysis import (
     pitch_psd,
     pitch_psd_map,
     predict_band_rms,
+    wheelbase_zeros_are_exact,
 )
 from ..figures import (
     Table,
@@ -223,19 +226,28 @@ def run_linear_study(
     road_text = f"G_d(Omega0) = {road.gd_omega0_m3:.3g} m^3, w = {road.waviness:g}"
     files: list[Path] = []
     tables: dict[str, PeakTable] = {}
+    amaps = {v.name: amplitude_map(v, grid.freq_hz, grid.speed_m_s) for v in vehicles}
+    pmaps = {v.name: pitch_psd_map(v, road, grid.freq_hz, grid.speed_m_s) for v in vehicles}
+    # One colour scale for all the vehicles studied, so their maps compare at a glance.
+    gain_top = max(float(np.max(m.values)) for m in amaps.values())
+    psd_top = max(float(np.max(m.values)) for m in pmaps.values())
     for v in vehicles:
         t = tables[v.name] = peak_table(v, grid.table_speed_m_s)
-        amap = amplitude_map(v, grid.freq_hz, grid.speed_m_s)
+        exact = wheelbase_zeros_are_exact(v, grid.freq_hz)
         files += save_figure(
-            amplitude_map_figure(amap, t.resonance_hz), out / f"amplitude_map_{v.name}"
+            amplitude_map_figure(amaps[v.name], t.resonance_hz, vmax=gain_top, zeros_exact=exact),
+            out / f"amplitude_map_{v.name}",
         )
         curves = amplitude_map(v, grid.freq_hz, np.asarray(grid.curve_speed_m_s))
         files += save_figure(
-            amplitude_curves_figure(curves, t.resonance_hz), out / f"amplitude_curves_{v.name}"
+            amplitude_curves_figure(curves, t.resonance_hz, zeros_exact=exact),
+            out / f"amplitude_curves_{v.name}",
         )
-        pmap = pitch_psd_map(v, road, grid.freq_hz, grid.speed_m_s)
         files += save_figure(
-            psd_map_figure(pmap, t.resonance_hz, road_text), out / f"pitch_psd_map_{v.name}"
+            psd_map_figure(
+                pmaps[v.name], t.resonance_hz, road_text, vmax=psd_top, zeros_exact=exact
+            ),
+            out / f"pitch_psd_map_{v.name}",
         )
         files += _table_files(t, out)
         files.append(_band_file(v, road, grid.table_speed_m_s, out))

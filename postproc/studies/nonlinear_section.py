@@ -2,7 +2,8 @@
 time histories of selected rides, and the onset searches of the campaign.
 
 :func:`nonlinear_section` reads what it needs beyond the analysis (time histories, the onset
-searches' rides) from the store and returns the section text, writing its figures.
+searches' rides) from the store, writes its figures and returns the section as data
+(:class:`.report_content.Section`: paragraphs, tables, figures).
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from ..analysis import (
     onset_agreement,
 )
 from ..figures import onset_map_figure, save_figure, time_history_figure
+from .report_content import Column, FigureBlock, Paragraph, Section, TableBlock
 
 __all__ = ["nonlinear_section", "onset_points"]
 
@@ -79,41 +81,67 @@ def onset_points(store: ResultsStore, config: CampaignConfig) -> list[OnsetPoint
 
 
 def nonlinear_section(
-    store: ResultsStore, config: CampaignConfig, an: CampaignAnalysis, fig_dir: Path, figures: dict
-) -> tuple[str, str] | None:
-    """(title, text) of the lift-off section; its figures go into ``figures`` (None if the
-    campaign has neither harmonic lift-off nor onset searches)."""
-    lines = []
+    store: ResultsStore, config: CampaignConfig, an: CampaignAnalysis, fig_dir: Path
+) -> Section | None:
+    """The lift-off section, its figures written into ``fig_dir`` (None if the campaign has
+    neither harmonic rides nor onset searches)."""
+    blocks: list = []
     h = an.harmonic
     if h is not None and len(h):
         coex, periodic = h.coexisting, h.periodic
-        lines.append(
-            f"{int(coex.sum())} of {len(h)} harmonic rides sit on one of several coexisting "
-            f"steady states (another start or the sweep from the other side settled "
-            f"elsewhere: pitch amplitude differing by > {100 * BRANCH_PITCH_RTOL:g} %, bounce "
-            f"by > {100 * BRANCH_BOUNCE_RTOL:g} %, a tyre's time off the road by > "
-            f"{100 * BRANCH_SHARE_ATOL:g} points, or a tyre lifting in one and not the other)."
+        blocks.append(
+            Paragraph(
+                f"{int(coex.sum())} of {len(h)} harmonic rides sit on one of several "
+                f"coexisting steady states (another start or the sweep from the other side "
+                f"settled elsewhere: pitch amplitude differing by > {100 * BRANCH_PITCH_RTOL:g} "
+                f"%, bounce by > {100 * BRANCH_BOUNCE_RTOL:g} %, a tyre's time off the road by "
+                f"> {100 * BRANCH_SHARE_ATOL:g} points, or a tyre lifting in one and not the "
+                "other)."
+            )
         )
-        lines.append(
-            f"{int((~periodic).sum())} are not periodic at the input frequency (samples once "
-            f"per period spread over more than {100 * PERIODIC_SPREAD:g} % of the amplitude): "
-            "their first-harmonic fit describes a modulated or sub-harmonic motion."
+        blocks.append(
+            Paragraph(
+                f"{int((~periodic).sum())} are not periodic at the input frequency (samples "
+                f"once per period spread over more than {100 * PERIODIC_SPREAD:g} % of the "
+                "amplitude): their first-harmonic fit describes a modulated or sub-harmonic "
+                "motion."
+            )
         )
         under = h.lifted & (h.sim_half_range_rad > 1.1 * h.sim_amplitude_rad)
-        lines.append(
-            f"Under lift-off the first harmonic understates the motion: half the pitch range "
-            f"is more than 10 % above the fitted amplitude in {int(under.sum())} of "
-            f"{int(h.lifted.sum())} lifted rides."
+        blocks.append(
+            Paragraph(
+                f"Under lift-off the first harmonic understates the motion: half the pitch "
+                f"range is more than 10 % above the fitted amplitude in {int(under.sum())} of "
+                f"{int(h.lifted.sum())} lifted rides."
+            )
         )
-        for c in h.coexistence():
-            if not c.intervals_hz:
-                continue
-            spans = ", ".join(f"{lo:.2f}-{hi:.2f} Hz" for lo, hi in c.intervals_hz)
-            up = ", ".join(f"{a:.2f}-{b:.2f}" for a, b in c.up_jumps_hz) or "-"
-            down = ", ".join(f"{a:.2f}-{b:.2f}" for a, b in c.down_jumps_hz) or "-"
-            lines.append(
-                f"{c.vehicle} at {c.speed_m_s:g} m/s: branches coexist at {spans}; the up sweep "
-                f"leaves its branch between {up} Hz, the down sweep between {down} Hz."
+        spans = [c for c in h.coexistence() if c.intervals_hz]
+        if spans:
+
+            def hz(pairs) -> str:
+                return ", ".join(f"{a:.2f}-{b:.2f}" for a, b in pairs) or "–"
+
+            blocks.append(
+                TableBlock(
+                    (
+                        Column("vehicle", "text"),
+                        Column("speed [m/s]"),
+                        Column("branches coexist [Hz]", "text"),
+                        Column("up sweep leaves its branch [Hz]", "text"),
+                        Column("down sweep leaves its branch [Hz]", "text"),
+                    ),
+                    tuple(
+                        (
+                            c.vehicle,
+                            c.speed_m_s,
+                            hz(c.intervals_hz),
+                            hz(c.up_jumps_hz),
+                            hz(c.down_jumps_hz),
+                        )
+                        for c in spans
+                    ),
+                    caption="Coexisting steady states and the jumps of the sweeps, per speed.",
+                )
             )
         rides = []
         lifted = h.lifted
@@ -135,22 +163,55 @@ def nonlinear_section(
                 time_history_figure(rides, "Time histories of selected harmonic rides"),
                 fig_dir / "time_histories",
             )[0]
-            figures["Time histories: the worst lifted ride and a coexisting pair"] = png
+            what = "the worst lifted ride" + (" and a coexisting pair" if pairs else "")
+            blocks.append(
+                FigureBlock(
+                    f"Time histories of selected rides: {what} (last {_HISTORY_PERIODS} input "
+                    "periods; pitch, bounce, tyre forces over their static loads).",
+                    png,
+                )
+            )
     points = onset_points(store, config) if config.onset is not None else []
     if points:
         agree, found = onset_agreement(points)
-        lines.append(
-            f"Onset of lift-off: {len(points)} bisection searches; where an onset was found "
-            f"({found}), the linear critical amplitude lies within one bisection step of the "
-            f"simulated one in {agree}."
-        )
-        for p in points:
-            verdict = "agrees" if p.agrees else "differs"
-            lines.append(
-                f"  {p.vehicle} {p.speed_m_s:g} m/s {p.freq_hz:.2f} Hz {p.start:6s} "
-                f"{p.status:11s} simulated [{1e3 * p.lo_m:.2f}, {1e3 * p.hi_m:.2f}] mm, "
-                f"linear {1e3 * p.linear_m:.2f} mm: {verdict}"
+        blocks.append(
+            Paragraph(
+                f"Onset of lift-off: {len(points)} bisection searches; where an onset was "
+                f"found ({found}), the linear critical amplitude lies within one bisection "
+                f"step of the simulated one in {agree}."
             )
+        )
+        blocks.append(
+            TableBlock(
+                (
+                    Column("vehicle", "text"),
+                    Column("speed [m/s]"),
+                    Column("f [Hz]", ".2f"),
+                    Column("start", "text"),
+                    Column("status", "text"),
+                    Column("simulated onset, from [mm]", ".2f"),
+                    Column("to [mm]", ".2f"),
+                    Column("linear A_crit [mm]", ".2f"),
+                    Column("linear model", "text"),
+                ),
+                tuple(
+                    (
+                        p.vehicle,
+                        p.speed_m_s,
+                        p.freq_hz,
+                        p.start,
+                        p.status,
+                        1e3 * p.lo_m,
+                        1e3 * p.hi_m,
+                        1e3 * p.linear_m,
+                        "agrees" if p.agrees else "differs",
+                    )
+                    for p in points
+                ),
+                caption="The onset searches: the road amplitude at which a tyre first leaves "
+                "the road, simulated (bisection interval) and linear.",
+            )
+        )
         for vehicle in config.vehicles:
             name = vehicle.name
             mine = [p for p in points if p.vehicle == name]
@@ -158,7 +219,13 @@ def nonlinear_section(
             speeds = np.linspace(min(config.speeds_m_s), max(config.speeds_m_s), 60)
             amap = critical_amplitude_map(vehicle, freqs, speeds)
             png = save_figure(onset_map_figure(amap, mine), fig_dir / f"onset_map_{name}")[0]
-            figures[f"Lift-off onset: linear A_crit and the simulated onset ({name})"] = png
-    if not lines:
+            blocks.append(
+                FigureBlock(
+                    f"Lift-off onset: the linear critical amplitude A_crit and the simulated "
+                    f"onset ({name}).",
+                    png,
+                )
+            )
+    if not blocks:
         return None
-    return ("Tyre lift-off as nonlinear dynamics", "\n".join(lines))
+    return Section("Tyre lift-off as nonlinear dynamics", tuple(blocks))

@@ -33,6 +33,7 @@ __all__ = [
     "SensitivityStudy",
     "format_simulation",
     "paper_verdict",
+    "paper_verdict_parts",
     "run_sensitivity_study",
 ]
 
@@ -51,16 +52,16 @@ def _group_mean_abs(e: Elasticities, group) -> tuple[float, float, np.ndarray]:
     return float(np.mean(np.abs(peak))), float(np.mean(np.abs(rms))), peak
 
 
-def paper_verdict(e: Elasticities) -> str:
-    """Text: does "J and the tyre damping matter most, m and s little" hold, and where not.
+#: The paper's parameter groups: it changed c1 and c2 together (version 5).
+_PAPER_GROUPS = {"J": (P.J,), "c": (P.C1, P.C2), "m": (P.M,), "s": (P.S,)}
 
-    The paper changed c1 and c2 together (version 5), so its "tyre damping" is the group
-    c = (c1, c2), whose elasticity is E_c1 + E_c2.
-    """
-    groups = {"J": (P.J,), "c": (P.C1, P.C2), "m": (P.M,), "s": (P.S,)}
-    stats = {k: _group_mean_abs(e, g) for k, g in groups.items()}
-    lines = ["Mean |elasticity| over speed (peak PSD / broadband RMS):"]
-    lines += [f"  {k}: {v[0]:.3f} / {v[1]:.3f}" for k, v in stats.items()]
+
+def paper_verdict_parts(e: Elasticities) -> tuple[dict[str, tuple[float, float]], list[str]]:
+    """The verdict's numbers and sentences: {group: (mean |E| of the peak PSD, of the
+    broadband RMS)} for J, c = (c1, c2), m and s, and what they say of the paper's
+    conclusion (:func:`paper_verdict` writes both as text)."""
+    stats = {k: _group_mean_abs(e, g) for k, g in _PAPER_GROUPS.items()}
+    lines = []
     holds = all(
         min(stats["J"][i], stats["c"][i]) > max(stats["m"][i], stats["s"][i]) for i in (0, 1)
     )
@@ -85,7 +86,19 @@ def paper_verdict(e: Elasticities) -> str:
             + " (the paper varied neither axle position)."
         )
     lines.append("Ranking by peak PSD: " + " > ".join(p.value for p in ranking.parameters))
-    return "\n".join(lines)
+    return {k: (v[0], v[1]) for k, v in stats.items()}, lines
+
+
+def paper_verdict(e: Elasticities) -> str:
+    """Text: does "J and the tyre damping matter most, m and s little" hold, and where not.
+
+    The paper changed c1 and c2 together (version 5), so its "tyre damping" is the group
+    c = (c1, c2), whose elasticity is E_c1 + E_c2.
+    """
+    stats, sentences = paper_verdict_parts(e)
+    lines = ["Mean |elasticity| over speed (peak PSD / broadband RMS):"]
+    lines += [f"  {k}: {v[0]:.3f} / {v[1]:.3f}" for k, v in stats.items()]
+    return "\n".join(lines + sentences)
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,122 @@
+"""The report as a page: sections as data, numbers for people, a contents list whose anchors
+resolve, a verdict split into what holds and what fails, tables instead of preformatted text
+(tests/test_report_browser.py renders it in Chromium)."""
+
+import html
+import re
+
+import pytest
+
+from porpoise.postproc import Finding
+from porpoise.postproc.studies import (
+    Cell,
+    Column,
+    FigureBlock,
+    Paragraph,
+    Section,
+    TableBlock,
+    format_number,
+)
+from porpoise.postproc.studies.html_report import _section, _table, _unique_anchors
+
+NNBSP = "\u202f"  # the thousands separator
+
+
+@pytest.mark.parametrize(
+    ("value", "fmt", "text"),
+    [
+        (11053.0, "auto", f"11{NNBSP}053"),  # Tab. 1's mass
+        (38412.0, "auto", f"38{NNBSP}412"),
+        (1.1e6, "auto", f"1{NNBSP}100{NNBSP}000"),
+        (1620547.0, "auto", f"1{NNBSP}620{NNBSP}547"),  # v1's k1, every digit kept
+        (1.475, "auto", "1.475"),
+        (-0.8591, "auto", "\u22120.8591"),
+        (1.55e-4, "auto", "1.55\u00a0×\u00a010⁻⁴"),  # not 0.000155 or 1.55e-04
+        (4.208e-5, "percent", "0.0042\u00a0%"),  # not 4.208e-05
+        (0.046, "percent", "4.6\u00a0%"),
+        (0.179, "percent", "17.9\u00a0%"),
+        (1.0, "percent", "100\u00a0%"),
+        (1140.4, "int", "1140"),
+        (16.03, ".1f", "16.0"),
+        (float("nan"), "auto", "–"),
+        (None, "auto", "–"),
+        (True, "auto", "yes"),
+        ("base", "text", "base"),
+    ],
+)
+def test_numbers_for_people(value, fmt, text):
+    assert format_number(value, fmt) == text
+
+
+def test_tables_are_tables_that_scroll_in_their_own_box():
+    t = TableBlock(
+        (Column("ride", "text"), Column("0.5 Hz", ".3g"), Column("1 Hz", ".3g")),
+        (("base 4 m/s", 1.49, Cell(0.668, "out")), ("base 12 m/s", 1.69, 0.647)),
+        caption="Band RMS ratio",
+        row_marks=("", "lift"),
+    )
+    page = _table(t)
+    assert page.startswith('<div class="scroll"><table><caption>Band RMS ratio</caption>')
+    assert '<td class="out">0.668</td>' in page and '<tr class="lift">' in page
+    assert '<td class="l">base 4 m/s</td>' in page
+    with pytest.raises(ValueError, match="row 0 has 2 cells"):
+        TableBlock((Column("a"),), ((1, 2),))
+
+
+def test_sections_get_distinct_anchors_and_render_their_blocks(tmp_path):
+    png = tmp_path / "fig6_amplitude_base.png"
+    png.write_bytes(b"\x89PNG\r\n\x1a\n")
+    (tmp_path / "fig6_amplitude_base.csv").write_text("a\n1\n")
+    s = Section("Lift-off (base)", (Paragraph("a < b"), FigureBlock("Amplitudes.", png, 6)))
+    twice = _unique_anchors([s, Section("Lift-off (base)")])
+    assert [x.anchor for x in twice] == ["lift-off-base", "lift-off-base-2"]
+    page = _section(s, tmp_path)
+    assert '<section id="lift-off-base"><h2>Lift-off (base)</h2>' in page
+    assert "<p>a &lt; b</p>" in page
+    assert '<span class="label">Fig. 6.</span> Amplitudes.' in page
+    assert '<a href="fig6_amplitude_base.csv">fig6_amplitude_base.csv</a>' in page
+    with pytest.raises(ValueError, match="kind = 'maybe'"):
+        Finding("maybe", "text")
+
+
+@pytest.fixture(scope="module")
+def page(quick_campaign):
+    return (quick_campaign[0] / "report.html").read_text()
+
+
+def _text(page: str) -> str:
+    """The page without its embedded images and markup."""
+    return html.unescape(
+        re.sub(r"<[^>]+>", " ", re.sub(r"data:image/png;base64,[^\"']+", "", page))
+    )
+
+
+def test_contents_link_every_section_and_every_anchor_resolves(page):
+    ids = set(re.findall(r'id="([^"]+)"', page))
+    links = re.findall(r'href="#([^"]+)"', page)
+    assert links and set(links) <= ids
+    sections = re.findall(r'<section id="([^"]+)"><h2>', page)
+    assert set(sections) <= set(links)  # the contents name every top-level section
+    for title in ("Verdict", "Vehicles", "Campaign", "Figures as the paper draws them"):
+        assert f">{title}</a>" in page
+
+
+def test_verdict_says_what_holds_and_what_fails(page):
+    holds = re.search(r'<div class="verdict holds"><h3>What holds</h3><ul>(.*?)</ul>', page)
+    fails = re.search(r'<div class="verdict fails"><h3>What fails</h3><ul>(.*?)</ul>', page)
+    assert holds and "linear model holds" in holds.group(1)
+    assert fails and "It fails where a tyre leaves the road" in fails.group(1)
+
+
+def test_no_preformatted_text_dicts_or_machine_numbers(page, quick_campaign):
+    text = _text(page)
+    assert "<pre" not in page
+    assert "{'" not in text and "':" not in text  # no Python dict dumps
+    assert str(quick_campaign[0]) not in page and "/work/" not in page and "/tmp/" not in page
+    # No Python float exponents (1.105e+04, 4.208e-05) outside the figures.
+    assert not re.findall(r"\d[eE][+-]?\d\d", text), re.findall(r"\S*\d[eE][+-]?\d\d\S*", text)
+    assert f"11{NNBSP}053" in text  # the base vehicle's mass, Tab. 1
+    assert "ISO 8608 class E" in text
+    # The sections that were <pre> text are tables now.
+    for caption in ("Mean |elasticity|", "The parameters as the paper varied them"):
+        assert re.search(r"<caption>" + re.escape(html.escape(caption)), page), caption
