@@ -20,6 +20,7 @@ import importlib
 import importlib.util
 import io
 import json
+import os
 import re
 import shlex
 import tomllib
@@ -90,6 +91,10 @@ COVERED = {
     "python benchmarks/bench_roads.py": ("test_benchmark_quick",),
     "python scripts/sensitivity.py [--vehicle base] [--out out/sensitivity] [--quick]": (
         "test_sensitivity",
+    ),
+    "python benchmarks/report_screenshots.py --quick --out DIR": ("test_report_screenshots",),
+    "python benchmarks/report_screenshots.py --report out/paper/report.html --out docs/figures": (
+        "test_report_screenshots",
     ),
 }
 
@@ -309,6 +314,9 @@ def test_ci_runs_the_install_commands():
     for step in ("pip wheel", "porpoise-campaign --quick --out", "porpoise-ride --quick --out"):
         assert step in ci, step
     assert "pip show -f porpoise-check" in ci
+    # The browser for tests/test_report_browser.py is installed before the tests run.
+    assert ci.index("apt-get install -y -qq chromium") < ci.index("pip install -e '.[test]'")
+    assert "export PORPOISE_REQUIRE_BROWSER=1" in ci
 
 
 def test_console_scripts_are_the_scripts():
@@ -629,6 +637,25 @@ def test_benchmark_quick(script, expected):
     status, stdout = run_main(script, ["--quick", "--repeat", "1"])
     assert status in (0, 1)
     assert re.search(expected, stdout), stdout
+
+
+def test_report_screenshots(quick_campaign, tmp_path):
+    # Both documented forms: --report on a campaign's report (the quick one's, for
+    # out/paper/report.html) and --quick (runs the quick campaign first). Exit 0: every check
+    # passed at 800 and 1400 px (tests/test_report_browser.py checks them in detail).
+    script = "benchmarks/report_screenshots.py"
+    if _main(script).__globals__["find_browser"]() is None:
+        if os.environ.get("PORPOISE_REQUIRE_BROWSER"):
+            pytest.fail("no Chromium, though PORPOISE_REQUIRE_BROWSER is set (.ci/run)")
+        pytest.skip("no Chromium on this machine (apt-get install -y chromium, as .ci/run does)")
+    report = quick_campaign[0] / "report.html"
+    for argv in (["--report", str(report), "--out", str(tmp_path / "a")], ["--quick"]):
+        out = tmp_path / ("a" if "--report" in argv else "b")
+        status, stdout = run_main(script, [*argv, "--out", str(out)] if "--quick" in argv else argv)
+        assert status == 0, stdout
+        assert "800 px:" in stdout and "1400 px:" in stdout and "FAIL" not in stdout
+        for width in (800, 1400):
+            assert (out / f"report_{width}px.png").read_bytes()[:8] == PNG_SIGNATURE
 
 
 # -- Python in the docs --------------------------------------------------------------------
