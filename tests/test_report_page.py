@@ -42,6 +42,7 @@ NNBSP = "\u202f"  # the thousands separator
         (None, "auto", "–"),
         (True, "auto", "yes"),
         ("base", "text", "base"),
+        (12345.0, "text", f"12{NNBSP}345"),  # a number in a column of words
     ],
 )
 def test_numbers_for_people(value, fmt, text):

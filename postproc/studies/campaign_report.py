@@ -297,11 +297,9 @@ def _linear_study(an: CampaignAnalysis, config: CampaignConfig, out_dir: Path) -
     return figs
 
 
-def _paper_figures(
-    an: CampaignAnalysis, config: CampaignConfig, out_dir: Path
-) -> tuple[Section, dict]:
+def _paper_figures(an: CampaignAnalysis, config: CampaignConfig, out_dir: Path) -> Section:
     """Figs. 2-8 in the paper's order, each with porpoise's own figures beside it, and the
-    harmonic and random tables; also ``{"harmonic": ..., "random": ...}`` figure lists."""
+    harmonic and random tables."""
     linear = _linear_study(an, config, out_dir / "linear_study")
     drawn = campaign_figures(an, out_dir / "figures")
     subsections = [
@@ -341,7 +339,7 @@ def _paper_figures(
         ),
         tuple(subsections),
     )
-    return section, drawn
+    return section
 
 
 def report_campaign(
@@ -362,8 +360,7 @@ def report_campaign(
     first_step = next(iter(config.step_cases().values()))
     an = analyse_cases(store, first_step, config.postproc)
     fig_dir = store.out_dir / "figures"
-    paper, _ = _paper_figures(an, config, store.out_dir)
-    sections = [paper]
+    sections = [_paper_figures(an, config, store.out_dir)]
     lift = nonlinear_section(store, config, an, fig_dir)
     if lift is not None:
         sections.append(lift)

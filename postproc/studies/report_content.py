@@ -77,7 +77,7 @@ def format_number(x, fmt: str = "auto") -> str:
         return _sign(x) + _group(str(round(abs(x))))
     if fmt == "sci":
         return _scientific(x, 3)
-    if fmt == "auto":
+    if fmt in ("auto", "text"):  # a number in a column of words reads as "auto"
         if x == 0.0:
             return "0"
         if 1e4 <= abs(x) < 1e9:
