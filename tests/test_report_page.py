@@ -76,6 +76,8 @@ def test_sections_get_distinct_anchors_and_render_their_blocks(tmp_path):
     assert "<p>a &lt; b</p>" in page
     assert '<span class="label">Fig. 6.</span> Amplitudes.' in page
     assert '<a href="fig6_amplitude_base.csv">fig6_amplitude_base.csv</a>' in page
+    # The embedded image opens its PNG beside the report at full size.
+    assert '<a href="fig6_amplitude_base.png"><img alt="fig6_amplitude_base.png"' in page
     with pytest.raises(ValueError, match="kind = 'maybe'"):
         Finding("maybe", "text")
 

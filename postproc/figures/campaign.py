@@ -253,7 +253,7 @@ def liftoff_map_figure(an: CampaignAnalysis, vehicle: str) -> DataFigure:
     share = np.max(h.share_off_ground, axis=1)
     coexisting = h.coexisting.astype(float)
     amp = float(h.amplitude_m[sel_v][0])
-    fig = Figure(figsize=(max(7.5, 5.2 * len(keys) + 1.2), 5))
+    fig = Figure(figsize=(max(7.5, 5.2 * len(keys) + 1.2), 5.3), layout="constrained")
     axes = np.atleast_1d(fig.subplots(1, len(keys), sharey=True, squeeze=False)[0])
     vmax = max(1.0, 100 * float(np.nanmax(share[sel_v])))
     tables = []

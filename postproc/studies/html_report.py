@@ -120,10 +120,16 @@ def _figure(f: FigureBlock, report_dir: Path) -> str:
             data.append(html.escape(csv.name))
             continue
         data.append(f'<a href="{html.escape(href)}">{html.escape(csv.name)}</a>')
+    image = _img(f.path)
+    try:  # the embedded image opens the PNG beside the report at full size
+        href = Path(f.path).resolve().relative_to(report_dir.resolve()).as_posix()
+        image = f'<a href="{html.escape(href)}">{image}</a>'
+    except ValueError:
+        pass
     label = f'<span class="label">{html.escape(f.label)}.</span> ' if f.label else ""
     files = f' <span class="data">(data: {", ".join(data)})</span>' if data else ""
     return (
-        f'<figure id="fig-{html.escape(anchor_of(Path(f.path).stem))}">{_img(f.path)}'
+        f'<figure id="fig-{html.escape(anchor_of(Path(f.path).stem))}">{image}'
         f"<figcaption>{label}{html.escape(f.caption)}{files}</figcaption></figure>"
     )
 

@@ -45,6 +45,7 @@ from ..figures import (
     save_figure,
     write_table,
 )
+from .report_content import format_number
 
 __all__ = ["COMPARISONS", "LinearStudyResult", "StudyGrid", "format_table", "run_linear_study"]
 
@@ -223,7 +224,7 @@ def run_linear_study(
         raise ValueError(f"vehicles = {names!r}; allowed: one or more, with distinct names")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    road_text = f"G_d(Omega0) = {road.gd_omega0_m3:.3g} m^3, w = {road.waviness:g}"
+    road_text = f"G_d(Ω0) = {format_number(road.gd_omega0_m3, 'sci')} m³, w = {road.waviness:g}"
     files: list[Path] = []
     tables: dict[str, PeakTable] = {}
     amaps = {v.name: amplitude_map(v, grid.freq_hz, grid.speed_m_s) for v in vehicles}
