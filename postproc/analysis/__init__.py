@@ -61,7 +61,8 @@ Lift-off onset (:mod:`~postproc.analysis.onset`)
 Assumption ablation (:mod:`~postproc.analysis.ablation`)
 ========================================================
 - :func:`build_ladder` -> :class:`AblationLadder` (:class:`HarmonicLadder`,
-  :class:`RandomLadder`); :func:`ladder_sentences`; :func:`step_label`, :data:`STEP_LABELS`.
+  :class:`RandomLadder`); :func:`ladder_sentences`, :func:`models_verdict`;
+  :func:`step_label`, :data:`STEP_LABELS`.
 
 Sensitivity (:mod:`~postproc.analysis.sensitivity`)
 ===================================================
@@ -79,6 +80,7 @@ from .ablation import (
     RandomLadder,
     build_ladder,
     ladder_sentences,
+    models_verdict,
     step_label,
 )
 from .branches import (
@@ -210,6 +212,7 @@ __all__ = [
     "elasticities",
     "fit_steady_sine",
     "ladder_sentences",
+    "models_verdict",
     "onset_agreement",
     "overall_metrics",
     "peak_table",

@@ -15,7 +15,13 @@ import numpy as np
 
 from porpoise.sim import CampaignConfig, ResultsStore
 
-from ..analysis import AblationLadder, build_ladder, ladder_sentences, step_label
+from ..analysis import (
+    AblationLadder,
+    build_ladder,
+    ladder_sentences,
+    models_verdict,
+    step_label,
+)
 from ..figures import (
     ablation_amplitude_figure,
     ablation_band_figure,
@@ -28,17 +34,23 @@ from .report_content import Column, FigureBlock, Paragraph, Section, TableBlock
 __all__ = ["ablation_section", "write_ladder_csv"]
 
 
-def ablation_section(store: ResultsStore, config: CampaignConfig, fig_dir: Path) -> Section:
-    """The assumption ladder: each step analysed against the linear model, then stacked.
+def ablation_section(
+    store: ResultsStore, config: CampaignConfig, fig_dir: Path
+) -> tuple[Section, list[str]]:
+    """The assumption ladder (or the campaign's models): each step analysed against the
+    linear model, then stacked.
 
     Writes the ladder's CSV files and figures into ``fig_dir`` and returns the report
-    section: the steps, each step's largest change, the cases that change most, figures.
+    section (the steps, each step's largest change, the cases that change most, figures)
+    and, for a campaign of several models, the sentences its verdict gains
+    (:func:`models_verdict`).
     """
     analyses = [
         (step, analyse_cases(store, cases, config.postproc))
         for step, cases in config.step_cases().items()
     ]
     ladder = build_ladder(analyses)
+    verdict = models_verdict(ladder) if config.models else []
     csvs = tuple(write_ladder_csv(ladder, fig_dir))
     harmonic_csv = tuple(p for p in csvs if p.name == "ablation_harmonic.csv")
     figures = []
@@ -137,10 +149,15 @@ def ablation_section(store: ResultsStore, config: CampaignConfig, fig_dir: Path)
                 "amplitude per step.",
             )
         )
-    blocks += figures
-    return Section(
-        "Assumption ablation: which neglected effect causes which difference", tuple(blocks)
+    title = (
+        "Models on the same roads: what lift-off changes, what the paper's simplifications cost"
+        if config.models
+        else "Assumption ablation: which neglected effect causes which difference"
     )
+    if verdict:
+        blocks[:0] = [Paragraph(t) for t in verdict]
+    blocks += figures
+    return Section(title, tuple(blocks)), verdict
 
 
 def write_ladder_csv(ladder: AblationLadder, out_dir: Path) -> list[Path]:

@@ -364,8 +364,10 @@ def report_campaign(
     lift = nonlinear_section(store, config, an, fig_dir)
     if lift is not None:
         sections.append(lift)
-    if config.ablation:
-        sections.append(ablation_section(store, config, fig_dir))
+    verdict_extra: list[str] = []
+    if config.ablation or config.models:
+        ablation, verdict_extra = ablation_section(store, config, fig_dir)
+        sections.append(ablation)
     sections += _sensitivity(an, config, fig_dir)
     # The expanded cases and the stored rides of the campaign's onset searches.
     keep = campaign_keys(config, store)
@@ -378,6 +380,7 @@ def report_campaign(
         store.out_dir / "report.html",
         code_version=code_version(),
         timings=timings,
+        verdict_extra=verdict_extra,
     )
     figures = {
         (f"{f.label}: " if f.label else "") + f.caption: f.path

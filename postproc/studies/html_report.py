@@ -222,6 +222,7 @@ def write_report(
     *,
     code_version: str = "",
     timings: dict | None = None,
+    verdict_extra: list[str] | None = None,
 ) -> Path:
     """Write the report to ``path`` and return it.
 
@@ -238,15 +239,17 @@ def write_report(
     code_version : str
     timings : dict, optional
         Run figures (cases run/skipped, wall time, speed-up) to show.
+    verdict_extra : list of str, optional
+        Sentences the verdict gains (a campaign of several models: what each changes),
+        shown among its notes.
     """
     path = Path(path)
     all_sections = _unique_anchors(report_sections(an, config, sections, timings))
+    findings = verdict_findings(an) + [Finding("note", t) for t in verdict_extra or ()]
     body = []
     for s in all_sections:
         if s.anchor == "verdict":
-            body.append(
-                f'<section id="verdict"><h2>Verdict</h2>{_verdict(verdict_findings(an))}</section>'
-            )
+            body.append(f'<section id="verdict"><h2>Verdict</h2>{_verdict(findings)}</section>')
         else:
             body.append(_section(s, path.parent))
     page = [
