@@ -18,6 +18,9 @@ Third-octave bands and confidence (:mod:`~postproc.analysis.third_octave`, ``con
   band RMS of a PSD grid, a PSD function or a time series (exact Parseval).
 - :func:`band_dof`, :func:`band_rms_confidence` -> :class:`BandConfidence`,
   :func:`record_length_for_rms_error_s` -- chi-square confidence of band RMS values.
+- :class:`BandEstimator` (:class:`Taper`: Hann, Tukey, multitaper), :data:`CAMPAIGN_ESTIMATOR`
+  -- tapered-periodogram band estimates, their degrees of freedom and exact expectation
+  (:mod:`~postproc.analysis.band_estimator`).
 
 The linear model's predictions (:mod:`~postproc.analysis.linear_prediction`)
 ============================================================================
@@ -27,6 +30,8 @@ The linear model's predictions (:mod:`~postproc.analysis.linear_prediction`)
   :class:`PeakTable`.
 - :func:`wheelbase_residual`, :func:`wheelbase_zeros_are_exact` -- are the lines
   f = nV/(a+b) zeros of |T| or only a filter (:data:`WHEELBASE_ZERO_RESIDUAL`)?
+- :func:`same_road_response` -> :class:`SameRoadResponse` -- the linear pitch response to the
+  very road a ride saw (:mod:`~postproc.analysis.same_road`).
 
 One ride (:mod:`~postproc.analysis.ride_summary`)
 =================================================
@@ -67,7 +72,10 @@ Assumption ablation (:mod:`~postproc.analysis.ablation`)
 Sensitivity (:mod:`~postproc.analysis.sensitivity`)
 ===================================================
 - :func:`elasticities` -> :class:`Elasticities` (:meth:`~Elasticities.ranking` ->
-  :class:`Ranking`) for each :class:`Parameter`; :func:`speed_elasticity`.
+  :class:`Ranking`) for each :class:`Parameter` (single parameters and the geometric
+  families CG position, wheelbase, a at fixed pitch frequency); :func:`speed_elasticity`.
+- :func:`sensitivity_table` -> :class:`SensitivityTable` (vehicles x :data:`TABLE_ROWS`, on
+  the one speed grid :data:`SENSITIVITY_SPEEDS_M_S`), :func:`sensitivity_verdict`.
 - :func:`ride_quantities` -> :class:`RideQuantities`, :func:`central_elasticity`,
   :func:`perturbed`, :func:`coupling_family`, :func:`coupling_scale`,
   :data:`DEFAULT_LOG_STEP`.
@@ -83,6 +91,7 @@ from .ablation import (
     models_verdict,
     step_label,
 )
+from .band_estimator import CAMPAIGN_ESTIMATOR, BandEstimator, Taper
 from .branches import (
     BRANCH_BOUNCE_RTOL,
     BRANCH_PITCH_RTOL,
@@ -136,18 +145,24 @@ from .metrics import (
 )
 from .onset import OnsetPoint, critical_amplitude_map, onset_agreement
 from .ride_summary import RideSummary, summarize_ride
+from .same_road import SameRoadResponse, same_road_response
 from .sensitivity import (
     DEFAULT_LOG_STEP,
+    SENSITIVITY_SPEEDS_M_S,
+    TABLE_ROWS,
     Elasticities,
     Parameter,
     Ranking,
     RideQuantities,
+    SensitivityTable,
     central_elasticity,
     coupling_family,
     coupling_scale,
     elasticities,
     perturbed,
     ride_quantities,
+    sensitivity_table,
+    sensitivity_verdict,
     speed_elasticity,
 )
 from .steady_state import SineFit, SteadyStateError, fit_steady_sine, settling_time_s
@@ -164,12 +179,16 @@ __all__ = [
     "BRANCH_BOUNCE_RTOL",
     "BRANCH_PITCH_RTOL",
     "BRANCH_SHARE_ATOL",
+    "CAMPAIGN_ESTIMATOR",
     "DEFAULT_LOG_STEP",
     "PERIODIC_SPREAD",
+    "SENSITIVITY_SPEEDS_M_S",
     "STEP_LABELS",
     "WHEELBASE_ZERO_RESIDUAL",
+    "TABLE_ROWS",
     "AblationLadder",
     "BandConfidence",
+    "BandEstimator",
     "BandPrediction",
     "CampaignAnalysis",
     "CaseMetric",
@@ -190,9 +209,12 @@ __all__ = [
     "Ranking",
     "RideQuantities",
     "RideSummary",
+    "SameRoadResponse",
+    "SensitivityTable",
     "SineFit",
     "SteadyState",
     "SteadyStateError",
+    "Taper",
     "ThirdOctaveBands",
     "amplitude_map",
     "band_dof",
@@ -223,6 +245,9 @@ __all__ = [
     "predict_band_rms",
     "record_length_for_rms_error_s",
     "ride_quantities",
+    "same_road_response",
+    "sensitivity_table",
+    "sensitivity_verdict",
     "settling_time_s",
     "speed_elasticity",
     "states_differ",

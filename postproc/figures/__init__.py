@@ -29,6 +29,11 @@ A campaign against the linear model (:mod:`~postproc.figures.campaign`)
   :func:`time_history_figure` (selected rides), :func:`onset_map_figure` (the lift-off
   onset, linear and simulated).
 
+Model error and chance on the random road (:mod:`~postproc.figures.same_road`)
+==============================================================================
+- :func:`same_road_ratio_figure` -- simulated over same-road and over ensemble linear band
+  RMS, band x speed.
+
 The assumption ablation (:mod:`~postproc.figures.ablation`)
 ===========================================================
 - :func:`ablation_amplitude_figure`, :func:`ablation_share_figure`,
@@ -56,6 +61,7 @@ from .linear import (
     comparison_figure,
     psd_map_figure,
 )
+from .same_road import same_road_ratio_figure
 from .sensitivity import elasticities_figure, ranking_figure, ranking_table
 
 __all__ = [
@@ -78,6 +84,7 @@ __all__ = [
     "psd_map_figure",
     "ranking_figure",
     "ranking_table",
+    "same_road_ratio_figure",
     "save_figure",
     "time_history_figure",
     "wheelbase_lines",

@@ -33,7 +33,8 @@ The sensitivity study (:mod:`~postproc.studies.sensitivity_study`, ``sensitivity
 =======================================================================================
 - :func:`run_sensitivity_study` -> :class:`SensitivityStudy`; :func:`paper_verdict` (its
   numbers and sentences: :func:`paper_verdict_parts`),
-  :func:`format_simulation`; :data:`SIM_POINTS`.
+  :func:`format_simulation`; :data:`SIM_POINTS`; :func:`bundled_table`,
+  :func:`write_sensitivity_table` -- every bundled vehicle's table on the one speed grid.
 - :func:`simulated_elasticity` -> :class:`SimulatedElasticity` -- the elasticities checked
   by MuJoCo rides on common random numbers.
 """
@@ -48,10 +49,12 @@ from .sensitivity_sim import SimulatedElasticity, simulated_elasticity
 from .sensitivity_study import (
     SIM_POINTS,
     SensitivityStudy,
+    bundled_table,
     format_simulation,
     paper_verdict,
     paper_verdict_parts,
     run_sensitivity_study,
+    write_sensitivity_table,
 )
 
 __all__ = [
@@ -71,6 +74,7 @@ __all__ = [
     "StudyGrid",
     "ablation_section",
     "analyse_cases",
+    "bundled_table",
     "campaign_figures",
     "format_simulation",
     "format_summary",
@@ -83,5 +87,6 @@ __all__ = [
     "simulated_elasticity",
     "write_derived",
     "write_ladder_csv",
+    "write_sensitivity_table",
     "write_report",
 ]

@@ -28,7 +28,7 @@ from porpoise.models import bundled_vehicle_names, load_vehicle
 from porpoise.roads import RoadSpectrum
 from porpoise.sim import CampaignConfig, ResultsStore, campaign_keys, code_version
 
-from ..analysis import CampaignAnalysis, case_metrics, elasticities
+from ..analysis import CampaignAnalysis, case_metrics, sensitivity_verdict
 from ..figures import (
     amplitude_ratio_map_figure,
     band_speed_figure,
@@ -36,6 +36,7 @@ from ..figures import (
     liftoff_map_figure,
     pitch_psd_map_figure,
     ranking_figure,
+    same_road_ratio_figure,
     save_figure,
     sim_amplitude_figure,
 )
@@ -46,7 +47,7 @@ from .linear_study import run_linear_study
 from .nonlinear_section import nonlinear_section
 from .report_content import Column, FigureBlock, Paragraph, Section, TableBlock, format_number
 from .report_tables import peak_shift_table, random_blocks
-from .sensitivity_study import paper_verdict_parts
+from .sensitivity_study import bundled_table, paper_verdict_parts, write_sensitivity_table
 
 __all__ = ["CampaignOutputs", "campaign_figures", "format_summary", "report_campaign"]
 
@@ -113,7 +114,7 @@ def format_summary(an: CampaignAnalysis) -> str:
         lines.append(
             f"{'random':9s} {c.vehicle:8s} {c.speed_m_s:7.3g} {1:5d} {int(c.lifted):6d} "
             f"{'':>23s} {'':>11s} "
-            f"{f'{int(c.pitch_within_ci.sum())}/{len(c.bands)}':>11s}"
+            f"{f'{int(c.pitch_within_ci.sum())}/{c.n_compared}':>11s}"
         )
     return "\n".join(lines)
 
@@ -176,6 +177,13 @@ def campaign_figures(an: CampaignAnalysis, out_dir) -> dict[str, list[FigureBloc
                     f"psd_map_sim_{name}",
                     pitch_psd_map_figure,
                 ),
+                (
+                    None,
+                    f"Random road: model error alone (simulated / linear on the same road) "
+                    f"and with chance (simulated / ensemble), per band and speed ({name}).",
+                    f"band_ratio_same_road_{name}",
+                    same_road_ratio_figure,
+                ),
             ]
     return {
         part: [
@@ -186,12 +194,55 @@ def campaign_figures(an: CampaignAnalysis, out_dir) -> dict[str, list[FigureBloc
     }
 
 
+def _sensitivity_table_block(table, quantity: str) -> TableBlock:
+    """The helper table of every bundled vehicle: parameters down, vehicles across, mean and
+    largest |E| over the one speed grid."""
+    mean, top = table.mean_abs(quantity), table.max_abs(quantity)
+    lo, hi = float(table.speed_m_s[0]), float(table.speed_m_s[-1])
+    step = float(table.speed_m_s[1] - table.speed_m_s[0]) if table.speed_m_s.size > 1 else 0.0
+    what = "peak pitch PSD" if quantity == "peak_psd" else "broadband pitch RMS"
+    cols = [Column("parameter", "text")]
+    for v in table.vehicles:
+        cols += [Column(f"{v} mean", ".2f"), Column(f"{v} max", ".2f")]
+    rows = [("s [1/(m s²)]", *(x for c in table.coupling_s for x in (float(c), None)))]
+    rows += [
+        (p, *(x for i in range(len(table.vehicles)) for x in (mean[i, j], top[i, j])))
+        for j, p in enumerate(table.parameters)
+    ]
+    return TableBlock(
+        tuple(cols),
+        tuple(rows),
+        caption=f"|elasticity| d ln Q / d ln p of the {what}, mean and largest over "
+        f"{lo:g}-{hi:g} m/s every {step:g} m/s.",
+    )
+
+
 def _sensitivity(an: CampaignAnalysis, config: CampaignConfig, fig_dir: Path) -> list[Section]:
-    """The linear model's parameter elasticities at the campaign's speeds and road (issue 5)."""
-    spectrum = _road_spectrum(config)
-    sections = []
-    for name, vehicle in an.vehicles.items():
-        e = elasticities(vehicle, spectrum, np.asarray(config.speeds_m_s, dtype=float))
+    """The linear model's parameter elasticities on the campaign's road (issues 5 and 12): the
+    campaign's vehicles and every bundled one, on the one speed grid of every sensitivity
+    number (:data:`~porpoise.postproc.analysis.SENSITIVITY_SPEEDS_M_S`), not the campaign's
+    speeds."""
+    table = bundled_table(tuple(an.vehicles.values()), _road_spectrum(config))
+    csvs = tuple(write_sensitivity_table(table, fig_dir))
+    sections = [
+        Section(
+            "Sensitivity: the paper's question for every bundled vehicle (linear model)",
+            (
+                _sensitivity_table_block(table, "peak_psd"),
+                *(Paragraph(t) for t in sensitivity_verdict(table)),
+                Paragraph(
+                    "cg_position: the CG moved along a fixed wheelbase (per ln a); wheelbase: "
+                    "a and b scaled together; pitch_inertia_fixed_frequency: a moved with J "
+                    "keeping sqrt((k1 a^2 + k2 b^2) / J); c1+c2: both tyre dampings by one "
+                    "factor (the paper's version 5). Data: "
+                    + ", ".join(Path(p).name for p in csvs)
+                    + "."
+                ),
+            ),
+        )
+    ]
+    for name in an.vehicles:
+        e = table.per_vehicle[table.vehicles.index(name)]
         ranking = e.ranking()
         lo, hi = ranking.speed_range_m_s
         stats, sentences = paper_verdict_parts(e)

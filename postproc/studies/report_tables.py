@@ -251,14 +251,21 @@ def peak_shift_table(an: CampaignAnalysis) -> TableBlock | None:
     )
 
 
+def _ratio(sim: np.ndarray, lin: np.ndarray) -> np.ndarray:
+    """sim / lin, nan where the linear value is 0 (no road content in the band)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(lin > 0.0, sim / lin, np.nan)
+
+
 def random_blocks(an: CampaignAnalysis) -> list:
-    """Per band and speed: sim/linear band RMS ratio (outside the interval shaded) and the
-    record length needed for ±10 % at the campaign's confidence."""
+    """Per band and speed: simulated over same-road linear band RMS (the model error alone),
+    sim/linear band RMS ratio (outside the interval shaded) and the record length needed for
+    ±10 % at the campaign's confidence."""
     cases = sorted(an.random, key=lambda c: (c.vehicle, c.speed_m_s, c.seed))
     if not cases:
         return []
     labels = cases[0].bands.labels
-    cols = (C("ride", "text"), *(C(f"{lab} Hz", ".3g") for lab in labels))
+    first = C("ride", "text")
 
     def label(c) -> str:
         off = f", {100 * float(np.max(c.share_off_ground)):.1f} % off the road" if c.lifted else ""
@@ -275,28 +282,42 @@ def random_blocks(an: CampaignAnalysis) -> list:
             )
             for c in cases
         )
-        return TableBlock(
-            (cols[0], *(C(col.label, fmt) for col in cols[1:])), rows, caption=caption
-        )
+        return TableBlock((first, *(C(f"{lab} Hz", fmt) for lab in labels)), rows, caption=caption)
 
     conf = f"{100 * an.confidence:g} %"
+    estimator = cases[0].estimator
     return [
-        table(
-            lambda c: c.sim_pitch_rms_rad / c.lin_pitch_rms_rad,
-            lambda c: ~c.pitch_within_ci,
-            f"Band RMS of pitch angle, MuJoCo / linear. Shaded: the linear value lies outside "
-            f"the simulated value's {conf} interval.",
+        Paragraph(
+            "Model error alone: the linear model driven by the very road each ride saw (each "
+            "axle's input through its own transfer function), over the same window and "
+            f"through the same band estimator ({estimator}): the chance of the road and of "
+            "the finite record is the same on both sides and cancels."
         ),
         table(
-            lambda c: c.sim_acc_rms_rad_s2 / c.lin_acc_rms_rad_s2,
-            lambda c: ~c.acc_within_ci,
-            "Band RMS of pitch acceleration, MuJoCo / linear (shaded as above).",
+            lambda c: c.pitch_ratio_same_road,
+            lambda c: np.abs(c.pitch_ratio_same_road - 1.0) > AMPLITUDE_RTOL,
+            "Band RMS of pitch angle, MuJoCo / linear response to the same road. Shaded: off "
+            f"by more than {100 * AMPLITUDE_RTOL:g} % (the harmonic roads' accuracy target); "
+            "–: the road holds no content in the band at this speed.",
+            fmt=".4f",
+        ),
+        table(
+            lambda c: _ratio(c.sim_pitch_rms_rad, c.lin_pitch_rms_rad),
+            lambda c: ~c.pitch_within_ci & c.has_road_content,
+            f"Band RMS of pitch angle, MuJoCo / linear (ensemble). Shaded: the linear value "
+            f"lies outside the simulated value's {conf} interval.",
+        ),
+        table(
+            lambda c: _ratio(c.sim_acc_rms_rad_s2, c.lin_acc_rms_rad_s2),
+            lambda c: ~c.acc_within_ci & c.has_road_content,
+            "Band RMS of pitch acceleration, MuJoCo / linear (ensemble; shaded as above).",
         ),
         Paragraph(
             f"Is the record long enough? The record needed for a ±10 % band RMS at {conf} "
             "confidence, in seconds; shaded where it is longer than the record used "
             f"({cases[0].record_s:.0f} s after the transient). Degrees of freedom from the "
-            "linear PSD's shape in each band and the Hann window (postproc.analysis.confidence)."
+            f"linear PSD's shape in each band and the estimator's taper ({estimator}; "
+            "docs/random_road_validation.md)."
         ),
         table(
             lambda c: c.required_record_s,
