@@ -28,6 +28,8 @@ The linear model's predictions (:mod:`~postproc.analysis.linear_prediction`)
 - :func:`predict_band_rms` -> :class:`BandPrediction`; :func:`amplitude_map`,
   :func:`pitch_psd_map` -> :class:`FrequencySpeedMap`; :func:`peak_table` ->
   :class:`PeakTable`.
+- :func:`wheelbase_residual`, :func:`wheelbase_zeros_are_exact` -- are the lines
+  f = nV/(a+b) zeros of |T| or only a filter (:data:`WHEELBASE_ZERO_RESIDUAL`)?
 - :func:`same_road_response` -> :class:`SameRoadResponse` -- the linear pitch response to the
   very road a ride saw (:mod:`~postproc.analysis.same_road`).
 
@@ -45,7 +47,8 @@ Cross-validation of a campaign (:mod:`~postproc.analysis.cross_validation`, ``me
   -> :class:`PeakShift`.
 - :func:`case_metrics` -> :class:`CaseMetric` (the rows of ``summary.csv``),
   :func:`overall_metrics` -> :class:`OverallMetrics`, :func:`verdict`;
-  :data:`AMPLITUDE_RTOL`.
+  :func:`verdict_findings` -> :class:`Finding` (each sentence marked "holds", "fails" or
+  "note"); :data:`AMPLITUDE_RTOL`, :data:`COVERAGE_SLACK`.
 
 Nonlinear steady states (:mod:`~postproc.analysis.branches`)
 ============================================================
@@ -117,6 +120,7 @@ from .cross_validation import (
     compare_random,
 )
 from .linear_prediction import (
+    WHEELBASE_ZERO_RESIDUAL,
     BandPrediction,
     FrequencySpeedMap,
     PeakTable,
@@ -126,8 +130,19 @@ from .linear_prediction import (
     pitch_psd,
     pitch_psd_map,
     predict_band_rms,
+    wheelbase_residual,
+    wheelbase_zeros_are_exact,
 )
-from .metrics import CaseMetric, OverallMetrics, case_metrics, overall_metrics, verdict
+from .metrics import (
+    COVERAGE_SLACK,
+    CaseMetric,
+    Finding,
+    OverallMetrics,
+    case_metrics,
+    overall_metrics,
+    verdict,
+    verdict_findings,
+)
 from .onset import OnsetPoint, critical_amplitude_map, onset_agreement
 from .ride_summary import RideSummary, summarize_ride
 from .same_road import SameRoadResponse, same_road_response
@@ -160,6 +175,7 @@ from .third_octave import (
 
 __all__ = [
     "AMPLITUDE_RTOL",
+    "COVERAGE_SLACK",
     "BRANCH_BOUNCE_RTOL",
     "BRANCH_PITCH_RTOL",
     "BRANCH_SHARE_ATOL",
@@ -168,6 +184,7 @@ __all__ = [
     "PERIODIC_SPREAD",
     "SENSITIVITY_SPEEDS_M_S",
     "STEP_LABELS",
+    "WHEELBASE_ZERO_RESIDUAL",
     "TABLE_ROWS",
     "AblationLadder",
     "BandConfidence",
@@ -177,6 +194,7 @@ __all__ = [
     "CaseMetric",
     "Coexistence",
     "Elasticities",
+    "Finding",
     "FrequencySpeedMap",
     "HarmonicLadder",
     "HarmonicTable",
@@ -237,4 +255,7 @@ __all__ = [
     "stroboscopic_spread",
     "summarize_ride",
     "verdict",
+    "verdict_findings",
+    "wheelbase_residual",
+    "wheelbase_zeros_are_exact",
 ]
