@@ -34,6 +34,10 @@ A campaign file (``campaigns/paper.toml`` is the embedded default)::
                                         #   case starting from the previous one's final state
     singles = true                      # independent rides per frequency as well (default:
                                         #   true without sweep, false with); or a list of Hz
+    stop = "steady"                     # an independent ride ends once its steady response
+                                        #   is measured (sim.steady_stop), at most at
+                                        #   settle_s + steady_s; or "duration": always there
+    stop_rtol = 1e-4                    # consecutive windows' fundamentals agreeing to this
 
     [random]                            # optional: random roads
     gd_omega0_m3 = 1.55e-4              # or gd_n0_m3 = ..., or iso_class = "D"
@@ -241,6 +245,10 @@ class HarmonicSpec:
     descending (down) order, each starting from the previous ride's final state on a
     phase-continuous road (:func:`porpoise.roads.sweep_continuation`). ``singles`` are the
     frequencies [Hz] (or, with wavelengths, all of them) also run as independent rides.
+    ``stop = "steady"`` ends an independent ride once consecutive windows after its settle
+    time agree to ``stop_rtol`` (:class:`porpoise.sim.steady_stop.SteadyStop`), at most at
+    settle + steady_s; sweep cases always run their duration (the next starts from their
+    final state).
     """
 
     amplitude_m: float = 0.015
@@ -252,6 +260,8 @@ class HarmonicSpec:
     ramp_s: float = 20.0
     sweep: Sweep = Sweep.NONE
     singles: tuple[float, ...] | None = None
+    stop: str = "steady"
+    stop_rtol: float = 1e-4
 
     def __post_init__(self) -> None:
         if bool(self.frequencies_hz) == bool(self.wavelengths_m):
@@ -345,6 +355,9 @@ class Case:
         How the ride (or, in a sweep, its chain) enters the road; ramp duration [s].
     branch : Branch
         ``SINGLE`` (an independent ride) or the sweep this case continues.
+    stop_rtol : float
+        > 0: the ride ends once its steady response is measured to this tolerance
+        (:meth:`stop_rule`), at most at duration_s; 0: it runs its duration.
     previous : Case or None
         In a sweep, the case whose final state and road this one continues (None for an
         independent ride and for the first case of a chain).
@@ -374,7 +387,16 @@ class Case:
     start: Start = Start.ABRUPT
     ramp_s: float = 0.0
     branch: Branch = Branch.SINGLE
+    stop_rtol: float = 0.0
     previous: Case | None = field(default=None, repr=False)
+
+    def stop_rule(self):
+        """The :class:`~porpoise.sim.steady_stop.SteadyStop` of the case, or None."""
+        if self.stop_rtol <= 0.0:
+            return None
+        from .steady_stop import SteadyStop
+
+        return SteadyStop(self.input_frequency_hz, self.settle_s, self.stop_rtol)
 
     @property
     def input_frequency_hz(self) -> float:
@@ -405,6 +427,8 @@ class Case:
                 out["ramp_s"] = self.ramp_s
             if self.previous is not None:
                 out["previous"] = self.previous.key
+            if self.stop_rtol > 0.0:  # only where used: fixed-length keys stay as they were
+                out["stop_rtol"] = self.stop_rtol
         else:
             out |= {
                 "gd_n0_m3": self.spectrum.gd_n0_m3,
@@ -750,6 +774,7 @@ class CampaignConfig:
             return settle, {"start": start}
 
         out = []
+        stop_rtol = h.stop_rtol if h.stop == "steady" else 0.0
         for start in h.starts:
             first_settle, kw = how(start)
             for lam, x in zip(lambdas, h.wavelengths_m or h.frequencies_hz, strict=True):
@@ -762,6 +787,7 @@ class CampaignConfig:
                             first_settle + h.steady_s,
                             wavelength_m=lam,
                             settle_s=first_settle,
+                            stop_rtol=stop_rtol,
                             **common,
                             **kw,
                         )
@@ -850,6 +876,8 @@ _HARM = {
     "ramp_s",
     "sweep",
     "singles",
+    "stop",
+    "stop_rtol",
 }
 _RAND = {
     "gd_omega0_m3",
@@ -982,6 +1010,14 @@ def _parse_harmonic(src: str, t: dict) -> HarmonicSpec:
         )
     if "singles" in t:
         kw["singles"] = _parse_singles(src, t["singles"], kw)
+    if "stop" in t:
+        if t["stop"] not in ("steady", "duration"):
+            raise _err(src, "harmonic.stop", t["stop"], "'steady' or 'duration'")
+        kw["stop"] = t["stop"]
+    if "stop_rtol" in t:
+        kw["stop_rtol"] = _num(
+            src, "harmonic.stop_rtol", t["stop_rtol"], lo=0.0, lo_open=True, allowed="> 0"
+        )
     spec = HarmonicSpec(**kw)
     if spec.sweep is Sweep.NONE and not spec.single_inputs(
         spec.wavelengths_m or spec.frequencies_hz

@@ -74,7 +74,9 @@ def simulate_case(case: Case, initial_state=None) -> dict:
         mode=case.mode,
         drive=case.drive,
     )
-    result = run_rides([config], nthread=1, initial_states=[initial_state])[0]
+    result = run_rides(
+        [config], nthread=1, initial_states=[initial_state], stops=[case.stop_rule()]
+    )[0]
     wall = time.perf_counter() - t0
     attrs = {
         "label": case.label,
@@ -93,6 +95,7 @@ def simulate_case(case: Case, initial_state=None) -> dict:
         "start": case.start.value,
         "branch": case.branch.value,
         "final_state_layout": state_layout(config),
+        "stop": result.stop.to_attrs(),
     }
     series = result.datasets() | {"final_state": result.final_state}
     units = result.units() | {"final_state": "mixed (final_state_layout)"}

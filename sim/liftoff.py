@@ -55,7 +55,7 @@ class LiftOffCounter:
     def __init__(self, start_step: int, dt: float, n_rides: int = 1):
         self.start_step, self.dt = start_step, dt
         shape = (n_rides, 2)
-        self.n = 0
+        self.n = np.zeros(n_rides, dtype=np.int64)  # steps counted per ride
         self.off = np.zeros(shape, dtype=np.int64)
         self.run = np.zeros(shape, dtype=np.int64)  # current flight length [steps]
         self.longest = np.zeros(shape, dtype=np.int64)
@@ -64,37 +64,38 @@ class LiftOffCounter:
         self.min_force = np.full(shape, np.inf)
         self.max_force = np.full(shape, -np.inf)
 
-    def add(self, first_step: int, force: np.ndarray) -> None:
-        """Count steps ``first_step ...`` of the tyre forces ``force`` (n_rides, n, 2) [N]
-        (or (n, 2) for one ride)."""
+    def add(self, first_step: int, force: np.ndarray, rides=None) -> None:
+        """Count steps ``first_step ...`` of the tyre forces ``force`` (len(rides), n, 2) [N]
+        of the rides ``rides`` (default all; (n, 2) for one ride)."""
         force = np.asarray(force)
         if force.ndim == 2:
             force = force[None]
+        r = np.arange(self.off.shape[0]) if rides is None else np.asarray(rides, dtype=np.intp)
         skip = max(0, self.start_step - first_step)
         force = force[:, skip:]
         n = force.shape[1]
-        if n == 0:
+        if n == 0 or r.size == 0:
             return
         off = force <= 0.0
-        self.n += n
-        self.off += off.sum(axis=1)
-        self.min_force = np.minimum(self.min_force, force.min(axis=1))
-        self.max_force = np.maximum(self.max_force, force.max(axis=1))
-        prev = np.concatenate([self.was_off[:, None], off[:, :-1]], axis=1)
-        self.liftoffs += np.count_nonzero(off & ~prev, axis=1)
+        self.n[r] += n
+        self.off[r] += off.sum(axis=1)
+        self.min_force[r] = np.minimum(self.min_force[r], force.min(axis=1))
+        self.max_force[r] = np.maximum(self.max_force[r], force.max(axis=1))
+        prev = np.concatenate([self.was_off[r][:, None], off[:, :-1]], axis=1)
+        self.liftoffs[r] += np.count_nonzero(off & ~prev, axis=1)
         # Length of the flight at each step: steps since the last step on the road, the
         # steps before the first one continuing the carried flight.
         steps = np.arange(n)[None, :, None]
         last_on = np.maximum.accumulate(np.where(off, -1, steps), axis=1)
-        run = np.where(last_on < 0, steps + 1 + self.run[:, None], steps - last_on)
-        self.longest = np.maximum(self.longest, run.max(axis=1))
-        self.run = run[:, -1]
-        self.was_off = off[:, -1]
+        run = np.where(last_on < 0, steps + 1 + self.run[r][:, None], steps - last_on)
+        self.longest[r] = np.maximum(self.longest[r], run.max(axis=1))
+        self.run[r] = run[:, -1]
+        self.was_off[r] = off[:, -1]
 
     def result(self, start_s: float, ride: int = 0) -> LiftOffStats:
         """The statistics of ride ``ride``."""
         return LiftOffStats(
-            share_off_ground=self.off[ride] / max(self.n, 1),
+            share_off_ground=self.off[ride] / max(int(self.n[ride]), 1),
             longest_flight_s=self.longest[ride] * self.dt,
             n_liftoffs=self.liftoffs[ride].copy(),
             min_tyre_force_n=self.min_force[ride].copy(),

@@ -45,6 +45,7 @@ from .batch import BatchLayout
 from .divergence import RideDivergedError, check_chunk
 from .liftoff import LiftOffCounter, LiftOffStats
 from .road_input import control_time_s, road_input
+from .steady_stop import SteadyStop, StopRecord
 
 __all__ = [
     "CHUNK_STEPS",
@@ -63,6 +64,8 @@ CHUNK_STEPS = 20_000
 # Most values (state and sensors of every ride) held per chunk: 1e7 doubles, 80 MB.
 _CHUNK_VALUES = 10_000_000
 _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
+# Chunk length [s] of rides with a stopping rule: how late after converging a ride can end.
+_STOP_CHUNK_S = 1.0
 
 #: Vehicles per MuJoCo model by mode (:func:`run_rides`), chosen by
 #: ``benchmarks/bench_ride.py``: per-vehicle step rate against vehicles per model, the
@@ -257,6 +260,8 @@ class RideResult:
         MuJoCo's ``mjSTATE_FULLPHYSICS`` state after the last step (time, qpos, qvel, act,
         ...): where a continuing ride (a frequency sweep) starts, ``run_rides(...,
         initial_states=...)``.
+    stop : StopRecord
+        How the ride ended: its duration, or a stopping rule (``run_rides(..., stops=...)``).
     extra : dict of str to ndarray
         Drive mode only (units in :data:`DATASET_UNITS`): position_m, speed_m_s (n,) of the
         carriage; drive_force_n (n,) the servo force that holds the speed; drive_height_m (n,)
@@ -278,6 +283,7 @@ class RideResult:
     liftoff: LiftOffStats = field(repr=False)
     final_state: np.ndarray = field(default=None, repr=False)
     extra: dict = field(default_factory=dict, repr=False)
+    stop: StopRecord = field(default=None, repr=False)
 
     def datasets(self) -> dict[str, np.ndarray]:
         """The recorded arrays by dataset name (keys of :meth:`units`)."""
@@ -321,6 +327,7 @@ def run_rides(
     *,
     vehicles_per_model: int | None = None,
     errors: str = "raise",
+    stops=None,
 ) -> list:
     """Simulate several rides in one native rollout, many vehicles per MuJoCo model.
 
@@ -349,6 +356,10 @@ def run_rides(
         that ride's place and finish the others. A diverging vehicle stops its whole model, so
         its model's rides are then run again one vehicle per model (the others' results are
         unchanged by that, to round-off).
+    stops : sequence of (SteadyStop or None), optional
+        Per ride, a rule that ends it once its steady response is measured
+        (:mod:`porpoise.sim.steady_stop`); its series then end there, and ``stop`` of its
+        result says when and with what error. Default: every ride runs its duration.
 
     Returns
     -------
@@ -375,6 +386,11 @@ def run_rides(
         raise ValueError(
             f"vehicles_per_model = {vehicles_per_model!r} is out of range; allowed: an integer >= 1"
         )
+    stops = [None] * nb if stops is None else list(stops)
+    if len(stops) != nb or not all(r is None or isinstance(r, SteadyStop) for r in stops):
+        raise ValueError(
+            f"stops has {len(stops)} entries; allowed: one SteadyStop or None per config ({nb})"
+        )
     inputs = [road_input(c) for c in configs]
     starts = _initial_states(inputs, initial_states)
     n_models = max(nthread, -(-nb // vehicles_per_model))
@@ -385,13 +401,13 @@ def run_rides(
     packs = [list(range(p * size, min(nb, (p + 1) * size))) for p in range(n_models)]
     packs = [pack + [pack[0]] * (size - len(pack)) for pack in packs]
     try:
-        return _run_packs(configs, inputs, starts, packs, nthread)
+        return _run_packs(configs, inputs, starts, packs, nthread, stops)
     except RideDivergedError as error:
         if size == 1:
             if errors == "raise":
                 raise
-            return _one_by_one(configs, inputs, starts, nthread, error)
-    return _one_by_one(configs, inputs, starts, nthread, None, errors)
+            return _one_by_one(configs, inputs, starts, stops, error)
+    return _one_by_one(configs, inputs, starts, stops, None, errors)
 
 
 def _gather(batch: np.ndarray, index: np.ndarray, rows: np.ndarray) -> np.ndarray:
@@ -405,14 +421,17 @@ def _gather(batch: np.ndarray, index: np.ndarray, rows: np.ndarray) -> np.ndarra
     return own.transpose(0, 2, 1, 3).reshape(n_models * size, n, width)[rows]
 
 
-def _one_by_one(configs, inputs, starts, nthread, error, errors="return") -> list:
+def _one_by_one(configs, inputs, starts, stops, error, errors="return") -> list:
     """Each ride in a model of its own, its divergence its own (in place, or raised)."""
     if error is not None and len(configs) == 1:
         return [error]
     out = []
     for i in range(len(configs)):
         try:
-            out.append(_run_packs([configs[i]], [inputs[i]], starts[i : i + 1], [[0]], 1)[0])
+            one = _run_packs(
+                [configs[i]], [inputs[i]], starts[i : i + 1], [[0]], 1, stops[i : i + 1]
+            )
+            out.append(one[0])
         except RideDivergedError as e:
             if errors == "raise":
                 raise
@@ -420,12 +439,14 @@ def _one_by_one(configs, inputs, starts, nthread, error, errors="return") -> lis
     return out
 
 
-def _run_packs(configs, inputs, starts, packs, nthread) -> list[RideResult]:
+def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResult]:
     """The rides stepped in ``packs`` (lists of ride indices, all of one size) of vehicles per
-    model; raises the first divergence."""
+    model, each until its duration or its stopping rule (``stops``, per ride a
+    :class:`~porpoise.sim.steady_stop.SteadyStop` or None); raises the first divergence."""
     c0 = configs[0]
     nb, size = len(configs), len(packs[0])
     dt, dec, n_steps = c0.timestep_s, c0.decimation, c0.n_steps
+    rate = c0.output_rate_hz
     m0 = inputs[0].model
     spec = inputs[0].control_spec
     if size == 1:
@@ -438,44 +459,87 @@ def _run_packs(configs, inputs, starts, packs, nthread) -> list[RideResult]:
     state0 = np.stack([state_map.pack(starts[p]) for p in packs])
     datas = [mujoco.MjData(models[0]) for _ in range(min(nthread, len(packs)))]
     tyre_cols = [sensor_column(m0, f"{s}_tyre_force_n") for s in ("front", "rear")]
+    series_cols = [sensor_column(m0, name) for name in ("pitch_rad", "bounce_m")]
     qadr = [m0.joint(j).qposadr[0] for j in ("bounce", "pitch")]
     n_out = c0.n_output
+    t_out = np.arange(n_out) * (dec * dt)
     recorded = np.empty((nb, n_out, m0.nsensordata))  # the sensors at the output samples
     start_step = math.ceil(c0.stats_start_s / dt - 1e-9)
     counter = LiftOffCounter(start_step, dt, nb)
-    # Whole output periods per chunk, and a bounded chunk memory for large batches.
+    # Whole output periods per chunk, and a bounded chunk memory for large batches; with
+    # stopping rules, short chunks (the rides stop within about a second of converging).
     per_step = len(packs) * size * (state_map.width + m0.nsensordata)
     chunk = min(CHUNK_STEPS, max(1, _CHUNK_VALUES // per_step))
+    if any(stops):
+        chunk = min(chunk, round(_STOP_CHUNK_S / dt))
     chunk = max(dec, (chunk // dec) * dec)
-    # Ride i is vehicle j of model k at its first place: row k * size + j of the gathered.
-    first = {}
-    for k, p in enumerate(packs):
-        for j, i in enumerate(p):
-            first.setdefault(i, k * size + j)
-    rows_of = np.array([first[i] for i in range(nb)])
+    checks = [None if rule is None else list(rule.check_samples(rate, n_out)) for rule in stops]
+    ends = np.full(nb, n_out)  # output samples kept per ride
+    errors = np.full(nb, np.nan)
+    stopped = np.zeros(nb, dtype=bool)
+    final = np.empty((nb, state_map.width))
+    live = list(range(len(packs)))  # models still stepping
     k_out = 0
     for i0 in range(0, n_steps, chunk):
         n = min(chunk, n_steps - i0)
         t_ctrl = control_time_s(c0, i0, n)
-        own = np.array([inp.controls(t_ctrl) for inp in inputs])
-        ctrl = np.stack([ctrl_map.pack(own[p]) for p in packs])
+        rides = sorted({i for k in live for i in packs[k]})
+        own = np.zeros((nb, n, ctrl_map.width))
+        own[rides] = [inputs[i].controls(t_ctrl) for i in rides]
+        ctrl = np.stack([ctrl_map.pack(own[packs[k]]) for k in live])
         state, sensordata = rollout.rollout(
-            models, datas, state0, ctrl, control_spec=spec, persistent_pool=len(datas) > 1
-        )
-        ride_state = _gather(state, state_map.index, rows_of)
-        ride_sensors = _gather(sensordata, sensor_cols, rows_of)
-        check_chunk(configs, datas, ride_state, ride_sensors, i0, n, dt, qadr)
-        counter.add(i0, ride_sensors[:, :, tyre_cols])
+            [models[k] for k in live], datas[: len(live)], state0[live], ctrl,
+            control_spec=spec, persistent_pool=len(datas) > 1,
+        )  # fmt: skip
+        # Ride i is vehicle j of live model k at its first place: row k * size + j.
+        first = {}
+        for row_k, k in enumerate(live):
+            for j, i in enumerate(packs[k]):
+                first.setdefault(i, row_k * size + j)
+        going = [i for i in rides if not stopped[i]]
+        rows = np.array([first[i] for i in going])
+        ride_state = _gather(state, state_map.index, rows)
+        ride_sensors = _gather(sensordata, sensor_cols, rows)
+        check_chunk([configs[i] for i in going], datas, ride_state, ride_sensors, i0, n, dt, qadr)
         pick = np.arange((-i0) % dec, n, dec)
-        recorded[:, k_out : k_out + pick.size] = ride_sensors[:, pick]
+        recorded[going, k_out : k_out + pick.size] = ride_sensors[:, pick]
         k_out += pick.size
-        state0 = np.ascontiguousarray(state[:, -1, :])
-        final = ride_state[:, -1, :]
-    t_out = np.arange(n_out) * (dec * dt)
-    return [
-        _result(inp, recorded[b], t_out, counter.result(start_step * dt, b), final[b])
-        for b, inp in enumerate(inputs)
-    ]
+        # Stopping rules: every check time now recorded, in order.
+        stop_rows = {}
+        for g, i in enumerate(going):
+            while checks[i] and checks[i][0] <= k_out:
+                sample = checks[i].pop(0)
+                series = [recorded[i, :sample, col] for col in series_cols]
+                errors[i] = stops[i].change(t_out[:sample], series, sample, rate)
+                if errors[i] <= stops[i].rtol:
+                    stop_rows[g] = sample * dec - i0  # steps of this chunk it keeps
+                    ends[i] = sample
+                    checks[i] = []
+        whole = [g for g in range(len(going)) if g not in stop_rows]
+        counter.add(i0, ride_sensors[whole][:, :, tyre_cols], [going[g] for g in whole])
+        for g, keep in stop_rows.items():
+            counter.add(i0, ride_sensors[g : g + 1, :keep][:, :, tyre_cols], [going[g]])
+            final[going[g]] = ride_state[g, keep - 1]
+            stopped[going[g]] = True
+        for g in whole:
+            final[going[g]] = ride_state[g, -1]
+        state0[live] = state[:, -1, :]
+        live = [k for k in live if not all(stopped[i] for i in packs[k])]
+        if not live:
+            break
+    out = []
+    for b, inp in enumerate(inputs):
+        rule = stops[b]
+        if stopped[b]:
+            record = StopRecord("steady", ends[b] * dec * dt, errors[b], rule.rtol, rule.window_s)
+        elif rule is not None:
+            record = StopRecord("duration", c0.duration_s, errors[b], rule.rtol, rule.window_s)
+        else:
+            record = StopRecord("duration", c0.duration_s, np.nan, np.nan, np.nan)
+        e = ends[b]
+        liftoff = counter.result(start_step * dt, b)
+        out.append(_result(inp, recorded[b, :e], t_out[:e], liftoff, final[b], record))
+    return out
 
 
 @functools.lru_cache(maxsize=64)
@@ -515,7 +579,7 @@ def _initial_states(inputs, given) -> np.ndarray:
     return np.array(out)
 
 
-def _result(inp, recorded, t_out, liftoff: LiftOffStats, final_state) -> RideResult:
+def _result(inp, recorded, t_out, liftoff: LiftOffStats, final_state, stop) -> RideResult:
     """One ride's series from its recorded sensor rows (n_out, nsensordata)."""
     m = inp.model
 
@@ -539,4 +603,5 @@ def _result(inp, recorded, t_out, liftoff: LiftOffStats, final_state) -> RideRes
         liftoff=liftoff,
         final_state=np.array(final_state),
         extra=inp.extra(read, t_out),
+        stop=stop,
     )
