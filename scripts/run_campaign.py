@@ -114,7 +114,7 @@ def main(argv=None) -> int:
             file=sys.stderr,
         )
         return 1
-    outputs = report_campaign(store, config, timings=timings)
+    outputs = report_campaign(store, config, timings=timings, workers=workers)
     print(format_summary(outputs.analysis))
     print(
         f"rides: {run.n_run} run, {run.n_skipped} skipped, {t_rides:.1f} s; total "

@@ -59,6 +59,9 @@ A campaign file (``campaigns/paper.toml`` is the embedded default)::
     band_hi_hz = 20.0
     confidence = 0.90
     welch_segment_s = 20.0
+    bundled = true                      # also the bundled vehicles: Figs. 4-5 (versions 1-5
+                                        #   against base) and their sensitivity; false: the
+                                        #   campaign's vehicles only (faster)
 
 Every key is checked before any case runs: an unknown key, a wrong type, an impossible value
 or an unknown vehicle fails at once with a message naming the file, the key and the value.
@@ -312,6 +315,7 @@ class PostprocSpec:
     band_hi_hz: float = 20.0
     confidence: float = 0.90
     welch_segment_s: float = 20.0
+    bundled: bool = True
 
     def __post_init__(self) -> None:
         if not 0.0 < self.band_lo_hz < self.band_hi_hz:
@@ -845,6 +849,7 @@ class CampaignConfig:
                 "band_hi_hz": self.postproc.band_hi_hz,
                 "confidence": self.postproc.confidence,
                 "welch_segment_s": self.postproc.welch_segment_s,
+                "bundled": self.postproc.bundled,
             },
         }
 
@@ -894,7 +899,7 @@ _RAND = {
 }
 # Keys that describe a generated road, meaningless with a measured profile.
 _GENERATED = ("seeds", "min_wavelength_m", "max_wavelength_m", "amplitudes", "same_profile")
-_POST = {"band_lo_hz", "band_hi_hz", "confidence", "welch_segment_s"}
+_POST = {"band_lo_hz", "band_hi_hz", "confidence", "welch_segment_s", "bundled"}
 
 
 _DRIVE_KEYS = {
@@ -1169,9 +1174,13 @@ def _parse_postproc(src: str, t: dict) -> PostprocSpec:
     _check_keys(src, "postproc", t, _POST)
     kw = {
         k: _num(src, f"postproc.{k}", t[k], lo=0.0, lo_open=True, allowed="> 0")
-        for k in _POST
+        for k in _POST - {"bundled"}
         if k in t
     }
+    if "bundled" in t:
+        if not isinstance(t["bundled"], bool):
+            raise _err(src, "postproc.bundled", t["bundled"], "true or false")
+        kw["bundled"] = t["bundled"]
     try:
         return PostprocSpec(**kw)
     except CampaignConfigError as exc:

@@ -1,7 +1,9 @@
 """The main command end to end (--quick): results store layout, summary, figures, report."""
 
 import csv
+import dataclasses
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -90,15 +92,20 @@ def test_figures_and_report(quick_run):
     out, _ = quick_run
     # Figs. 2, 3, 6, 7, 8 from the rides, the lift-off map, the time histories of the worst
     # lifted ride, the same-road band ratios, two sensitivity figures; the linear study's
-    # Figs. 2-5 in their own folder; every PNG with its data as CSV.
+    # Figs. 2-3 in their own folder (quick: postproc.bundled = false, so the base vehicle
+    # only, no Figs. 4-5); every PNG with its data as CSV.
     figs = sorted((out / "figures").glob("*.png"))
     assert len(figs) == 10 and (out / "figures" / "time_histories.png").is_file()
     linear = sorted((out / "linear_study").glob("*.png"))
-    assert {"comparison_fig4.png", "comparison_fig5.png"} <= {p.name for p in linear}
+    assert {p.name for p in linear} == {
+        "amplitude_map_base.png",
+        "amplitude_curves_base.png",
+        "pitch_psd_map_base.png",
+    }
     for png in figs + linear:
         assert png.with_suffix(".csv").is_file() or list(png.parent.glob(png.stem + "*.csv"))
     page = (out / "report.html").read_text()
-    assert page.count("data:image/png;base64,") == 14
+    assert page.count("data:image/png;base64,") == 12
     assert "Tyre lift-off as nonlinear dynamics" in page
     assert "Verdict" in page and "linear model holds" in page
     assert "long enough" in page
@@ -110,7 +117,38 @@ def test_figures_and_report(quick_run):
     assert "Model error alone" in page
     table = (out / "figures" / "sensitivity_table.csv").read_text().splitlines()
     assert table[0] == "vehicle,parameter,mean_abs_elasticity,max_abs_elasticity"
-    assert "pitch_inertia_fixed_frequency" in page and "every bundled vehicle" in page
+    assert "pitch_inertia_fixed_frequency" in page and "question for the campaign" in page
+    assert {r.split(",")[0] for r in table[1:]} == {"base"}
+
+
+def test_report_with_the_bundled_vehicles(quick_run, tmp_path):
+    # postproc.bundled = true (the default of every other campaign): the same stored rides
+    # reported with Figs. 4-5 (versions 1-5 against base) and the six vehicles' sensitivity,
+    # on two workers (figures rendered in worker processes): the numbers as on one.
+    import shutil
+
+    from porpoise.postproc.studies import report_campaign
+    from porpoise.sim import ResultsStore, load_campaign
+
+    out, _ = quick_run
+    config = load_campaign("quick")
+    config = dataclasses.replace(
+        config, postproc=dataclasses.replace(config.postproc, bundled=True)
+    )
+    folder = tmp_path / "bundled"
+    shutil.copytree(out, folder, ignore=shutil.ignore_patterns("figures", "linear_study"))
+    outputs = report_campaign(ResultsStore(folder), config, workers=2)
+    linear = {p.name for p in (folder / "linear_study").glob("*.png")}
+    assert {"comparison_fig4.png", "comparison_fig5.png"} <= linear
+    page = outputs.report.read_text()
+    assert page.count("data:image/png;base64,") == 14 and "every bundled vehicle" in page
+    numbers = [int(n) for n in re.findall(r'<span class="label">Fig\. (\d)\.</span>', page)]
+    assert numbers == [2, 3, 4, 5, 6, 7, 8]  # the paper's order
+    table = (folder / "figures" / "sensitivity_table.csv").read_text().splitlines()
+    assert {r.split(",")[0] for r in table[1:]} == {"base", "v1", "v2", "v3", "v4", "v5"}
+    # The campaign's own outputs do not depend on the vehicles added or the workers.
+    for name in ("summary.csv", "figures/fig6_amplitude_base.csv", "figures/liftoff_map_base.csv"):
+        assert (folder / name).read_text() == (out / name).read_text(), name
 
 
 @pytest.mark.parametrize(

@@ -366,7 +366,8 @@ def test_quick_campaign(quick_campaign):
     # Self-contained: every image inline, nothing fetched from elsewhere.
     assert not re.findall(r'src="(?!data:)', page)
     check_pngs_with_csv(out / "figures")
-    check_pngs_with_csv(out / "linear_study", {"comparison_fig4.png", "comparison_fig5.png"})
+    # quick: postproc.bundled = false, the campaign's vehicle only (no Figs. 4-5).
+    check_pngs_with_csv(out / "linear_study", {"amplitude_map_base.png", "pitch_psd_map_base.png"})
 
 
 def _cut_down_ablation(tmp_path: Path) -> Path:

@@ -130,8 +130,10 @@ def test_liftoff_map_outlines_the_linear_onset_without_contours(quick_analysis):
 def test_one_number_per_paper_figure_in_the_papers_order(quick_campaign):
     page = (quick_campaign[0] / "report.html").read_text()
     numbers = [int(n) for n in re.findall(r'<span class="label">Fig\. (\d)\.</span>', page)]
-    assert numbers == [2, 3, 4, 5, 6, 7, 8]
+    # quick: postproc.bundled = false, so no Figs. 4-5 (versions 1-5 against base; their
+    # place in the order: tests/test_campaign_report.py, the bundled report).
+    assert numbers == [2, 3, 6, 7, 8]
     captions = re.findall(r"<figcaption>(.*?)</figcaption>", page)
     assert len(captions) == page.count("data:image/png;base64,")
     # The others are named, not numbered.
-    assert sum(c.startswith('<span class="label">Fig. ') for c in captions) == 7
+    assert sum(c.startswith('<span class="label">Fig. ') for c in captions) == 5

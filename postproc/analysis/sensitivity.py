@@ -738,12 +738,18 @@ class SensitivityTable:
         return "\n".join(lines)
 
 
+def _elasticities_job(job):
+    vehicle, road, speeds, bands, parameters, log_step = job
+    return elasticities(vehicle, road, speeds, bands, parameters=parameters, log_step=log_step)
+
+
 def sensitivity_table(
     vehicles,
     road: RoadSpectrum,
     speed_m_s=SENSITIVITY_SPEEDS_M_S,
     bands: ThirdOctaveBands | None = None,
     log_step: float = DEFAULT_LOG_STEP,
+    map_fn=map,
 ) -> SensitivityTable:
     """Elasticities of every vehicle in ``vehicles`` for the rows of :data:`TABLE_ROWS`.
 
@@ -755,12 +761,14 @@ def sensitivity_table(
         Speed grid [m/s]; default :data:`SENSITIVITY_SPEEDS_M_S`.
     bands : ThirdOctaveBands, optional
     log_step : float
+    map_fn : callable
+        ``map`` (default) or a pool's: how the vehicles are run (same numbers either way).
     """
     v = np.asarray(speed_m_s, dtype=float)
     singles = tuple(dict.fromkeys(p for group in TABLE_ROWS for p in group))
     peak, rms, per_vehicle = [], [], []
-    for vehicle in vehicles:
-        e = elasticities(vehicle, road, v, bands, parameters=singles, log_step=log_step)
+    jobs = [(vehicle, road, v, bands, singles, log_step) for vehicle in vehicles]
+    for e in map_fn(_elasticities_job, jobs):
         per_vehicle.append(e)
         peak.append([sum(e.peak_psd[e.row(p)] for p in g) for g in TABLE_ROWS])
         rms.append([sum(e.broadband_rms[e.row(p)] for p in g) for g in TABLE_ROWS])

@@ -44,7 +44,16 @@ Sensitivity (:mod:`~postproc.figures.sensitivity`)
 - :func:`elasticities_figure`, :func:`ranking_figure`, :func:`ranking_table`.
 """
 
-from ._files import DataFigure, Table, panel_grid, save_figure, wheelbase_lines, write_table
+from ._files import (
+    DataFigure,
+    Table,
+    panel_grid,
+    render_png,
+    rendering_with,
+    save_figure,
+    wheelbase_lines,
+    write_table,
+)
 from .ablation import ablation_amplitude_figure, ablation_band_figure, ablation_share_figure
 from .campaign import (
     amplitude_ratio_map_figure,
@@ -85,6 +94,8 @@ __all__ = [
     "ranking_figure",
     "ranking_table",
     "same_road_ratio_figure",
+    "render_png",
+    "rendering_with",
     "save_figure",
     "time_history_figure",
     "wheelbase_lines",

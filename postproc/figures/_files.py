@@ -3,11 +3,18 @@
 A figure function returns a :class:`DataFigure`; :func:`save_figure` writes ``<stem>.png``
 and each of its tables as ``<stem><suffix>.csv`` beside it. ``stem`` is a path without
 suffix (vehicle names may hold dots, so no ``with_suffix``).
+
+Rendering a PNG is most of a figure's cost. Inside :func:`rendering_with` the PNG is handed
+to the given callable instead (the figure pickled: matplotlib figures pickle whole), so
+that a pool of worker processes renders while the caller goes on (the report,
+:mod:`porpoise.postproc.studies.parallel`); :func:`render_png` is what a worker runs.
 """
 
 from __future__ import annotations
 
 import csv
+import pickle
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,6 +25,8 @@ __all__ = [
     "DataFigure",
     "Table",
     "panel_grid",
+    "render_png",
+    "rendering_with",
     "save_figure",
     "wheelbase_lines",
     "write_table",
@@ -106,12 +115,37 @@ def write_table(table: Table, path: Path) -> Path:
     return path
 
 
+_RENDER: list = [None]  # the callable of the innermost rendering_with, or None
+
+
+@contextmanager
+def rendering_with(submit):
+    """Within the block, :func:`save_figure` calls ``submit(figure_bytes, png_path, dpi)``
+    (the figure pickled) instead of rendering the PNG itself; ``submit`` must see it
+    rendered (:func:`render_png`) before the caller relies on the file."""
+    previous = _RENDER[0]
+    _RENDER[0] = submit
+    try:
+        yield
+    finally:
+        _RENDER[0] = previous
+
+
+def render_png(figure_bytes: bytes, png: str, dpi: float) -> str:
+    """Render a pickled figure to ``png`` (what a worker of :func:`rendering_with` runs)."""
+    pickle.loads(figure_bytes).savefig(png, dpi=dpi)
+    return png
+
+
 def save_figure(drawn: DataFigure, stem: Path) -> list[Path]:
     """Write ``<stem>.png`` and each table as ``<stem><suffix>.csv``; return the paths, PNG
-    first."""
+    first (inside :func:`rendering_with`, the PNG is rendered by its callable)."""
     stem = Path(stem)
     png = stem.with_name(stem.name + ".png")
-    drawn.figure.savefig(png, dpi=drawn.dpi)
+    if _RENDER[0] is None:
+        drawn.figure.savefig(png, dpi=drawn.dpi)
+    else:
+        _RENDER[0](pickle.dumps(drawn.figure), str(png), drawn.dpi)
     return [png] + [
         write_table(t, stem.with_name(stem.name + t.suffix + ".csv")) for t in drawn.tables
     ]

@@ -28,7 +28,13 @@ from porpoise.models import bundled_vehicle_names, load_vehicle
 from porpoise.roads import RoadSpectrum
 from porpoise.sim import CampaignConfig, ResultsStore, campaign_keys, code_version
 
-from ..analysis import CampaignAnalysis, case_metrics, sensitivity_verdict
+from ..analysis import (
+    SENSITIVITY_SPEEDS_M_S,
+    CampaignAnalysis,
+    case_metrics,
+    sensitivity_table,
+    sensitivity_verdict,
+)
 from ..figures import (
     amplitude_ratio_map_figure,
     band_speed_figure,
@@ -45,6 +51,7 @@ from .campaign_store import analyse_cases, write_derived
 from .html_report import write_report
 from .linear_study import run_linear_study
 from .nonlinear_section import nonlinear_section
+from .parallel import post_pool
 from .report_content import Column, FigureBlock, Paragraph, Section, TableBlock, format_number
 from .report_tables import peak_shift_table, random_blocks
 from .sensitivity_study import bundled_table, paper_verdict_parts, write_sensitivity_table
@@ -217,16 +224,24 @@ def _sensitivity_table_block(table, quantity: str) -> TableBlock:
     )
 
 
-def _sensitivity(an: CampaignAnalysis, config: CampaignConfig, fig_dir: Path) -> list[Section]:
+def _sensitivity(an: CampaignAnalysis, config: CampaignConfig, fig_dir: Path, map_fn=map):
     """The linear model's parameter elasticities on the campaign's road (issues 5 and 12): the
     campaign's vehicles and every bundled one, on the one speed grid of every sensitivity
     number (:data:`~porpoise.postproc.analysis.SENSITIVITY_SPEEDS_M_S`), not the campaign's
     speeds."""
-    table = bundled_table(tuple(an.vehicles.values()), _road_spectrum(config))
+    if config.postproc.bundled:
+        table = bundled_table(tuple(an.vehicles.values()), _road_spectrum(config), map_fn=map_fn)
+    else:
+        table = sensitivity_table(
+            tuple(an.vehicles.values()), _road_spectrum(config), SENSITIVITY_SPEEDS_M_S,
+            map_fn=map_fn,
+        )  # fmt: skip
     csvs = tuple(write_sensitivity_table(table, fig_dir))
     sections = [
         Section(
-            "Sensitivity: the paper's question for every bundled vehicle (linear model)",
+            "Sensitivity: the paper's question for "
+            + ("every bundled vehicle" if config.postproc.bundled else "the campaign's vehicles")
+            + " (linear model)",
             (
                 _sensitivity_table_block(table, "peak_psd"),
                 *(Paragraph(t) for t in sensitivity_verdict(table)),
@@ -309,7 +324,8 @@ def _linear_study(an: CampaignAnalysis, config: CampaignConfig, out_dir: Path) -
     vehicles = list(an.vehicles.values())
     names = {v.name for v in vehicles}
     # Figs. 4-5 compare the bundled versions 1-5 with the base vehicle.
-    vehicles += [load_vehicle(n) for n in bundled_vehicle_names() if n not in names]
+    if config.postproc.bundled:
+        vehicles += [load_vehicle(n) for n in bundled_vehicle_names() if n not in names]
     result = run_linear_study(vehicles, out_dir, road=spectrum)
     pngs = {p.name: p for p in result.files if p.suffix == ".png"}
     road = f"G_d(Ω0) = {format_number(spectrum.gd_omega0_m3, 'sci')} m³, w = {spectrum.waviness:g}"
@@ -332,19 +348,18 @@ def _linear_study(an: CampaignAnalysis, config: CampaignConfig, out_dir: Path) -
                 3,
             )
         )
-    figs += [
-        FigureBlock(
+    comparisons = (
+        (
             "Versions 1-2 against base (coupling coefficient s, Tab. 2): pitch PSD at each "
             "one's resonance against speed, and against frequency at one speed.",
-            pngs["comparison_fig4.png"],
+            "comparison_fig4.png",
             4,
         ),
-        FigureBlock(
-            "Versions 3-5 against base (mass, pitch inertia, tyre damping, Tab. 3), as Fig. 4.",
-            pngs["comparison_fig5.png"],
-            5,
-        ),
-    ]
+        ("Versions 3-5 against base (mass, pitch inertia, tyre damping, Tab. 3), as Fig. 4.",
+         "comparison_fig5.png", 5),
+    )  # fmt: skip
+    # Without the bundled versions (postproc.bundled = false) only what the campaign holds.
+    figs += [FigureBlock(text, pngs[png], n) for text, png, n in comparisons if png in pngs]
     return figs
 
 
@@ -394,7 +409,11 @@ def _paper_figures(an: CampaignAnalysis, config: CampaignConfig, out_dir: Path) 
 
 
 def report_campaign(
-    store: ResultsStore, config: CampaignConfig, *, timings: dict | None = None
+    store: ResultsStore,
+    config: CampaignConfig,
+    *,
+    timings: dict | None = None,
+    workers: int = 1,
 ) -> CampaignOutputs:
     """Analyse the stored campaign, write derived results, summary.csv, figures, report.html.
 
@@ -405,7 +424,16 @@ def report_campaign(
     config : CampaignConfig
     timings : dict, optional
         Run figures shown in the report.
+    workers : int
+        Processes that render the figures and run the per-vehicle sensitivity
+        (:mod:`porpoise.postproc.studies.parallel`); 1 = all in this process. The outputs do
+        not depend on it.
     """
+    with post_pool(workers) as pool:
+        return _report(store, config, timings, pool)
+
+
+def _report(store, config, timings, pool) -> CampaignOutputs:
     attrs = config.to_attrs()
     # With an ablation the main figures show its first step (the rig with lift-off).
     first_step = next(iter(config.step_cases().values()))
@@ -419,11 +447,12 @@ def report_campaign(
     if config.ablation or config.models:
         ablation, verdict_extra = ablation_section(store, config, fig_dir)
         sections.append(ablation)
-    sections += _sensitivity(an, config, fig_dir)
+    sections += _sensitivity(an, config, fig_dir, pool.map)
     # The expanded cases and the stored rides of the campaign's onset searches.
     keep = campaign_keys(config, store)
     store.consolidate(attrs, keep_keys=keep, extra=lambda f: write_derived(f, an))
     summary = _write_summary_csv(store.out_dir / "summary.csv", an)
+    pool.wait()  # the page embeds the PNGs
     report = write_report(
         an,
         config,

@@ -217,14 +217,17 @@ def format_simulation(sims) -> str:
     return "\n".join(lines)
 
 
-def bundled_table(extras=(), road: RoadSpectrum | None = None, speed_m_s=None) -> SensitivityTable:
+def bundled_table(
+    extras=(), road: RoadSpectrum | None = None, speed_m_s=None, map_fn=map
+) -> SensitivityTable:
     """The sensitivity table of ``extras`` (vehicles not bundled, first) and every bundled
-    vehicle (base, v1 ... v5), on ``speed_m_s`` (default :data:`SENSITIVITY_SPEEDS_M_S`)."""
+    vehicle (base, v1 ... v5), on ``speed_m_s`` (default :data:`SENSITIVITY_SPEEDS_M_S`);
+    ``map_fn`` runs the vehicles (e.g. a pool's map)."""
     vehicles = [load_vehicle(n) for n in bundled_vehicle_names()]
     vehicles = [v for v in extras if v not in vehicles] + vehicles
     road = RoadSpectrum.paper() if road is None else road
     speeds = SENSITIVITY_SPEEDS_M_S if speed_m_s is None else speed_m_s
-    return sensitivity_table(vehicles, road, speeds)
+    return sensitivity_table(vehicles, road, speeds, map_fn=map_fn)
 
 
 def write_sensitivity_table(table: SensitivityTable, out_dir) -> list[Path]:

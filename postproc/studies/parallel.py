@@ -1,0 +1,76 @@
+"""Post-processing on several cores: figures rendered and independent analyses run by worker
+processes while the report goes on.
+
+:func:`post_pool` gives a :class:`PostPool` of ``workers`` processes (forked from the caller,
+so they start with everything imported). Inside it every
+:func:`~porpoise.postproc.figures.save_figure` hands its PNG to the pool
+(:func:`~porpoise.postproc.figures.rendering_with`: the PNG is most of a figure's cost), and
+:meth:`PostPool.map` runs independent pieces of analysis (one per vehicle, say) in order.
+Leaving the block waits for every PNG: an error in a worker (or a worker that died) is raised
+there, naming the file. With ``workers = 1`` everything runs in the caller, as before.
+
+The numbers do not depend on the number of workers: the same functions run on the same
+inputs; only where they run changes (tests compare the report's CSV files of 1 and 2
+workers).
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
+
+from porpoise.postproc.figures import render_png, rendering_with
+
+__all__ = ["PostPool", "post_pool"]
+
+
+class PostPool:
+    """Where post-processing runs: the caller (``executor`` None) or worker processes."""
+
+    def __init__(self, executor: ProcessPoolExecutor | None):
+        self.executor = executor
+        self.pending: list = []
+
+    @property
+    def workers(self) -> int:
+        return 1 if self.executor is None else self.executor._max_workers
+
+    def map(self, fn, items) -> list:
+        """``[fn(x) for x in items]``, on the workers (``fn`` a module-level function)."""
+        items = list(items)
+        if self.executor is None or len(items) < 2:
+            return [fn(x) for x in items]
+        return list(self.executor.map(fn, items))
+
+    def _render(self, figure_bytes: bytes, png: str, dpi: float) -> None:
+        self.pending.append((png, self.executor.submit(render_png, figure_bytes, png, dpi)))
+
+    def wait(self) -> None:
+        """Every PNG handed over so far is written (or the first failure is raised)."""
+        pending, self.pending = self.pending, []
+        for png, future in pending:
+            try:
+                future.result()
+            except Exception as exc:
+                raise RuntimeError(f"rendering {png} failed in a worker: {exc}") from exc
+
+
+def _context():
+    methods = multiprocessing.get_all_start_methods()
+    return multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+
+
+@contextmanager
+def post_pool(workers: int = 1):
+    """A :class:`PostPool` of ``workers`` processes for the block (1: the caller itself)."""
+    if workers <= 1:
+        yield PostPool(None)
+        return
+    with ProcessPoolExecutor(workers, mp_context=_context()) as executor:
+        pool = PostPool(executor)
+        with rendering_with(pool._render):
+            try:
+                yield pool
+            finally:
+                pool.wait()
