@@ -64,6 +64,8 @@ CHUNK_STEPS = 20_000
 # Most values (state and sensors of every ride) held per chunk: 1e7 doubles, 80 MB.
 _CHUNK_VALUES = 10_000_000
 _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
+# The columns of the small state check_chunk gets: time, bounce, pitch (qadr 0, 1 after 1).
+_CHECK_QADR = [0, 1]
 # Chunk length [s] of rides with a stopping rule: how late after converging a ride can end.
 _STOP_CHUNK_S = 1.0
 
@@ -498,11 +500,22 @@ def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResul
                 first.setdefault(i, row_k * size + j)
         going = [i for i in rides if not stopped[i]]
         rows = np.array([first[i] for i in going])
-        ride_state = _gather(state, state_map.index, rows)
-        ride_sensors = _gather(sensordata, sensor_cols, rows)
-        check_chunk([configs[i] for i in going], datas, ride_state, ride_sensors, i0, n, dt, qadr)
+        # Only what is used leaves the batch arrays: the time, bounce and pitch of every
+        # step (divergence checks), the tyre forces of every step (lift-off), all sensors at
+        # the output samples, the state where a ride ends. Everything is gathered only if
+        # something is not finite (check_chunk then names the ride and the step).
         pick = np.arange((-i0) % dec, n, dec)
-        recorded[going, k_out : k_out + pick.size] = ride_sensors[:, pick]
+        checks_cols = state_map.index[:, [0, 1 + qadr[0], 1 + qadr[1]]]
+        if np.isfinite(state).all() and np.isfinite(sensordata).all():
+            small = _gather(state, checks_cols, rows)
+            check_chunk([configs[i] for i in going], datas, small, small[:, :, :0], i0, n, dt,
+                        _CHECK_QADR)  # fmt: skip
+        else:
+            full_state = _gather(state, state_map.index, rows)
+            full_sensors = _gather(sensordata, sensor_cols, rows)
+            check_chunk([configs[i] for i in going], datas, full_state, full_sensors, i0, n, dt,
+                        qadr)  # fmt: skip
+        recorded[going, k_out : k_out + pick.size] = _gather(sensordata[:, pick], sensor_cols, rows)
         k_out += pick.size
         # Stopping rules: every check time now recorded, in order.
         stop_rows = {}
@@ -515,14 +528,17 @@ def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResul
                     stop_rows[g] = sample * dec - i0  # steps of this chunk it keeps
                     ends[i] = sample
                     checks[i] = []
+        forces = _gather(sensordata, sensor_cols[:, tyre_cols], rows)
         whole = [g for g in range(len(going)) if g not in stop_rows]
-        counter.add(i0, ride_sensors[whole][:, :, tyre_cols], [going[g] for g in whole])
+        counter.add(i0, forces[whole], [going[g] for g in whole])
+        last = _gather(state[:, -1:], state_map.index, rows)[:, 0]
         for g, keep in stop_rows.items():
-            counter.add(i0, ride_sensors[g : g + 1, :keep][:, :, tyre_cols], [going[g]])
-            final[going[g]] = ride_state[g, keep - 1]
+            counter.add(i0, forces[g : g + 1, :keep], [going[g]])
+            at = _gather(state[:, keep - 1 : keep], state_map.index, rows[g : g + 1])
+            final[going[g]] = at[0, 0]
             stopped[going[g]] = True
         for g in whole:
-            final[going[g]] = ride_state[g, -1]
+            final[going[g]] = last[g]
         state0[live] = state[:, -1, :]
         live = [k for k in live if not all(stopped[i] for i in packs[k])]
         if not live:

@@ -11,7 +11,8 @@ Figures and their data (:mod:`~postproc.figures._files`)
 ========================================================
 - :class:`DataFigure`, :class:`Table`; :func:`save_figure`, :func:`write_table`;
   :func:`panel_grid` (panels in rows of four); :func:`wheelbase_lines` (f = nV/(a+b) on a
-  map, named zeros or filter).
+  map, named zeros or filter); :func:`rendering_with` (PNG rendering handed to a pool of
+  workers) and :func:`render_png` (one pickled figure rendered to its PNG in a worker).
 
 The linear study, Figs. 2-5 (:mod:`~postproc.figures.linear`)
 =============================================================
