@@ -289,7 +289,7 @@ def _run(parser, args, config, store, workers, client, n_cases) -> int:
         )
         return 1
     try:
-        outputs = report_campaign(store, config, timings=timings)
+        outputs = report_campaign(store, config, timings=timings, workers=workers)
     except _Stopped:
         return _fail(parser, _stopped(store, "SIGTERM"), 143)
     except OSError as exc:

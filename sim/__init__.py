@@ -1,7 +1,8 @@
 """What happens: time-domain rides of the MuJoCo vehicle and batch campaigns.
 
 - :class:`RideConfig` -> :func:`run_ride` / :func:`run_rides` (one engine for every
-  :class:`~porpoise.models.Mode`, batched native rollouts) -> :class:`RideResult` (series at
+  :class:`~porpoise.models.Mode`, batched native rollouts of many vehicles per model,
+  :data:`VEHICLES_PER_MODEL`) -> :class:`RideResult` (series at
   the output rate, :data:`DATASET_UNITS`) with :class:`LiftOffStats` (step rate);
   :class:`RideDivergedError` for runs that diverge (its :class:`DivergenceCause`);
   :func:`step_check` (-> :class:`StepCheck`) and :func:`setting_warnings` judge the time step
@@ -69,6 +70,7 @@ from .ride import (
     COMMON_DATASETS,
     DATASET_UNITS,
     DEFAULT_OUTPUT_RATE_HZ,
+    VEHICLES_PER_MODEL,
     RideConfig,
     RideResult,
     run_ride,
@@ -107,6 +109,7 @@ __all__ = [
     "step_check",
     "RideFile",
     "RideResult",
+    "VEHICLES_PER_MODEL",
     "SchedulerError",
     "SchedulerLostError",
     "RunStopped",

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 from porpoise.models import Integrator, Mode
 from porpoise.roads import ride_length_m
 
-from .campaign import ABLATION_STEPS, CampaignConfig, _settle_s
+from .campaign import CampaignConfig, _settle_s
 
 __all__ = ["LIMITS", "Budget", "BudgetError", "count_cases", "estimate_budget"]
 
@@ -65,7 +65,9 @@ _STORED_BYTES_PER_SAMPLE = 2 * 15 * 8.0
 # 2.3 us, implicitfast 3.9 us; the drive mode about twice the rig. Plus model compilation and
 # the store's write per case, and 0.11 us per random road sample (20 ms for 180 000).
 _STEP_S = {Integrator.RK4: 9e-6, Integrator.EULER: 3e-6, Integrator.IMPLICITFAST: 5e-6}
-_DRIVE_FACTOR = 2.0
+# Cost of a step of the drive and the full (Fiala) mode against the rig's; the Fiala mode
+# measured 2.2x (docs/fiala_mode.md), rounded up. Its rides also search the disc contact.
+_MODE_FACTOR = {Mode.RIG: 1.0, Mode.DRIVE: 2.0, Mode.FIALA: 3.0}
 _CASE_OVERHEAD_S = 0.1
 _ROAD_SAMPLE_S = 2e-7
 
@@ -201,7 +203,7 @@ def _onset_rides(config: CampaignConfig) -> int:
 
 
 def _groups(config: CampaignConfig) -> list[_Group]:
-    steps = [(ABLATION_STEPS[s][0], s) for s in config.ablation] or [(config.mode, "")]
+    steps = [(s.mode, s.name) for s in config.steps()]  # ablation ladder, models or mode
     out = []
     for vehicle in config.vehicles:
         for v in config.speeds_m_s:
@@ -275,8 +277,8 @@ def estimate_budget(config: CampaignConfig, parallel: int = 1, local: bool = Tru
         mem = _FIXED_BYTES + _BYTES_PER_OUTPUT_SAMPLE * samples
         mem += _BYTES_PER_ROAD_SAMPLE * g.road_samples
         wall = _CASE_OVERHEAD_S + _ROAD_SAMPLE_S * g.road_samples
-        wall += g.duration_s / dt * step_s * (_DRIVE_FACTOR if g.mode is Mode.DRIVE else 1.0)
-        if g.mode is Mode.DRIVE:
+        wall += g.duration_s / dt * step_s * _MODE_FACTOR[g.mode]
+        if g.mode is not Mode.RIG:
             mem += _BYTES_PER_CONTACT_POINT * g.speed_m_s * g.duration_s / _CONTACT_SPACING_M
         for name, value in (
             ("case_simulated_s", g.duration_s),

@@ -9,12 +9,19 @@ A campaign file (``campaigns/paper.toml`` is the embedded default)::
     output_rate_hz = 100.0              # rate of the stored time series
     timestep_s = 0.001                  # MuJoCo step
     integrator = "RK4"                  # or "Euler", "implicitfast" (porpoise.models.Integrator)
-    mode = "rig"                        # optional: or "drive" (docs/drive_mode.md)
+    mode = "rig"                        # optional: or "drive" (docs/drive_mode.md), or
+                                        #   "fiala" (docs/fiala_mode.md)
+    # models = ["rig", "fiala"]         # or several, instead of mode: the same roads on each
 
-    [drive]                             # optional, only with mode = "drive"; all default false
-    wheel_radius = false                # rigid-disc contact (geometric filtering)
-    horizontal_forces = false           # exact geometry: force along the road normal
-    drive_at_ground = false             # speed servo at the road, not at the CG
+    [drive]                             # optional, with a travelling mode among them
+    wheel_radius = false                # drive: rigid-disc contact (geometric filtering)
+    horizontal_forces = false           # drive: exact geometry, force along the road normal
+    drive_at_ground = false             # drive: speed servo at the road, not at the CG
+    driven_axles = "cg"                 # fiala: "front", "rear", "both" (torque at the
+                                        #   wheels), "cg" (servo) or "none" (coasting)
+    touch_only = true                   # fiala: the Fiala normal force (false: the rig's law)
+    drawbar_pull_n = 0.0                # fiala: a drawbar pull [N] ...
+    drawbar_height_m = 0.5              #   ... at this height above the road [m]
 
     [harmonic]                          # optional: harmonic roads
     amplitude_m = 0.015
@@ -27,6 +34,10 @@ A campaign file (``campaigns/paper.toml`` is the embedded default)::
                                         #   case starting from the previous one's final state
     singles = true                      # independent rides per frequency as well (default:
                                         #   true without sweep, false with); or a list of Hz
+    stop = "steady"                     # an independent ride ends once its steady response
+                                        #   is measured (sim.steady_stop), at most at
+                                        #   settle_s + steady_s; or "duration": always there
+    stop_rtol = 1e-4                    # consecutive windows' fundamentals agreeing to this
 
     [random]                            # optional: random roads
     gd_omega0_m3 = 1.55e-4              # or gd_n0_m3 = ..., or iso_class = "D"
@@ -36,12 +47,21 @@ A campaign file (``campaigns/paper.toml`` is the embedded default)::
     min_wavelength_m = 0.0              # optional band limits; 0 = automatic per speed:
     max_wavelength_m = 0.0              #   V / (0.4 output_rate_hz) .. V / 0.3 Hz
     amplitudes = "gaussian"             # or "random_phase" (see roads.random_road)
+    same_profile = false                # true: one spatial profile per seed at every speed
+                                        #   (common random numbers), band fixed in space:
+                                        #   V_max / (0.4 output_rate_hz) .. V_max / 0.3 Hz
+    profile = ""                        # or a measured road: a CSV of distance, height [m]
+                                        #   (roads.MeasuredRoad), relative to this file;
+                                        #   the spectrum keys then give the ensemble value
 
     [postproc]                          # optional
     band_lo_hz = 0.5
     band_hi_hz = 20.0
     confidence = 0.90
     welch_segment_s = 20.0
+    bundled = true                      # also the bundled vehicles: Figs. 4-5 (versions 1-5
+                                        #   against base) and their sensitivity; false: the
+                                        #   campaign's vehicles only (faster)
 
 Every key is checked before any case runs: an unknown key, a wrong type, an impossible value
 or an unknown vehicle fails at once with a message naming the file, the key and the value.
@@ -50,20 +70,23 @@ or an unknown vehicle fails at once with a message naming the file, the key and 
 from __future__ import annotations
 
 import enum
+import functools
 import hashlib
 import json
 import math
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property, partial
 from pathlib import Path
 
 from porpoise.models import (
+    DrivenAxles,
     DriveOptions,
     Integrator,
     Mode,
     Vehicle,
     VehicleFileError,
+    ideal_wheels,
     load_vehicle,
     slowest_time_constant_s,
 )
@@ -225,6 +248,10 @@ class HarmonicSpec:
     descending (down) order, each starting from the previous ride's final state on a
     phase-continuous road (:func:`porpoise.roads.sweep_continuation`). ``singles`` are the
     frequencies [Hz] (or, with wavelengths, all of them) also run as independent rides.
+    ``stop = "steady"`` ends an independent ride once consecutive windows after its settle
+    time agree to ``stop_rtol`` (:class:`porpoise.sim.steady_stop.SteadyStop`), at most at
+    settle + steady_s; sweep cases always run their duration (the next starts from their
+    final state).
     """
 
     amplitude_m: float = 0.015
@@ -236,6 +263,8 @@ class HarmonicSpec:
     ramp_s: float = 20.0
     sweep: Sweep = Sweep.NONE
     singles: tuple[float, ...] | None = None
+    stop: str = "steady"
+    stop_rtol: float = 1e-4
 
     def __post_init__(self) -> None:
         if bool(self.frequencies_hz) == bool(self.wavelengths_m):
@@ -252,7 +281,21 @@ class HarmonicSpec:
 
 @dataclass(frozen=True)
 class RandomSpec:
-    """Random-road cases: one per (vehicle, speed, seed)."""
+    """Random-road cases: one per (vehicle, speed, seed), or per (vehicle, speed) on a
+    measured profile.
+
+    By default each speed drives its own road: a realisation of ``spectrum`` whose
+    wavelength band V / (0.4 output_rate_hz) .. V / 0.3 Hz is what that speed turns into
+    0.3 Hz .. 0.4 output rate, so two speeds see unrelated profiles (at 6 and 12 m/s the
+    band is 0.15-20 m and 0.3-40 m). ``same_profile`` drives one spatial profile per seed at
+    every speed (common random numbers: speeds differ by the speed alone): its band is fixed
+    in space, ``min_wavelength_m`` or V_max / (0.4 output_rate_hz) (no content the stored
+    series could alias at the top speed) to ``max_wavelength_m`` or V_max / 0.3 Hz, and its
+    length that of the fastest ride. A slower speed V then has road content only up to
+    0.4 output_rate_hz V / V_max: bands above hold none (the report says so; 1000 Hz output
+    covers 0.5-20 Hz at 1-12 m/s). ``profile`` (absolute path) drives a measured road,
+    the same at every speed; ``spectrum`` is then only the reference of the ensemble value.
+    """
 
     spectrum: RoadSpectrum = field(default_factory=RoadSpectrum.paper)
     duration_s: float = 150.0
@@ -260,6 +303,8 @@ class RandomSpec:
     min_wavelength_m: float = 0.0
     max_wavelength_m: float = 0.0
     amplitudes: str = "gaussian"
+    same_profile: bool = False
+    profile: str = ""
 
 
 @dataclass(frozen=True)
@@ -270,6 +315,7 @@ class PostprocSpec:
     band_hi_hz: float = 20.0
     confidence: float = 0.90
     welch_segment_s: float = 20.0
+    bundled: bool = True
 
     def __post_init__(self) -> None:
         if not 0.0 < self.band_lo_hz < self.band_hi_hz:
@@ -301,6 +347,10 @@ class Case:
         Transient to discard before the sine fit [s] (harmonic cases).
     spectrum : RoadSpectrum or None, seed : int
         Random road; ``min_wavelength_m``/``max_wavelength_m`` its band limits (0 = default).
+    profile_length_m : float
+        Length of the one profile every speed drives (``same_profile``; 0 = per speed).
+    profile_path, profile_sha256 : str
+        A measured road instead (``profile``): its CSV and the SHA-256 of its bytes.
     integrator : Integrator
     mode : Mode
     drive : DriveOptions
@@ -309,6 +359,9 @@ class Case:
         How the ride (or, in a sweep, its chain) enters the road; ramp duration [s].
     branch : Branch
         ``SINGLE`` (an independent ride) or the sweep this case continues.
+    stop_rtol : float
+        > 0: the ride ends once its steady response is measured to this tolerance
+        (:meth:`stop_rule`), at most at duration_s; 0: it runs its duration.
     previous : Case or None
         In a sweep, the case whose final state and road this one continues (None for an
         independent ride and for the first case of a chain).
@@ -329,13 +382,25 @@ class Case:
     min_wavelength_m: float = 0.0
     max_wavelength_m: float = 0.0
     amplitudes: str = "gaussian"
+    profile_length_m: float = 0.0
+    profile_path: str = ""
+    profile_sha256: str = ""
     mode: Mode = Mode.RIG
     drive: DriveOptions = field(default_factory=DriveOptions)
     step: str = ""
     start: Start = Start.ABRUPT
     ramp_s: float = 0.0
     branch: Branch = Branch.SINGLE
+    stop_rtol: float = 0.0
     previous: Case | None = field(default=None, repr=False)
+
+    def stop_rule(self):
+        """The :class:`~porpoise.sim.steady_stop.SteadyStop` of the case, or None."""
+        if self.stop_rtol <= 0.0:
+            return None
+        from .steady_stop import SteadyStop
+
+        return SteadyStop(self.input_frequency_hz, self.settle_s, self.stop_rtol)
 
     @property
     def input_frequency_hz(self) -> float:
@@ -366,6 +431,8 @@ class Case:
                 out["ramp_s"] = self.ramp_s
             if self.previous is not None:
                 out["previous"] = self.previous.key
+            if self.stop_rtol > 0.0:  # only where used: fixed-length keys stay as they were
+                out["stop_rtol"] = self.stop_rtol
         else:
             out |= {
                 "gd_n0_m3": self.spectrum.gd_n0_m3,
@@ -375,6 +442,11 @@ class Case:
                 "max_wavelength_m": self.max_wavelength_m,
                 "amplitudes": self.amplitudes,
             }
+            # Only where used, so the keys of other campaigns' cases stay as they were.
+            if self.profile_length_m:
+                out["profile_length_m"] = self.profile_length_m
+            if self.profile_sha256:
+                out["profile_sha256"] = self.profile_sha256
         if self.mode is not Mode.RIG:
             out |= {"mode": self.mode.value, "drive": self.drive.to_attrs()}
         if self.step:
@@ -399,6 +471,8 @@ class Case:
         if self.kind is CaseKind.HARMONIC:
             how = self.start.value if self.branch is Branch.SINGLE else f"sweep {self.branch.value}"
             return f"{v} harmonic f={self.input_frequency_hz:.4g} Hz A={self.amplitude_m:g} m {how}"
+        if self.profile_path:
+            return f"{v} measured {Path(self.profile_path).name}"
         return f"{v} random seed={self.seed}"
 
     def road(self):
@@ -421,12 +495,17 @@ class Case:
             return started_road(road, self.start, self.ramp_s, self.speed_m_s)
         from porpoise.roads import RandomRoad, ride_length_m
 
+        if self.profile_path:
+            return _measured_road(self.profile_path)
         lam_min = self.min_wavelength_m or self.speed_m_s / (0.4 * self.output_rate_hz)
         # At least 5 samples per shortest wavelength (the road model's interpolation).
         spacing = 0.01
         while spacing > lam_min / 5.0:
             spacing /= 2.0
-        length = ride_length_m(self.speed_m_s, self.duration_s, self.start_distance_m, spacing)
+        if self.profile_length_m:
+            length = math.ceil(self.profile_length_m / spacing) * spacing
+        else:
+            length = ride_length_m(self.speed_m_s, self.duration_s, self.start_distance_m, spacing)
         lam_max = self.max_wavelength_m or min(self.speed_m_s / 0.3, length)
         return RandomRoad(
             spectrum=self.spectrum,
@@ -448,30 +527,66 @@ class Case:
         return self.vehicle.wheelbase_m if self.kind is CaseKind.RANDOM else 0.0
 
 
-#: The assumption ladder of the ablation (issue 5), each step relaxing one more of the
-#: paper's simplifications. Values: (mode, DriveOptions, keep the file's unsprung masses).
-#: ``drive_at_ground`` is not a step: a stiff servo at the road pins the ground point and in
-#: effect adds m h^2 to the pitch inertia (docs/drive_mode.md), which no real drive does.
-ABLATION_STEPS = {
-    "rig": (Mode.RIG, DriveOptions(), False),
-    "unsprung_mass": (Mode.RIG, DriveOptions(), True),
-    "wheel_radius": (Mode.DRIVE, DriveOptions(wheel_radius=True), True),
-    "horizontal_forces": (
-        Mode.DRIVE,
-        DriveOptions(wheel_radius=True, horizontal_forces=True),
-        True,
-    ),
-}
+@functools.lru_cache(maxsize=4)
+def _measured_road(path: str):
+    """The measured road of a campaign, read once per process (reading is pure Python)."""
+    from porpoise.roads import MeasuredRoad
+
+    return MeasuredRoad(path)
 
 
 def _without_unsprung(vehicle: Vehicle) -> Vehicle:
-    from dataclasses import replace
-
     return replace(
         vehicle,
         front=replace(vehicle.front, unsprung_mass_kg=0.0),
         rear=replace(vehicle.rear, unsprung_mass_kg=0.0),
     )
+
+
+def _same(vehicle: Vehicle) -> Vehicle:
+    return vehicle
+
+
+@dataclass(frozen=True)
+class Step:
+    """One model a campaign runs its roads on: a step of the ablation ladder, or one of the
+    campaign's ``models``.
+
+    Attributes
+    ----------
+    name : str
+        The step's name (in case keys and labels; "" for a campaign of one model).
+    mode : Mode
+    drive : DriveOptions
+    vehicle : callable(Vehicle) -> Vehicle
+        What the step changes in the file's vehicle (e.g. without the unsprung masses).
+    """
+
+    name: str
+    mode: Mode
+    drive: DriveOptions
+    vehicle: object = _same
+
+
+#: The assumption ladder of the ablation, each step relaxing one more of the paper's
+#: simplifications: (mode, DriveOptions, vehicle transform); the Fiala steps take their
+#: driven axles and drawbar from the [ablation] table. ``drive_at_ground`` is not a step: a
+#: stiff servo at the road pins the ground point and in effect adds m h^2 to the pitch
+#: inertia (docs/drive_mode.md), which no real drive does.
+ABLATION_STEPS = {
+    "rig": (Mode.RIG, DriveOptions(), _without_unsprung),
+    "unsprung_mass": (Mode.RIG, DriveOptions(), _same),
+    "wheel_radius": (Mode.DRIVE, DriveOptions(wheel_radius=True), _same),
+    "horizontal_forces": (
+        Mode.DRIVE,
+        DriveOptions(wheel_radius=True, horizontal_forces=True),
+        _same,
+    ),
+    "touch_only": (Mode.FIALA, DriveOptions(), ideal_wheels),
+    "rolling_wheels": (Mode.FIALA, DriveOptions(), _same),
+    "drive_torque": (Mode.FIALA, None, _same),  # [ablation] driven_axles
+    "drawbar_pull": (Mode.FIALA, None, _same),  # and drawbar_pull_n, drawbar_height_m
+}
 
 
 def _onset_case(amplitude_m, *, vehicle, speed_m_s, freq_hz, start, settle_s, steady_s, common):
@@ -517,6 +632,8 @@ class CampaignConfig:
     random: RandomSpec | None = None
     postproc: PostprocSpec = field(default_factory=PostprocSpec)
     ablation: tuple[str, ...] = ()
+    ablation_drive: DriveOptions = field(default_factory=DriveOptions)
+    models: tuple[Mode, ...] = ()
     onset: OnsetSpec | None = None
     source: str = "<in memory>"
 
@@ -525,15 +642,41 @@ class CampaignConfig:
 
         check_campaign(self)
 
+    def steps(self) -> list[Step]:
+        """The models the campaign runs its roads on, in order: the ablation ladder, the
+        ``models`` list, or the one ``mode``."""
+        if self.ablation:
+            out = []
+            for name in self.ablation:
+                mode, drive, vehicle = ABLATION_STEPS[name]
+                if drive is None:  # the torque steps: the [ablation] table's drive
+                    drive = self.ablation_drive
+                    if name == "drive_torque":
+                        drive = replace(drive, drawbar_pull_n=0.0)
+                out.append(Step(name, mode, drive, vehicle))
+            return out
+        if len(self.models) > 1:
+            return [Step(m.value, m, self.model_drive(m)) for m in self.models]
+        return [Step("", self.mode, self.drive)]
+
+    def model_drive(self, mode: Mode) -> DriveOptions:
+        """The [drive] table's switches that act in ``mode`` (the rest at their defaults)."""
+        d, default = self.drive, DriveOptions()
+        if mode is Mode.RIG:
+            return default
+        if mode is Mode.DRIVE:
+            return replace(
+                default,
+                wheel_radius=d.wheel_radius,
+                horizontal_forces=d.horizontal_forces,
+                drive_at_ground=d.drive_at_ground,
+                spacing_m=d.spacing_m,
+            )
+        return replace(d, wheel_radius=False, horizontal_forces=False, drive_at_ground=False)
+
     def cases(self) -> list[Case]:
-        """All cases, harmonic first, in a stable order (per ablation step, if any)."""
-        if not self.ablation:
-            return self._cases(self.mode, self.drive, "", keep_unsprung=True)
-        out: list[Case] = []
-        for step in self.ablation:
-            mode, drive, keep = ABLATION_STEPS[step]
-            out += self._cases(mode, drive, step, keep_unsprung=keep)
-        return out
+        """All cases, harmonic first, in a stable order (per step, if several)."""
+        return [c for cases in self.step_cases().values() for c in cases]
 
     def onset_searches(self) -> list[OnsetSearch]:
         """The lift-off onset searches of the ``[onset]`` table (none without it), one per
@@ -570,35 +713,29 @@ class CampaignConfig:
         return out
 
     def step_cases(self) -> dict[str, list[Case]]:
-        """The cases of each ablation step, in ladder order ({"": all} without ablation)."""
-        if not self.ablation:
-            return {"": self.cases()}
-        return {
-            step: self._cases(
-                *ABLATION_STEPS[step][:2], step, keep_unsprung=ABLATION_STEPS[step][2]
-            )
-            for step in self.ablation
-        }
+        """The cases of each step, in order ({"": all} for a campaign of one model)."""
+        return {step.name: self._cases(step) for step in self.steps()}
 
-    def _cases(self, mode: Mode, drive: DriveOptions, step: str, keep_unsprung: bool):
+    def _cases(self, step: Step):
         out: list[Case] = []
         common = {
             "output_rate_hz": self.output_rate_hz,
             "timestep_s": self.timestep_s,
             "integrator": self.integrator,
-            "mode": mode,
-            "drive": drive,
-            "step": step,
+            "mode": step.mode,
+            "drive": step.drive,
+            "step": step.name,
         }
         for vehicle in self.vehicles:
-            vehicle = vehicle if keep_unsprung else _without_unsprung(vehicle)
+            vehicle = step.vehicle(vehicle)
             if self.harmonic is not None:
                 for v in self.speeds_m_s:
                     out += self._harmonic_cases(vehicle, v, common)
             r = self.random
             if r is not None:
+                road = self._random_road_fields()
                 for v in self.speeds_m_s:
-                    for seed in r.seeds:
+                    for seed in (0,) if r.profile else r.seeds:
                         out.append(
                             Case(
                                 CaseKind.RANDOM,
@@ -607,13 +744,29 @@ class CampaignConfig:
                                 r.duration_s,
                                 spectrum=r.spectrum,
                                 seed=seed,
-                                min_wavelength_m=r.min_wavelength_m,
-                                max_wavelength_m=r.max_wavelength_m,
                                 amplitudes=r.amplitudes,
+                                **road,
                                 **common,
                             )
                         )
         return out
+
+    def _random_road_fields(self) -> dict:
+        """The Case fields of the random roads: band limits as given (0 = per speed), or
+        fixed in space for ``same_profile``, or the measured ``profile``."""
+        r = self.random
+        if r.profile:
+            return {"profile_path": r.profile, "profile_sha256": _measured_road(r.profile).sha256}
+        if not r.same_profile:
+            return {"min_wavelength_m": r.min_wavelength_m, "max_wavelength_m": r.max_wavelength_m}
+        v_max = max(self.speeds_m_s)
+        lam_min = r.min_wavelength_m or v_max / (0.4 * self.output_rate_hz)
+        length = max(v.wheelbase_m for v in self.vehicles) + v_max * r.duration_s + 1.0
+        return {
+            "min_wavelength_m": lam_min,
+            "max_wavelength_m": r.max_wavelength_m or min(v_max / 0.3, length),
+            "profile_length_m": length,
+        }
 
     def _harmonic_cases(self, vehicle: Vehicle, speed_m_s: float, common: dict) -> list[Case]:
         """At one speed: the independent rides, then the up and down sweep chains."""
@@ -630,6 +783,7 @@ class CampaignConfig:
             return settle, {"start": start}
 
         out = []
+        stop_rtol = h.stop_rtol if h.stop == "steady" else 0.0
         for start in h.starts:
             first_settle, kw = how(start)
             for lam, x in zip(lambdas, h.wavelengths_m or h.frequencies_hz, strict=True):
@@ -642,6 +796,7 @@ class CampaignConfig:
                             first_settle + h.steady_s,
                             wavelength_m=lam,
                             settle_s=first_settle,
+                            stop_rtol=stop_rtol,
                             **common,
                             **kw,
                         )
@@ -679,6 +834,7 @@ class CampaignConfig:
             "timestep_s": self.timestep_s,
             "integrator": self.integrator.name,
             "mode": self.mode.value,
+            "models": [m.value for m in self.models],
             "drive": self.drive.to_attrs(),
             "ablation": list(self.ablation),
             "onset": None
@@ -698,12 +854,14 @@ class CampaignConfig:
                 "band_hi_hz": self.postproc.band_hi_hz,
                 "confidence": self.postproc.confidence,
                 "welch_segment_s": self.postproc.welch_segment_s,
+                "bundled": self.postproc.bundled,
             },
         }
 
 
 _TOP = {
     "onset",
+    "models",
     "ablation",
     "integrator",
     "mode",
@@ -728,6 +886,8 @@ _HARM = {
     "ramp_s",
     "sweep",
     "singles",
+    "stop",
+    "stop_rtol",
 }
 _RAND = {
     "gd_omega0_m3",
@@ -739,32 +899,76 @@ _RAND = {
     "min_wavelength_m",
     "max_wavelength_m",
     "amplitudes",
+    "same_profile",
+    "profile",
 }
-_POST = {"band_lo_hz", "band_hi_hz", "confidence", "welch_segment_s"}
-_DRIVE = ("wheel_radius", "horizontal_forces", "drive_at_ground")
+# Keys that describe a generated road, meaningless with a measured profile.
+_GENERATED = ("seeds", "min_wavelength_m", "max_wavelength_m", "amplitudes", "same_profile")
+_POST = {"band_lo_hz", "band_hi_hz", "confidence", "welch_segment_s", "bundled"}
 
 
-def _parse_drive(src: str, data: dict) -> tuple[Mode, DriveOptions]:
-    name = data.get("mode", Mode.RIG.value)
+_DRIVE_KEYS = {
+    Mode.DRIVE: {"wheel_radius", "horizontal_forces", "drive_at_ground"},
+    Mode.FIALA: {"driven_axles", "touch_only", "drawbar_pull_n", "drawbar_height_m"},
+}
+
+
+def _parse_drive_table(src: str, t: dict, section: str, allowed: set[str]) -> dict:
+    """The switches of a [drive] (or [ablation]) table as DriveOptions keyword arguments."""
+    _check_keys(src, section, t, allowed)
+    kw = {}
+    for key, value in t.items():
+        where = f"{section}.{key}"
+        if key == "driven_axles":
+            names = [d.value for d in DrivenAxles]
+            if value not in names:
+                raise _err(src, where, value, " or ".join(repr(n) for n in names))
+            kw[key] = DrivenAxles(value)
+        elif key in ("drawbar_pull_n", "drawbar_height_m"):
+            unit = "N" if key.endswith("_n") else "m"
+            kw[key] = _num(src, where, value, lo=0.0, allowed=f">= 0 {unit}")
+        elif key in _DRIVE_KEYS[Mode.DRIVE] | {"touch_only"}:
+            if not isinstance(value, bool):
+                raise _err(src, where, value, "true or false")
+            kw[key] = value
+    return kw
+
+
+def _parse_drive(src: str, data: dict) -> tuple[Mode, tuple[Mode, ...], DriveOptions]:
+    """``mode`` or ``models``, and the [drive] table of the travelling modes among them."""
     modes = [m.value for m in Mode]
-    if name not in modes:
-        raise _err(src, "mode", name, " or ".join(repr(m) for m in modes))
-    mode = Mode(name)
+    if "mode" in data and "models" in data:
+        raise CampaignConfigError(
+            f"{src}: mode and models both given; allowed: one of them (models runs the same "
+            "roads on several)"
+        )
+    if "models" in data:
+        given = data["models"]
+        if (
+            not isinstance(given, list)
+            or len(given) < 2
+            or not all(x in modes for x in given)
+            or len(set(given)) != len(given)
+        ):
+            raise _err(src, "models", given, f"a list of two or more distinct values of {modes}")
+        models = tuple(Mode(x) for x in given)
+    else:
+        name = data.get("mode", Mode.RIG.value)
+        if name not in modes:
+            raise _err(src, "mode", name, " or ".join(repr(m) for m in modes))
+        models = (Mode(name),)
     if "drive" not in data:
-        return mode, DriveOptions()
+        return models[0], models, DriveOptions()
     t = data["drive"]
     if not isinstance(t, dict):
         raise _err(src, "drive", t, "a table")
-    if mode is not Mode.DRIVE:
+    allowed = set().union(*(_DRIVE_KEYS.get(m, set()) for m in models))
+    if not allowed:
         raise CampaignConfigError(
-            f"{src}: [drive] is given but mode = {name!r}; allowed: [drive] only with "
-            "mode = 'drive'"
+            f"{src}: [drive] is given but the campaign rides only mode 'rig'; allowed: [drive] "
+            "with mode or models 'drive' or 'fiala'"
         )
-    _check_keys(src, "drive", t, set(_DRIVE))
-    for key, value in t.items():
-        if not isinstance(value, bool):
-            raise _err(src, f"drive.{key}", value, "true or false")
-    return mode, DriveOptions(**t)
+    return models[0], models, DriveOptions(**_parse_drive_table(src, t, "drive", allowed))
 
 
 def _parse_harmonic(src: str, t: dict) -> HarmonicSpec:
@@ -816,6 +1020,14 @@ def _parse_harmonic(src: str, t: dict) -> HarmonicSpec:
         )
     if "singles" in t:
         kw["singles"] = _parse_singles(src, t["singles"], kw)
+    if "stop" in t:
+        if t["stop"] not in ("steady", "duration"):
+            raise _err(src, "harmonic.stop", t["stop"], "'steady' or 'duration'")
+        kw["stop"] = t["stop"]
+    if "stop_rtol" in t:
+        kw["stop_rtol"] = _num(
+            src, "harmonic.stop_rtol", t["stop_rtol"], lo=0.0, lo_open=True, allowed="> 0"
+        )
     spec = HarmonicSpec(**kw)
     if spec.sweep is Sweep.NONE and not spec.single_inputs(
         spec.wavelengths_m or spec.frequencies_hz
@@ -850,6 +1062,8 @@ def _parse_singles(src: str, value, kw: dict) -> tuple[float, ...]:
 
 def _parse_random(src: str, t: dict) -> RandomSpec:
     _check_keys(src, "random", t, _RAND)
+    if "profile" in t:
+        return _parse_profile(src, t)
     given = [k for k in ("gd_omega0_m3", "gd_n0_m3", "iso_class") if k in t]
     if len(given) > 1:
         raise CampaignConfigError(
@@ -906,6 +1120,10 @@ def _parse_random(src: str, t: dict) -> RandomSpec:
         if t["amplitudes"] not in ("gaussian", "random_phase"):
             raise _err(src, "random.amplitudes", t["amplitudes"], "'gaussian' or 'random_phase'")
         kw["amplitudes"] = t["amplitudes"]
+    if "same_profile" in t:
+        if not isinstance(t["same_profile"], bool):
+            raise _err(src, "random.same_profile", t["same_profile"], "true or false")
+        kw["same_profile"] = t["same_profile"]
     if 0.0 < kw.get("max_wavelength_m", 0.0) <= kw.get("min_wavelength_m", 0.0):
         raise CampaignConfigError(
             f"{src}: random.max_wavelength_m = {kw['max_wavelength_m']!r} must exceed "
@@ -914,13 +1132,60 @@ def _parse_random(src: str, t: dict) -> RandomSpec:
     return RandomSpec(**kw)
 
 
+def _parse_profile(src: str, t: dict) -> RandomSpec:
+    """``[random] profile = "road.csv"``: a measured road, resolved relative to the file."""
+    from porpoise.roads import RoadFileError
+
+    value = t["profile"]
+    allowed = "a path (relative to the campaign file) to a CSV of distance [m], height [m]"
+    if not isinstance(value, str) or not value:
+        raise _err(src, "random.profile", value, allowed)
+    for key in _GENERATED:
+        if key in t:
+            raise CampaignConfigError(
+                f"{src}: random.{key} = {t[key]!r} is given with random.profile = {value!r}; "
+                f"allowed: {key} only for generated roads (a measured profile has no seed, "
+                "band or amplitude law, and is the same at every speed)"
+            )
+    base = Path(src).parent if src != "<in memory>" else Path.cwd()
+    path = Path(value) if Path(value).is_absolute() else base / value
+    try:
+        _measured_road(str(path.resolve()))
+    except (OSError, RoadFileError, ValueError) as exc:
+        raise CampaignConfigError(
+            f"{src}: random.profile = {value!r} is not allowed ({exc}); allowed: {allowed}"
+        ) from None
+    spec = _parse_random(src, {k: v for k, v in t.items() if k != "profile"})
+    return RandomSpec(
+        spectrum=spec.spectrum, duration_s=spec.duration_s, seeds=(0,), profile=str(path.resolve())
+    )
+
+
+def _check_profile_length(src: str, spec: RandomSpec, vehicles, speeds) -> None:
+    """A measured road must hold the fastest ride of every vehicle."""
+    if not spec.profile:
+        return
+    length = _measured_road(spec.profile).length_m
+    need = max(v.wheelbase_m for v in vehicles) + max(speeds) * spec.duration_s
+    if length < need:
+        raise CampaignConfigError(
+            f"{src}: random.profile = {spec.profile!r} is {length:.6g} m long; allowed: a road "
+            f"of >= {need:.6g} m (a + b + {max(speeds):g} m/s x random.duration_s = "
+            f"{spec.duration_s:g} s), or a shorter duration_s"
+        )
+
+
 def _parse_postproc(src: str, t: dict) -> PostprocSpec:
     _check_keys(src, "postproc", t, _POST)
     kw = {
         k: _num(src, f"postproc.{k}", t[k], lo=0.0, lo_open=True, allowed="> 0")
-        for k in _POST
+        for k in _POST - {"bundled"}
         if k in t
     }
+    if "bundled" in t:
+        if not isinstance(t["bundled"], bool):
+            raise _err(src, "postproc.bundled", t["bundled"], "true or false")
+        kw["bundled"] = t["bundled"]
     try:
         return PostprocSpec(**kw)
     except CampaignConfigError as exc:
@@ -989,6 +1254,8 @@ def parse_campaign(data: dict, src: str = "<in memory>") -> CampaignConfig:
             raise _err(src, key, data[key], "a string")
     harmonic = _parse_harmonic(src, data["harmonic"]) if "harmonic" in data else None
     random = _parse_random(src, data["random"]) if "random" in data else None
+    if random is not None:
+        _check_profile_length(src, random, loaded, speeds)
     if harmonic is not None:
         # The steady-state fit needs at least 4 whole periods of the slowest input.
         f_min = (
@@ -1002,8 +1269,8 @@ def parse_campaign(data: dict, src: str = "<in memory>") -> CampaignConfig:
                 f"of the lowest input frequency {f_min:.4g} Hz; allowed: >= {4.0 / f_min:.4g} s"
             )
     post = _parse_postproc(src, data.get("postproc", {}))
-    mode, drive = _parse_drive(src, data)
-    ablation = _parse_ablation(src, data)
+    mode, models, drive = _parse_drive(src, data)
+    ablation, ablation_drive = _parse_ablation(src, data)
     onset = _parse_onset(src, data["onset"]) if "onset" in data else None
     if out_rate < 2.0 * post.band_hi_hz * 1.25:
         raise CampaignConfigError(
@@ -1012,7 +1279,8 @@ def parse_campaign(data: dict, src: str = "<in memory>") -> CampaignConfig:
             f"{2.5 * post.band_hi_hz:g}"
         )
     return CampaignConfig(
-        name=data.get("name", Path(src).stem),
+        # A file's campaign is named after the file; one given in memory, "campaign".
+        name=data.get("name", Path(src).stem if src != "<in memory>" else "campaign"),
         description=data.get("description", ""),
         vehicles=tuple(loaded),
         speeds_m_s=speeds,
@@ -1025,6 +1293,8 @@ def parse_campaign(data: dict, src: str = "<in memory>") -> CampaignConfig:
         random=random,
         postproc=post,
         ablation=ablation,
+        ablation_drive=ablation_drive,
+        models=models if len(models) > 1 else (),
         onset=onset,
         source=src,
     )
@@ -1089,13 +1359,17 @@ def _parse_onset(src: str, t: dict) -> OnsetSpec:
     return spec
 
 
-def _parse_ablation(src: str, data: dict) -> tuple[str, ...]:
+_ABLATION_DRIVE = {"driven_axles", "drawbar_pull_n", "drawbar_height_m"}
+
+
+def _parse_ablation(src: str, data: dict) -> tuple[tuple[str, ...], DriveOptions]:
+    """The [ablation] ladder's steps, and the drive of its torque steps."""
     if "ablation" not in data:
-        return ()
+        return (), DriveOptions()
     t = data["ablation"]
     if not isinstance(t, dict):
         raise _err(src, "ablation", t, "a table with steps = [...]")
-    _check_keys(src, "ablation", t, {"steps"})
+    _check_keys(src, "ablation", t, {"steps"} | _ABLATION_DRIVE)
     steps = t.get("steps")
     order = list(ABLATION_STEPS)
     if (
@@ -1110,12 +1384,28 @@ def _parse_ablation(src: str, data: dict) -> tuple[str, ...]:
             steps,
             f"a non-empty list of distinct steps in ladder order, from {order}",
         )
-    if "mode" in data or "drive" in data:
-        raise CampaignConfigError(
-            f"{src}: mode / [drive] and [ablation] both given; allowed: one of them "
-            "(each ablation step sets its own mode and switches)"
+    for key in ("mode", "models", "drive"):
+        if key in data:
+            raise CampaignConfigError(
+                f"{src}: {key} and [ablation] both given; allowed: one of them "
+                "(each ablation step sets its own mode and switches)"
+            )
+    table = {k: v for k, v in t.items() if k != "steps"}
+    kw = _parse_drive_table(src, table, "ablation", _ABLATION_DRIVE)
+    kw.setdefault("driven_axles", DrivenAxles.BOTH)
+    if kw["driven_axles"] in (DrivenAxles.CG, DrivenAxles.NONE):
+        raise _err(
+            src,
+            "ablation.driven_axles",
+            kw["driven_axles"].value,
+            "'front', 'rear' or 'both' (the torque steps drive the wheels)",
         )
-    return tuple(steps)
+    if "drawbar_pull" in steps and not kw.get("drawbar_pull_n", 0.0) > 0.0:
+        raise CampaignConfigError(
+            f"{src}: ablation.steps has 'drawbar_pull' but ablation.drawbar_pull_n = "
+            f"{kw.get('drawbar_pull_n', 0.0)!r}; allowed: drawbar_pull_n > 0 N with that step"
+        )
+    return tuple(steps), DriveOptions(**kw)
 
 
 def load_campaign(path: str | Path | None = None) -> CampaignConfig:

@@ -20,6 +20,7 @@ change (:mod:`porpoise.sim.divergence`).
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 from dataclasses import dataclass, field
@@ -35,12 +36,16 @@ from porpoise.models import (
     Integrator,
     Mode,
     Vehicle,
+    build_mjcf_batch,
+    sensor_column,
 )
 from porpoise.roads import Road
 
-from .divergence import check_chunk, quiet_mujoco_log
+from .batch import BatchLayout
+from .divergence import RideDivergedError, check_chunk, quiet_mujoco_log
 from .liftoff import LiftOffCounter, LiftOffStats
 from .road_input import control_time_s, road_input
+from .steady_stop import SteadyStop, StopRecord
 
 __all__ = [
     "CHUNK_STEPS",
@@ -49,12 +54,25 @@ __all__ = [
     "DEFAULT_OUTPUT_RATE_HZ",
     "RideConfig",
     "RideResult",
+    "VEHICLES_PER_MODEL",
     "run_ride",
     "run_rides",
 ]
 
 DEFAULT_OUTPUT_RATE_HZ = 200.0
 CHUNK_STEPS = 20_000
+# Most values (state and sensors of every ride) held per chunk: 1e7 doubles, 80 MB.
+_CHUNK_VALUES = 10_000_000
+_FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
+# The columns of the small state check_chunk gets: time, bounce, pitch (qadr 0, 1 after 1).
+_CHECK_QADR = [0, 1]
+# Chunk length [s] of rides with a stopping rule: how late after converging a ride can end.
+_STOP_CHUNK_S = 1.0
+
+#: Vehicles per MuJoCo model by mode (:func:`run_rides`), chosen by
+#: ``benchmarks/bench_ride.py``: per-vehicle step rate against vehicles per model, the
+#: smallest count within a few percent of the best.
+VEHICLES_PER_MODEL = {Mode.RIG: 32, Mode.DRIVE: 16, Mode.FIALA: 16}
 
 #: Every dataset a ride can record, with its units.
 DATASET_UNITS = {
@@ -74,6 +92,11 @@ DATASET_UNITS = {
     "surface_m": "m",
     "contact_x_m": "m",
     "tyre_fx_n": "N",
+    # Fiala mode only:
+    "tyre_slip": "1",
+    "wheel_torque_n_m": "N m",
+    "wheel_spin_rad_s": "rad/s",
+    "rolling_moment_n_m": "N m",
 }
 #: The datasets every ride has (the rest are its mode's extras).
 COMMON_DATASETS = (
@@ -239,6 +262,8 @@ class RideResult:
         MuJoCo's ``mjSTATE_FULLPHYSICS`` state after the last step (time, qpos, qvel, act,
         ...): where a continuing ride (a frequency sweep) starts, ``run_rides(...,
         initial_states=...)``.
+    stop : StopRecord
+        How the ride ended: its duration, or a stopping rule (``run_rides(..., stops=...)``).
     extra : dict of str to ndarray
         Drive mode only (units in :data:`DATASET_UNITS`): position_m, speed_m_s (n,) of the
         carriage; drive_force_n (n,) the servo force that holds the speed; drive_height_m (n,)
@@ -260,6 +285,7 @@ class RideResult:
     liftoff: LiftOffStats = field(repr=False)
     final_state: np.ndarray = field(default=None, repr=False)
     extra: dict = field(default_factory=dict, repr=False)
+    stop: StopRecord = field(default=None, repr=False)
 
     def datasets(self) -> dict[str, np.ndarray]:
         """The recorded arrays by dataset name (keys of :meth:`units`)."""
@@ -296,8 +322,23 @@ def run_ride(config: RideConfig) -> RideResult:
     return run_rides([config], nthread=1)[0]
 
 
-def run_rides(configs, nthread: int | None = None, initial_states=None) -> list[RideResult]:
-    """Simulate several rides in one batched rollout.
+def run_rides(
+    configs,
+    nthread: int | None = None,
+    initial_states=None,
+    *,
+    vehicles_per_model: int | None = None,
+    errors: str = "raise",
+    stops=None,
+) -> list:
+    """Simulate several rides in one native rollout, many vehicles per MuJoCo model.
+
+    The rides are packed into models of up to ``vehicles_per_model`` independent vehicles
+    (:func:`porpoise.models.build_model_batch`; :mod:`porpoise.sim.batch` maps the vectors),
+    as many models as threads at least, and stepped together: one step of a model moves all
+    its vehicles, so the per-step overhead is shared. Each ride's result equals its ride in a
+    model of its own to round-off (tested: bit for bit on this machine), whatever it was
+    packed with.
 
     Parameters
     ----------
@@ -309,67 +350,226 @@ def run_rides(configs, nthread: int | None = None, initial_states=None) -> list[
     initial_states : sequence of (ndarray or None), optional
         Per ride, a ``final_state`` of an earlier ride of the same model to continue from
         (its time is reset to 0, the ride's own clock); None starts at rest on the road.
+    vehicles_per_model : int, optional
+        Most vehicles in one model; default :data:`VEHICLES_PER_MODEL` of the mode (measured,
+        benchmarks/bench_ride.py). 1 gives one model per ride.
+    errors : {"raise", "return"}
+        On a diverging ride: raise its :class:`RideDivergedError` (default), or return it in
+        that ride's place and finish the others. A diverging vehicle stops its whole model, so
+        its model's rides are then run again one vehicle per model (the others' results are
+        unchanged by that, to round-off).
+    stops : sequence of (SteadyStop or None), optional
+        Per ride, a rule that ends it once its steady response is measured
+        (:mod:`porpoise.sim.steady_stop`); its series then end there, and ``stop`` of its
+        result says when and with what error. Default: every ride runs its duration.
 
     Returns
     -------
-    list of RideResult
-        In the order of ``configs``; each equals :func:`run_ride` of that config bit for bit.
+    list of RideResult (or RideDivergedError with ``errors="return"``)
+        In the order of ``configs``.
 
     Raises
     ------
     RideDivergedError
-        If any ride diverges; checked after each chunk.
+        If any ride diverges (``errors="raise"``); checked after each chunk.
     """
     configs = list(configs)
     if not configs:
         return []
+    if errors not in ("raise", "return"):
+        raise ValueError(f"errors = {errors!r} is not allowed; allowed: 'raise', 'return'")
     _check_batch(configs)
     quiet_mujoco_log()  # no MUJOCO_LOG.TXT in the working directory
     c0 = configs[0]
     nb = len(configs)
     nthread = min(nb, os.cpu_count() or 1) if nthread is None else max(1, min(nthread, nb))
-    dt, dec, n_steps = c0.timestep_s, c0.decimation, c0.n_steps
+    if vehicles_per_model is None:
+        vehicles_per_model = VEHICLES_PER_MODEL[c0.mode]
+    if not (isinstance(vehicles_per_model, int) and vehicles_per_model >= 1):
+        raise ValueError(
+            f"vehicles_per_model = {vehicles_per_model!r} is out of range; allowed: an integer >= 1"
+        )
+    stops = [None] * nb if stops is None else list(stops)
+    if len(stops) != nb or not all(r is None or isinstance(r, SteadyStop) for r in stops):
+        raise ValueError(
+            f"stops has {len(stops)} entries; allowed: one SteadyStop or None per config ({nb})"
+        )
     inputs = [road_input(c) for c in configs]
-    models = [i.model for i in inputs]
-    m0 = models[0]
-    state0 = _initial_states(inputs, initial_states)
-    datas = [mujoco.MjData(m0) for _ in range(nthread)]
-    tyre_cols = [m0.sensor_adr[m0.sensor(f"{s}_tyre_force_n").id] for s in ("front", "rear")]
+    starts = _initial_states(inputs, initial_states)
+    n_models = max(nthread, -(-nb // vehicles_per_model))
+    size = -(-nb // n_models)
+    n_models = -(-nb // size)
+    # Vehicle j of model p is ride packs[p][j]; a short last model repeats its first ride
+    # (stepped, never returned), so that every model has the same size for one rollout.
+    packs = [list(range(p * size, min(nb, (p + 1) * size))) for p in range(n_models)]
+    packs = [pack + [pack[0]] * (size - len(pack)) for pack in packs]
+    try:
+        return _run_packs(configs, inputs, starts, packs, nthread, stops)
+    except RideDivergedError as error:
+        if size == 1:
+            if errors == "raise":
+                raise
+            return _one_by_one(configs, inputs, starts, stops, error)
+    return _one_by_one(configs, inputs, starts, stops, None, errors)
+
+
+def _gather(batch: np.ndarray, index: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """The rides' own vectors (n_rides, n, width) from the models' (n_models, n, batch_width):
+    ``index`` (size, width) maps each vehicle's columns, ``rows`` picks model * size + vehicle."""
+    n_models, n = batch.shape[:2]
+    size, width = index.shape
+    if size == 1 and np.array_equal(index[0], np.arange(width)) and width == batch.shape[2]:
+        return batch[rows]
+    own = batch[:, :, index]  # (n_models, n, size, width)
+    return own.transpose(0, 2, 1, 3).reshape(n_models * size, n, width)[rows]
+
+
+def _one_by_one(configs, inputs, starts, stops, error, errors="return") -> list:
+    """Each ride in a model of its own, its divergence its own (in place, or raised)."""
+    if error is not None and len(configs) == 1:
+        return [error]
+    out = []
+    for i in range(len(configs)):
+        try:
+            one = _run_packs(
+                [configs[i]], [inputs[i]], starts[i : i + 1], [[0]], 1, stops[i : i + 1]
+            )
+            out.append(one[0])
+        except RideDivergedError as e:
+            if errors == "raise":
+                raise
+            out.append(e)
+    return out
+
+
+def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResult]:
+    """The rides stepped in ``packs`` (lists of ride indices, all of one size) of vehicles per
+    model, each until its duration or its stopping rule (``stops``, per ride a
+    :class:`~porpoise.sim.steady_stop.SteadyStop` or None); raises the first divergence."""
+    c0 = configs[0]
+    nb, size = len(configs), len(packs[0])
+    dt, dec, n_steps = c0.timestep_s, c0.decimation, c0.n_steps
+    rate = c0.output_rate_hz
+    m0 = inputs[0].model
+    spec = inputs[0].control_spec
+    if size == 1:
+        models = [inputs[p[0]].model for p in packs]
+    else:
+        models = [_batch_model(tuple(configs[j].vehicle for j in p), c0) for p in packs]
+    state_map = BatchLayout(m0, models[0], size, _FULL)
+    ctrl_map = BatchLayout(m0, models[0], size, spec)
+    sensor_cols = BatchLayout.sensors(m0, models[0], size)
+    state0 = np.stack([state_map.pack(starts[p]) for p in packs])
+    datas = [mujoco.MjData(models[0]) for _ in range(min(nthread, len(packs)))]
+    tyre_cols = [sensor_column(m0, f"{s}_tyre_force_n") for s in ("front", "rear")]
+    series_cols = [sensor_column(m0, name) for name in ("pitch_rad", "bounce_m")]
     qadr = [m0.joint(j).qposadr[0] for j in ("bounce", "pitch")]
     n_out = c0.n_output
+    t_out = np.arange(n_out) * (dec * dt)
     recorded = np.empty((nb, n_out, m0.nsensordata))  # the sensors at the output samples
     start_step = math.ceil(c0.stats_start_s / dt - 1e-9)
-    counters = [LiftOffCounter(start_step, dt) for _ in configs]
-    chunk = max(dec, (CHUNK_STEPS // dec) * dec)  # whole output periods per chunk
+    counter = LiftOffCounter(start_step, dt, nb)
+    # Whole output periods per chunk, and a bounded chunk memory for large batches; with
+    # stopping rules, short chunks (the rides stop within about a second of converging).
+    per_step = len(packs) * size * (state_map.width + m0.nsensordata)
+    chunk = min(CHUNK_STEPS, max(1, _CHUNK_VALUES // per_step))
+    if any(stops):
+        chunk = min(chunk, round(_STOP_CHUNK_S / dt))
+    chunk = max(dec, (chunk // dec) * dec)
+    checks = [None if rule is None else list(rule.check_samples(rate, n_out)) for rule in stops]
+    ends = np.full(nb, n_out)  # output samples kept per ride
+    errors = np.full(nb, np.nan)
+    stopped = np.zeros(nb, dtype=bool)
+    final = np.empty((nb, state_map.width))
+    live = list(range(len(packs)))  # models still stepping
     k_out = 0
     for i0 in range(0, n_steps, chunk):
         n = min(chunk, n_steps - i0)
         t_ctrl = control_time_s(c0, i0, n)
-        ctrl = np.array([i.controls(t_ctrl) for i in inputs])
-        if i0 == 0 or n != chunk:  # buffers reused by every full chunk
-            state = np.empty((nb, n, state0.shape[1]))
-            sensordata = np.empty((nb, n, m0.nsensordata))
-        rollout.rollout(
-            models,
-            datas,
-            state0,
-            ctrl,
-            control_spec=inputs[0].control_spec,
-            state=state,
-            sensordata=sensordata,
-        )
-        check_chunk(configs, datas, state, sensordata, i0, n, dt, qadr)
-        for b in range(nb):
-            counters[b].add(i0, sensordata[b][:, tyre_cols])
+        rides = sorted({i for k in live for i in packs[k]})
+        own = np.zeros((nb, n, ctrl_map.width))
+        own[rides] = [inputs[i].controls(t_ctrl) for i in rides]
+        ctrl = np.stack([ctrl_map.pack(own[packs[k]]) for k in live])
+        state, sensordata = rollout.rollout(
+            [models[k] for k in live], datas[: len(live)], state0[live], ctrl,
+            control_spec=spec, persistent_pool=len(datas) > 1,
+        )  # fmt: skip
+        # Ride i is vehicle j of live model k at its first place: row k * size + j.
+        first = {}
+        for row_k, k in enumerate(live):
+            for j, i in enumerate(packs[k]):
+                first.setdefault(i, row_k * size + j)
+        going = [i for i in rides if not stopped[i]]
+        rows = np.array([first[i] for i in going])
+        # Only what is used leaves the batch arrays: the time, bounce and pitch of every
+        # step (divergence checks), the tyre forces of every step (lift-off), all sensors at
+        # the output samples, the state where a ride ends. Everything is gathered only if
+        # something is not finite (check_chunk then names the ride and the step).
         pick = np.arange((-i0) % dec, n, dec)
-        recorded[:, k_out : k_out + pick.size] = sensordata[:, pick]
+        checks_cols = state_map.index[:, [0, 1 + qadr[0], 1 + qadr[1]]]
+        if np.isfinite(state).all() and np.isfinite(sensordata).all():
+            small = _gather(state, checks_cols, rows)
+            check_chunk([configs[i] for i in going], datas, small, small[:, :, :0], i0, n, dt,
+                        _CHECK_QADR)  # fmt: skip
+        else:
+            full_state = _gather(state, state_map.index, rows)
+            full_sensors = _gather(sensordata, sensor_cols, rows)
+            check_chunk([configs[i] for i in going], datas, full_state, full_sensors, i0, n, dt,
+                        qadr)  # fmt: skip
+        recorded[going, k_out : k_out + pick.size] = _gather(sensordata[:, pick], sensor_cols, rows)
         k_out += pick.size
-        state0 = np.ascontiguousarray(state[:, -1, :])
-    t_out = np.arange(n_out) * (dec * dt)
-    return [
-        _result(inp, recorded[b], t_out, counters[b].result(start_step * dt), state0[b])
-        for b, inp in enumerate(inputs)
-    ]
+        # Stopping rules: every check time now recorded, in order.
+        stop_rows = {}
+        for g, i in enumerate(going):
+            while checks[i] and checks[i][0] <= k_out:
+                sample = checks[i].pop(0)
+                series = [recorded[i, :sample, col] for col in series_cols]
+                errors[i] = stops[i].change(t_out[:sample], series, sample, rate)
+                if errors[i] <= stops[i].rtol:
+                    stop_rows[g] = sample * dec - i0  # steps of this chunk it keeps
+                    ends[i] = sample
+                    checks[i] = []
+        forces = _gather(sensordata, sensor_cols[:, tyre_cols], rows)
+        whole = [g for g in range(len(going)) if g not in stop_rows]
+        counter.add(i0, forces[whole], [going[g] for g in whole])
+        last = _gather(state[:, -1:], state_map.index, rows)[:, 0]
+        for g, keep in stop_rows.items():
+            counter.add(i0, forces[g : g + 1, :keep], [going[g]])
+            at = _gather(state[:, keep - 1 : keep], state_map.index, rows[g : g + 1])
+            final[going[g]] = at[0, 0]
+            stopped[going[g]] = True
+        for g in whole:
+            final[going[g]] = last[g]
+        state0[live] = state[:, -1, :]
+        live = [k for k in live if not all(stopped[i] for i in packs[k])]
+        if not live:
+            break
+    out = []
+    for b, inp in enumerate(inputs):
+        rule = stops[b]
+        if stopped[b]:
+            record = StopRecord("steady", ends[b] * dec * dt, errors[b], rule.rtol, rule.window_s)
+        elif rule is not None:
+            record = StopRecord("duration", c0.duration_s, errors[b], rule.rtol, rule.window_s)
+        else:
+            record = StopRecord("duration", c0.duration_s, np.nan, np.nan, np.nan)
+        e = ends[b]
+        liftoff = counter.result(start_step * dt, b)
+        out.append(_result(inp, recorded[b, :e], t_out[:e], liftoff, final[b], record))
+    return out
+
+
+@functools.lru_cache(maxsize=64)
+def _batch_model_cached(xml: str) -> mujoco.MjModel:
+    return mujoco.MjModel.from_xml_string(xml)
+
+
+def _batch_model(vehicles: tuple, config: RideConfig) -> mujoco.MjModel:
+    """The compiled model of ``vehicles`` in the mode of ``config`` (cached by its MJCF)."""
+    xml = build_mjcf_batch(
+        vehicles, config.timestep_s, config.integrator, mode=config.mode, drive=config.drive
+    )
+    return _batch_model_cached(xml)
 
 
 def _initial_states(inputs, given) -> np.ndarray:
@@ -396,33 +596,29 @@ def _initial_states(inputs, given) -> np.ndarray:
     return np.array(out)
 
 
-def _result(inp, recorded, t_out, liftoff: LiftOffStats, final_state) -> RideResult:
+def _result(inp, recorded, t_out, liftoff: LiftOffStats, final_state, stop) -> RideResult:
     """One ride's series from its recorded sensor rows (n_out, nsensordata)."""
     m = inp.model
-    series = {
-        s: recorded[:, m.sensor_adr[m.sensor(s).id]].copy()
-        for s in ("bounce_m", "pitch_rad", "pitch_rate_rad_s")
-        + (("position_m", "speed_m_s", "drive_force_n") if inp.config.mode is Mode.DRIVE else ())
-    }
+
+    def read(name: str) -> np.ndarray:
+        return recorded[:, sensor_column(m, name)].copy()
+
     # Global angular acceleration; the pitch axis is -y, so pitch_acc = -angacc_y.
-    series["pitch_acc_rad_s2"] = -recorded[
-        :, m.sensor_adr[m.sensor("chassis_angacc_rad_s2").id] + 1
-    ]
-    series["tyre_force_n"] = np.column_stack(
-        [recorded[:, m.sensor_adr[m.sensor(f"{s}_tyre_force_n").id]] for s in ("front", "rear")]
-    )
+    pitch_acc = -recorded[:, sensor_column(m, "chassis_angacc_rad_s2") + 1]
+    force = np.column_stack([read("front_tyre_force_n"), read("rear_tyre_force_n")])
     road_m, _ = inp.config.wheel_inputs(t_out)
     return RideResult(
         config=inp.config,
         t_s=t_out.copy(),
-        bounce_m=series["bounce_m"],
-        pitch_rad=series["pitch_rad"],
-        pitch_rate_rad_s=series["pitch_rate_rad_s"],
-        pitch_acc_rad_s2=series["pitch_acc_rad_s2"],
+        bounce_m=read("bounce_m"),
+        pitch_rad=read("pitch_rad"),
+        pitch_rate_rad_s=read("pitch_rate_rad_s"),
+        pitch_acc_rad_s2=pitch_acc,
         road_m=np.asarray(road_m, dtype=float),
-        tyre_force_n=series["tyre_force_n"],
-        in_contact=series["tyre_force_n"] > 0.0,
+        tyre_force_n=force,
+        in_contact=force > 0.0,
         liftoff=liftoff,
         final_state=np.array(final_state),
-        extra=inp.extra(series, t_out),
+        extra=inp.extra(read, t_out),
+        stop=stop,
     )

@@ -20,6 +20,7 @@ import importlib
 import importlib.util
 import io
 import json
+import os
 import re
 import shlex
 import tomllib
@@ -93,6 +94,16 @@ COVERED = {
     "python scripts/sensitivity.py [--vehicle base] [--out out/sensitivity] [--quick]": (
         "test_sensitivity",
     ),
+    "python benchmarks/report_screenshots.py --quick --out DIR": ("test_report_screenshots",),
+    "python benchmarks/report_screenshots.py --report out/paper/report.html --out docs/figures": (
+        "test_report_screenshots",
+    ),
+    "python scripts/ride.py --mode fiala [--driven-axles front|rear|both|cg|none]": (
+        "test_fiala_ride_with_each_drive",
+    ),
+    "python benchmarks/bench_tyre_mechanism.py": ("test_benchmark_quick",),
+    "python benchmarks/bench_drive.py": ("test_benchmark_quick",),
+    "python benchmarks/bench_band_estimator.py": ("test_band_estimator_benchmark_quick",),
 }
 
 
@@ -235,7 +246,11 @@ def check_ride_file(path: Path, *, mode: str = "RIG", drive: dict | None = None,
     ride = read_ride(path)
     cfg = ride.config
     assert cfg["mode"] == mode
-    switches = {k: v for k, v in cfg["drive_options"].items() if isinstance(v, bool)}
+    switches = {
+        k: v
+        for k, v in cfg["drive_options"].items()
+        if k in ("wheel_radius", "horizontal_forces", "drive_at_ground")
+    }
     assert switches == (drive or dict.fromkeys(switches, False))
     for key, value in expect.items():
         assert cfg[key] == pytest.approx(value), key
@@ -316,6 +331,9 @@ def test_ci_runs_the_install_commands():
     ):
         assert step in ci, step
     assert "pip show -f porpoise-check" in ci
+    # The browser for tests/test_report_browser.py is installed before the tests run.
+    assert ci.index("apt-get install -y -qq chromium") < ci.index("pip install -e '.[test]'")
+    assert "export PORPOISE_REQUIRE_BROWSER=1" in ci
 
 
 def test_console_scripts_are_the_scripts():
@@ -355,7 +373,8 @@ def test_quick_campaign(quick_campaign):
     # Self-contained: every image inline, nothing fetched from elsewhere.
     assert not re.findall(r'src="(?!data:)', page)
     check_pngs_with_csv(out / "figures")
-    check_pngs_with_csv(out / "linear_study", {"comparison_fig4.png", "comparison_fig5.png"})
+    # quick: postproc.bundled = false, the campaign's vehicle only (no Figs. 4-5).
+    check_pngs_with_csv(out / "linear_study", {"amplitude_map_base.png", "pitch_psd_map_base.png"})
 
 
 def _cut_down_ablation(tmp_path: Path) -> Path:
@@ -371,7 +390,7 @@ def _cut_down_ablation(tmp_path: Path) -> Path:
         f'integrator = "{full["integrator"]}"\n'
         f"[harmonic]\namplitude_m = {full['harmonic']['amplitude_m']}\n"
         "frequencies_hz = [1.5, 1.8]\nsettle_s = 2.0\nsteady_s = 4.0\n"
-        f"[ablation]\nsteps = {json.dumps(full['ablation']['steps'])}\n"
+        "[ablation]\n" + "".join(f"{k} = {json.dumps(v)}\n" for k, v in full["ablation"].items())
     )
     return path
 
@@ -411,12 +430,17 @@ def test_ablation_campaign_on_a_dask_cluster(tmp_path, monkeypatch):
 
     monkeypatch.chdir(ROOT)  # the documented path is relative to the repository
     documented = load_campaign("campaigns/ablation.toml")
-    assert list(documented.step_cases()) == [
+    ladder_steps = [
         "rig",
         "unsprung_mass",
         "wheel_radius",
         "horizontal_forces",
+        "touch_only",
+        "rolling_wheels",
+        "drive_torque",
+        "drawbar_pull",
     ]
+    assert list(documented.step_cases()) == ladder_steps
     monkeypatch.chdir(tmp_path)
     config = _cut_down_ablation(tmp_path)
     with distributed.LocalCluster(
@@ -449,13 +473,16 @@ def test_ablation_campaign_on_a_dask_cluster(tmp_path, monkeypatch):
         steps = sorted(
             json.loads(c.attrs["config"]).get("ablation_step") for c in f["cases"].values()
         )
-    assert steps == sorted(2 * ["rig", "unsprung_mass", "wheel_radius", "horizontal_forces"])
+    assert steps == sorted(2 * ladder_steps)
     ladder = _rows(out / "figures" / "ablation_harmonic.csv")
     assert [float(r["freq_hz"]) for r in ladder] == [1.5, 1.8]
     for row in ladder:
-        # The steps' shares of the simulation-linear difference add up to all of it.
+        # The steps' shares of the simulation-linear difference add up to all of it, to the
+        # CSV's 6 significant digits: each share rounded by at most 5e-6 of itself.
         shares = [float(v) for k, v in row.items() if k.startswith("share_")]
-        assert len(shares) == 4 and sum(shares) == pytest.approx(1.0, abs=1e-6)
+        assert len(shares) == len(ladder_steps)
+        rounding = 5e-6 * sum(abs(x) for x in shares)
+        assert sum(shares) == pytest.approx(1.0, abs=rounding)
     page = (out / "report.html").read_text()
     assert "Assumption ablation" in page
     # The ladder's two figures share its CSV (ablation_harmonic.csv, checked above).
@@ -520,6 +547,41 @@ def test_drive_ride_with_each_switch(tmp_path, switches):
     np.testing.assert_allclose(x - x[0], 12.0 * t, rtol=0, atol=atol)
     if not drive["horizontal_forces"]:
         assert not np.any(ride.datasets["tyre_fx_n"])
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        [],
+        ["--driven-axles", "rear"],
+        ["--driven-axles", "both", "--drawbar-pull", "20000", "--drawbar-height", "0.6"],
+        ["--driven-axles", "none", "--rig-tyre-law"],
+    ],
+    ids=["cg", "rear", "both_drawbar", "coast_rig_law"],
+)
+def test_fiala_ride_with_each_drive(tmp_path, argv):
+    # docs/fiala_mode.md: the full model's ride, each drive; the file records the switches.
+    out = tmp_path / "fiala.h5"
+    status, stdout = run_main(
+        "scripts/ride.py", ["--mode", "fiala", *argv, "--out", str(out), "--quick"]
+    )
+    assert status == 0 and stdout.startswith("pitch RMS")
+    ride = check_ride_file(out, mode="FIALA", speed_m_s=12.0)
+    opts = ride.config["drive_options"]
+    axles = argv[argv.index("--driven-axles") + 1] if "--driven-axles" in argv else "cg"
+    assert opts["driven_axles"] == axles and opts["touch_only"] is ("--rig-tyre-law" not in argv)
+    spin, slip = ride.datasets["wheel_spin_rad_s"], ride.datasets["tyre_slip"]
+    if axles in ("cg", "none"):
+        # Free wheels roll at V / R on average (12 / 0.8 = 15 rad/s; coasting slows by f g,
+        # 0.4 m/s in the 2 s); lifted wheels and their landings spin them up and down.
+        assert np.all(np.abs(spin.mean(axis=0) / 15.0 - 1.0) < 0.05)
+    else:
+        # Driven wheels slip forward (traction); in the air the torque spins them up (the
+        # power hop: 34 rad/s and a slip of 1.4 on landing with the 20 kN drawbar).
+        driven = [0, 1] if axles == "both" else [1]
+        assert np.all(slip[:, driven].mean(axis=0) > 0.0)
+    if "--drawbar-pull" in argv:
+        assert opts["drawbar_pull_n"] == 20000.0 and opts["drawbar_height_m"] == 0.6
 
 
 def test_ride_on_random_road(tmp_path):
@@ -629,6 +691,8 @@ def test_sensitivity(tmp_path):
         ("benchmarks/bench_transmittance.py", r"transmittance on 200 x 200 .* best [0-9.]+ ms"),
         ("benchmarks/bench_ride.py", r"ride 15 s simulated .* ratio [0-9.]+"),
         ("benchmarks/bench_roads.py", r"random road 180 m .* generation [0-9.]+ ms"),
+        ("benchmarks/bench_drive.py", r"fiala, both axles driven: [0-9.]+ s wall, ratio [0-9.]+"),
+        ("benchmarks/bench_tyre_mechanism.py", r"callback +1\.000 +[-+0-9.e]+"),
     ],
 )
 def test_benchmark_quick(script, expected):
@@ -636,6 +700,34 @@ def test_benchmark_quick(script, expected):
     status, stdout = run_main(script, ["--quick", "--repeat", "1"])
     assert status in (0, 1)
     assert re.search(expected, stdout), stdout
+
+
+def test_report_screenshots(quick_campaign, tmp_path):
+    # Both documented forms: --report on a campaign's report (the quick one's, for
+    # out/paper/report.html) and --quick (runs the quick campaign first). Exit 0: every check
+    # passed at 800 and 1400 px (tests/test_report_browser.py checks them in detail).
+    script = "benchmarks/report_screenshots.py"
+    if _main(script).__globals__["find_browser"]() is None:
+        if os.environ.get("PORPOISE_REQUIRE_BROWSER"):
+            pytest.fail("no Chromium, though PORPOISE_REQUIRE_BROWSER is set (.ci/run)")
+        pytest.skip("no Chromium on this machine (apt-get install -y chromium, as .ci/run does)")
+    report = quick_campaign[0] / "report.html"
+    for argv in (["--report", str(report), "--out", str(tmp_path / "a")], ["--quick"]):
+        out = tmp_path / ("a" if "--report" in argv else "b")
+        status, stdout = run_main(script, [*argv, "--out", str(out)] if "--quick" in argv else argv)
+        assert status == 0, stdout
+        assert "800 px:" in stdout and "1400 px:" in stdout and "FAIL" not in stdout
+        for width in (800, 1400):
+            assert (out / f"report_{width}px.png").read_bytes()[:8] == PNG_SIGNATURE
+
+
+def test_band_estimator_benchmark_quick():
+    # docs/random_road_validation.md: the estimator choice. Three seeds at one speed only run
+    # it through (coverage over 3 seeds says nothing; the docs quote 120 seeds x 12 speeds).
+    status, stdout = run_main("benchmarks/bench_band_estimator.py", ["--quick", "--seeds", "3"])
+    assert status == 0
+    assert re.search(r"smallest largest \|bias\| .*: \S+", stdout), stdout
+    assert re.search(r"hann: exact bias of pitch band mean square", stdout), stdout
 
 
 # -- Python in the docs --------------------------------------------------------------------

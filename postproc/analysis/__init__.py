@@ -18,6 +18,9 @@ Third-octave bands and confidence (:mod:`~postproc.analysis.third_octave`, ``con
   band RMS of a PSD grid, a PSD function or a time series (exact Parseval).
 - :func:`band_dof`, :func:`band_rms_confidence` -> :class:`BandConfidence`,
   :func:`record_length_for_rms_error_s` -- chi-square confidence of band RMS values.
+- :class:`BandEstimator` (:class:`Taper`: Hann, Tukey, multitaper), :data:`CAMPAIGN_ESTIMATOR`
+  -- tapered-periodogram band estimates, their degrees of freedom and exact expectation
+  (:mod:`~postproc.analysis.band_estimator`).
 
 The linear model's predictions (:mod:`~postproc.analysis.linear_prediction`)
 ============================================================================
@@ -25,6 +28,10 @@ The linear model's predictions (:mod:`~postproc.analysis.linear_prediction`)
 - :func:`predict_band_rms` -> :class:`BandPrediction`; :func:`amplitude_map`,
   :func:`pitch_psd_map` -> :class:`FrequencySpeedMap`; :func:`peak_table` ->
   :class:`PeakTable`.
+- :func:`wheelbase_residual`, :func:`wheelbase_zeros_are_exact` -- are the lines
+  f = nV/(a+b) zeros of |T| or only a filter (:data:`WHEELBASE_ZERO_RESIDUAL`)?
+- :func:`same_road_response` -> :class:`SameRoadResponse` -- the linear pitch response to the
+  very road a ride saw (:mod:`~postproc.analysis.same_road`).
 
 One ride (:mod:`~postproc.analysis.ride_summary`)
 =================================================
@@ -40,7 +47,8 @@ Cross-validation of a campaign (:mod:`~postproc.analysis.cross_validation`, ``me
   -> :class:`PeakShift`.
 - :func:`case_metrics` -> :class:`CaseMetric` (the rows of ``summary.csv``),
   :func:`overall_metrics` -> :class:`OverallMetrics`, :func:`verdict`;
-  :data:`AMPLITUDE_RTOL`.
+  :func:`verdict_findings` -> :class:`Finding` (each sentence marked "holds", "fails" or
+  "note"); :data:`AMPLITUDE_RTOL`, :data:`COVERAGE_SLACK`.
 
 Nonlinear steady states (:mod:`~postproc.analysis.branches`)
 ============================================================
@@ -58,12 +66,16 @@ Lift-off onset (:mod:`~postproc.analysis.onset`)
 Assumption ablation (:mod:`~postproc.analysis.ablation`)
 ========================================================
 - :func:`build_ladder` -> :class:`AblationLadder` (:class:`HarmonicLadder`,
-  :class:`RandomLadder`); :func:`ladder_sentences`; :func:`step_label`, :data:`STEP_LABELS`.
+  :class:`RandomLadder`); :func:`ladder_sentences`, :func:`models_verdict`;
+  :func:`step_label`, :data:`STEP_LABELS`.
 
 Sensitivity (:mod:`~postproc.analysis.sensitivity`)
 ===================================================
 - :func:`elasticities` -> :class:`Elasticities` (:meth:`~Elasticities.ranking` ->
-  :class:`Ranking`) for each :class:`Parameter`; :func:`speed_elasticity`.
+  :class:`Ranking`) for each :class:`Parameter` (single parameters and the geometric
+  families CG position, wheelbase, a at fixed pitch frequency); :func:`speed_elasticity`.
+- :func:`sensitivity_table` -> :class:`SensitivityTable` (vehicles x :data:`TABLE_ROWS`, on
+  the one speed grid :data:`SENSITIVITY_SPEEDS_M_S`), :func:`sensitivity_verdict`.
 - :func:`ride_quantities` -> :class:`RideQuantities`, :func:`central_elasticity`,
   :func:`perturbed`, :func:`coupling_family`, :func:`coupling_scale`,
   :data:`DEFAULT_LOG_STEP`.
@@ -76,8 +88,10 @@ from .ablation import (
     RandomLadder,
     build_ladder,
     ladder_sentences,
+    models_verdict,
     step_label,
 )
+from .band_estimator import CAMPAIGN_ESTIMATOR, BandEstimator, Taper
 from .branches import (
     BRANCH_BOUNCE_RTOL,
     BRANCH_PITCH_RTOL,
@@ -106,6 +120,7 @@ from .cross_validation import (
     compare_random,
 )
 from .linear_prediction import (
+    WHEELBASE_ZERO_RESIDUAL,
     BandPrediction,
     FrequencySpeedMap,
     PeakTable,
@@ -115,22 +130,39 @@ from .linear_prediction import (
     pitch_psd,
     pitch_psd_map,
     predict_band_rms,
+    wheelbase_residual,
+    wheelbase_zeros_are_exact,
 )
-from .metrics import CaseMetric, OverallMetrics, case_metrics, overall_metrics, verdict
+from .metrics import (
+    COVERAGE_SLACK,
+    CaseMetric,
+    Finding,
+    OverallMetrics,
+    case_metrics,
+    overall_metrics,
+    verdict,
+    verdict_findings,
+)
 from .onset import OnsetPoint, critical_amplitude_map, onset_agreement
 from .ride_summary import RideSummary, summarize_ride
+from .same_road import SameRoadResponse, same_road_response
 from .sensitivity import (
     DEFAULT_LOG_STEP,
+    SENSITIVITY_SPEEDS_M_S,
+    TABLE_ROWS,
     Elasticities,
     Parameter,
     Ranking,
     RideQuantities,
+    SensitivityTable,
     central_elasticity,
     coupling_family,
     coupling_scale,
     elasticities,
     perturbed,
     ride_quantities,
+    sensitivity_table,
+    sensitivity_verdict,
     speed_elasticity,
 )
 from .steady_state import SineFit, SteadyStateError, fit_steady_sine, settling_time_s
@@ -143,19 +175,26 @@ from .third_octave import (
 
 __all__ = [
     "AMPLITUDE_RTOL",
+    "COVERAGE_SLACK",
     "BRANCH_BOUNCE_RTOL",
     "BRANCH_PITCH_RTOL",
     "BRANCH_SHARE_ATOL",
+    "CAMPAIGN_ESTIMATOR",
     "DEFAULT_LOG_STEP",
     "PERIODIC_SPREAD",
+    "SENSITIVITY_SPEEDS_M_S",
     "STEP_LABELS",
+    "WHEELBASE_ZERO_RESIDUAL",
+    "TABLE_ROWS",
     "AblationLadder",
     "BandConfidence",
+    "BandEstimator",
     "BandPrediction",
     "CampaignAnalysis",
     "CaseMetric",
     "Coexistence",
     "Elasticities",
+    "Finding",
     "FrequencySpeedMap",
     "HarmonicLadder",
     "HarmonicTable",
@@ -170,9 +209,12 @@ __all__ = [
     "Ranking",
     "RideQuantities",
     "RideSummary",
+    "SameRoadResponse",
+    "SensitivityTable",
     "SineFit",
     "SteadyState",
     "SteadyStateError",
+    "Taper",
     "ThirdOctaveBands",
     "amplitude_map",
     "band_dof",
@@ -192,6 +234,7 @@ __all__ = [
     "elasticities",
     "fit_steady_sine",
     "ladder_sentences",
+    "models_verdict",
     "onset_agreement",
     "overall_metrics",
     "peak_table",
@@ -202,6 +245,9 @@ __all__ = [
     "predict_band_rms",
     "record_length_for_rms_error_s",
     "ride_quantities",
+    "same_road_response",
+    "sensitivity_table",
+    "sensitivity_verdict",
     "settling_time_s",
     "speed_elasticity",
     "states_differ",
@@ -209,4 +255,7 @@ __all__ = [
     "stroboscopic_spread",
     "summarize_ride",
     "verdict",
+    "verdict_findings",
+    "wheelbase_residual",
+    "wheelbase_zeros_are_exact",
 ]
