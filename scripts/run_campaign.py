@@ -39,6 +39,7 @@ from porpoise.sim import (
     SchedulerLostError,
     SettingWarning,
     StoreFullError,
+    campaign_keys,
     campaign_path,
     campaign_warnings,
     check_scheduler_address,
@@ -59,6 +60,12 @@ def _scheduler_address(text: str) -> str:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
 
+#: Without --workers, a campaign whose rides are estimated (batched, in one process) under
+#: this [s] runs in this process: worker processes take 1.5-3.6 s to start (measured, the
+#: forkserver importing numpy, scipy and MuJoCo), more than two workers save on such rides.
+_IN_PROCESS_BELOW_S = 4.0
+
+
 def _parser() -> _cli.ArgumentParser:
     p = _cli.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--config", type=Path, help="campaign TOML (default campaigns/paper.toml)")
@@ -67,7 +74,8 @@ def _parser() -> _cli.ArgumentParser:
         "--workers",
         type=_cli.at_least(1),
         default=None,
-        help="local worker processes (default: the machine's cores)",
+        help="local worker processes (default: the machine's cores, or 1 for a campaign "
+        f"whose rides are estimated under {_IN_PROCESS_BELOW_S:g} s in one process)",
     )
     p.add_argument(
         "--scheduler", type=_scheduler_address, help="Dask scheduler address tcp://HOST:PORT"
@@ -214,6 +222,9 @@ def _with_client(parser, args, config, source, out, client) -> int:
     workers = args.workers if args.workers is not None else default_workers()
     parallel = sum(client.nthreads().values()) if client is not None else workers
     budget = estimate_budget(config, parallel, local=client is None)
+    if args.workers is None and client is None and budget.batched_wall_s < _IN_PROCESS_BELOW_S:
+        workers = parallel = 1  # small: starting workers would cost more than they save
+        budget = estimate_budget(config, parallel)
     try:
         budget.check(str(campaign_path(source)), force=args.force)
     except BudgetError as exc:
@@ -250,6 +261,7 @@ def _run(parser, args, config, store, workers, client, n_cases) -> int:
             progress=not args.no_progress,
             replace=args.replace,
             scheduler_timeout_s=args.scheduler_timeout,
+            consolidate=False,  # the report writes results.h5, once
         )
     except OtherCampaignError as exc:
         parser.error(f"argument --out: {exc}")
@@ -280,6 +292,7 @@ def _run(parser, args, config, store, workers, client, n_cases) -> int:
         "parallel speed-up": f"{run.parallel_speedup:.2f}" if run.n_run else "-",
     }
     if run.failures:
+        store.consolidate(config.to_attrs(), keep_keys=campaign_keys(config, store))
         for case, error in run.failures:
             print(f"FAILED {case.label}: {' '.join(error.split())}", file=sys.stderr)
         print(

@@ -10,7 +10,9 @@
 - :func:`write_ride`, :func:`read_ride` -> :class:`RideFile`: one ride in HDF5
   (docs/ride_hdf5.md); :func:`code_version`, recorded in every file.
 - :func:`load_campaign` -> :class:`CampaignConfig` (TOML, validated) -> :class:`Case` list,
-  each keyed by a hash of what determines it; :func:`run_campaign` runs them into a
+  each keyed by a hash of what determines it; :func:`run_campaign` runs them, in groups
+  of one batched rollout each (:func:`group_tasks`, :func:`simulate_group`; one case:
+  :func:`simulate_case`, :func:`simulate_task`), into a
   crash-safe :class:`ResultsStore` on local workers or a Dask cluster
   (:func:`connect_scheduler`). Its faults, each a clear error that keeps every stored case:
   :class:`FolderBusyError` (another run holds the folder), :class:`OtherCampaignError`,
@@ -46,9 +48,11 @@ from .campaign_run import (
     OtherCampaignError,
     StoreFullError,
     campaign_keys,
+    group_tasks,
     onset_results,
     run_campaign,
     simulate_case,
+    simulate_group,
     simulate_task,
 )
 from .divergence import DivergenceCause, RideDivergedError
@@ -141,7 +145,9 @@ __all__ = [
     "run_campaign",
     "run_ride",
     "run_rides",
+    "group_tasks",
     "simulate_case",
+    "simulate_group",
     "simulate_task",
     "write_ride",
     "campaign_keys",

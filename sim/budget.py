@@ -69,6 +69,11 @@ _STEP_S = {Integrator.RK4: 9e-6, Integrator.EULER: 3e-6, Integrator.IMPLICITFAST
 # measured 2.2x (docs/fiala_mode.md), rounded up. Its rides also search the disc contact.
 _MODE_FACTOR = {Mode.RIG: 1.0, Mode.DRIVE: 2.0, Mode.FIALA: 3.0}
 _CASE_OVERHEAD_S = 0.1
+# The rides batched many vehicles per model (porpoise.sim.run_rides, as campaigns run them):
+# wall time per vehicle-step on one core, RK4 at 1 ms, measured by benchmarks/bench_ride.py
+# (rig 0.72 M vehicle-steps/s, Fiala 0.17 M at 16-32 per model), rounded up by ~10 %;
+# other integrators scale as _STEP_S. An estimate for choosing how to run, not a limit.
+_BATCHED_STEP_S = {Mode.RIG: 1.5e-6, Mode.DRIVE: 3e-6, Mode.FIALA: 6.5e-6}
 _ROAD_SAMPLE_S = 2e-7
 
 
@@ -108,6 +113,10 @@ class Budget:
         On disk at the end.
     parallel : int
     physical_memory_bytes : float
+    batched_wall_s : float
+        The rides' wall time in one process, batched as campaigns run them (a realistic
+        estimate, unlike the limits' rounded-up ``wall_s``): what decides whether worker
+        processes, which take seconds to start, are worth starting.
     """
 
     n_cases: int
@@ -121,6 +130,7 @@ class Budget:
     stored_bytes: float
     parallel: int
     physical_memory_bytes: float
+    batched_wall_s: float = 0.0
 
     def violations(self) -> list[str]:
         """Each limit the campaign is over, as one sentence."""
@@ -265,7 +275,8 @@ def estimate_budget(config: CampaignConfig, parallel: int = 1, local: bool = Tru
     False (a Dask cluster) leaves the workers' memory out of this machine's."""
     dt, rate = config.timestep_s, config.output_rate_hz
     step_s = _STEP_S[config.integrator]
-    total_sim = total_wall = stored = 0.0
+    total_sim = total_wall = stored = batched = 0.0
+    batched_step_s = {m: s * step_s / _STEP_S[Integrator.RK4] for m, s in _BATCHED_STEP_S.items()}
     n = 0
     worst = {
         "case_simulated_s": (0.0, ""),
@@ -290,6 +301,9 @@ def estimate_budget(config: CampaignConfig, parallel: int = 1, local: bool = Tru
         n += g.count
         total_sim += g.count * g.duration_s
         total_wall += g.count * wall
+        batched += g.count * (
+            g.duration_s / dt * batched_step_s[g.mode] + _ROAD_SAMPLE_S * g.road_samples
+        )
         stored += g.count * samples * _STORED_BYTES_PER_SAMPLE
     return Budget(
         n_cases=n,
@@ -304,4 +318,5 @@ def estimate_budget(config: CampaignConfig, parallel: int = 1, local: bool = Tru
         stored_bytes=stored,
         parallel=max(1, parallel),
         physical_memory_bytes=_physical_memory_bytes(),
+        batched_wall_s=batched,
     )

@@ -24,7 +24,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .campaign import CampaignConfig, Case
+from .campaign import CampaignConfig, Case, CaseKind
 from .executor import CaseFailure, run_cases
 from .store import ResultsStore, code_version
 
@@ -35,7 +35,9 @@ __all__ = [
     "campaign_keys",
     "onset_results",
     "run_campaign",
+    "group_tasks",
     "simulate_case",
+    "simulate_group",
     "simulate_task",
 ]
 
@@ -62,8 +64,102 @@ def _disk_full(exc: BaseException) -> bool:
 
 
 def simulate_task(task: tuple) -> dict:
-    """:func:`simulate_case` of a ``(case, initial_state)`` task (what the executor runs)."""
+    """:func:`simulate_case` of one ``(case, initial_state)`` pair."""
     return simulate_case(*task)
+
+
+def simulate_group(task: tuple) -> list[dict]:
+    """Run a group of ``(case, initial_state)`` pairs in one batched rollout (what the
+    executor runs: :func:`group_tasks` forms the groups).
+
+    The rides are those of :func:`simulate_case`, bit for bit (many vehicles per MuJoCo
+    model, :func:`porpoise.sim.run_rides`). Returns per pair, in order, what the store keeps
+    of it, or ``{"error": text}`` for a ride that diverged (the others are kept). Each
+    case's ``wall_s`` is its share of the group's wall time (the total divided evenly).
+    """
+    from .ride import run_rides
+
+    for case, state in task:
+        _check_continuation(case, state)
+    t0 = time.perf_counter()
+    configs = [_ride_config(case) for case, _ in task]
+    results = run_rides(
+        configs,
+        nthread=1,
+        initial_states=[state for _, state in task],
+        stops=[case.stop_rule() for case, _ in task],
+        errors="return",
+    )
+    wall = (time.perf_counter() - t0) / len(task)
+    return [
+        {"error": f"{type(r).__name__}: {r}"}
+        if isinstance(r, Exception)
+        else _stored(case, config, r, wall)
+        for (case, _), config, r in zip(task, configs, results, strict=True)
+    ]
+
+
+#: Cases per group at most, per mode: one batched model of
+#: :data:`porpoise.sim.ride.VEHICLES_PER_MODEL` vehicles (a worker steps one model per
+#: core; more per group would not step faster).
+def _group_cap(mode) -> int:
+    from .ride import VEHICLES_PER_MODEL
+
+    return VEHICLES_PER_MODEL[mode]
+
+
+def group_tasks(items, parallel: int) -> list[tuple]:
+    """Tasks of the executor from ``(case, initial_state)`` pairs: groups of cases that one
+    :func:`porpoise.sim.run_rides` call can step together (the same output rate, step,
+    integrator, mode and drive options; random roads also the same duration, since a finite
+    profile cannot be ridden further), at most one batched model each, and at least two
+    groups per worker where there are enough cases, so that no worker waits at the end.
+    Within a signature the cases are taken in order of duration (a group steps as long as
+    its longest ride). The groups are deterministic; the rides do not depend on them.
+    """
+    by_signature: dict = {}
+    for case, state in items:
+        signature = (
+            case.output_rate_hz,
+            case.timestep_s,
+            case.integrator,
+            case.mode,
+            case.drive,
+            None if case.kind is CaseKind.HARMONIC else case.duration_s,
+        )
+        by_signature.setdefault(signature, []).append((case, state))
+    out = []
+    for members in by_signature.values():
+        members.sort(key=lambda item: item[0].duration_s)
+        size = min(_group_cap(members[0][0].mode), -(-len(members) // (2 * max(1, parallel))))
+        out += [tuple(members[k : k + size]) for k in range(0, len(members), size)]
+    return out
+
+
+def _check_continuation(case: Case, initial_state) -> None:
+    if (case.previous is None) != (initial_state is None):
+        raise ValueError(
+            f"{case.label}: initial_state is required exactly for a case that continues a "
+            "sweep (case.previous set)"
+        )
+
+
+def _ride_config(case: Case):
+    from .ride import RideConfig
+
+    return RideConfig(
+        vehicle=case.vehicle,
+        road=case.road(),
+        speed_m_s=case.speed_m_s,
+        duration_s=case.duration_s,
+        output_rate_hz=case.output_rate_hz,
+        timestep_s=case.timestep_s,
+        integrator=case.integrator,
+        stats_start_s=case.settle_s,
+        start_distance_m=case.start_distance_m,
+        mode=case.mode,
+        drive=case.drive,
+    )
 
 
 def simulate_case(case: Case, initial_state=None) -> dict:
@@ -81,31 +177,19 @@ def simulate_case(case: Case, initial_state=None) -> dict:
     arrays, including ``final_state``), ``units`` (dict of str), ``wall_s`` (float, wall
     time of the ride).
     """
-    if (case.previous is None) != (initial_state is None):
-        raise ValueError(
-            f"{case.label}: initial_state is required exactly for a case that continues a "
-            "sweep (case.previous set)"
-        )
-    from .ride import RideConfig, run_rides
+    from .ride import run_rides
 
+    _check_continuation(case, initial_state)
     t0 = time.perf_counter()
-    config = RideConfig(
-        vehicle=case.vehicle,
-        road=case.road(),
-        speed_m_s=case.speed_m_s,
-        duration_s=case.duration_s,
-        output_rate_hz=case.output_rate_hz,
-        timestep_s=case.timestep_s,
-        integrator=case.integrator,
-        stats_start_s=case.settle_s,
-        start_distance_m=case.start_distance_m,
-        mode=case.mode,
-        drive=case.drive,
-    )
+    config = _ride_config(case)
     result = run_rides(
         [config], nthread=1, initial_states=[initial_state], stops=[case.stop_rule()]
     )[0]
-    wall = time.perf_counter() - t0
+    return _stored(case, config, result, time.perf_counter() - t0)
+
+
+def _stored(case: Case, config, result, wall: float) -> dict:
+    """What the store keeps of a case's ride (:func:`simulate_case`)."""
     attrs = {
         "label": case.label,
         "kind": case.kind.value,
@@ -128,6 +212,11 @@ def simulate_case(case: Case, initial_state=None) -> dict:
     series = result.datasets() | {"final_state": result.final_state}
     units = result.units() | {"final_state": "mixed (final_state_layout)"}
     return {"attrs": attrs, "series": series, "units": units, "wall_s": wall}
+
+
+def _work(group: tuple) -> float:
+    """Simulated seconds of a group's longest ride (what its rollout steps)."""
+    return max(case.duration_s for case, _ in group)
 
 
 def _lifted(liftoff: dict) -> bool:
@@ -251,16 +340,25 @@ def run_campaign(
     workers: int = 1,
     client=None,
     progress: bool = True,
-    fn=simulate_task,
+    fn=simulate_group,
     replace: bool = False,
     scheduler_timeout_s: float = 10.0,
+    consolidate: bool = True,
 ) -> CampaignRun:
     """Run every case of ``config`` that ``store`` does not hold yet.
 
-    Finished cases are written to the store one by one as they arrive, so killing the run
-    loses only the cases in flight; rerunning skips everything already stored. A sweep case
-    runs when the case before it is stored, from its final state; if that one failed, it is
-    reported as failed too (not run).
+    The cases run in groups (:func:`group_tasks`), each group one batched rollout in a
+    worker; finished cases are written to the store one by one as their group arrives, so
+    killing the run loses only the groups in flight; rerunning skips everything already
+    stored. A sweep case runs when the case before it is stored, from its final state (the
+    next cases of a group's sweeps are released together, as a group); if that one failed,
+    it is reported as failed too (not run). A group whose worker raised or died twice is run
+    again case by case, so that only the case at fault fails.
+
+    ``fn`` runs one group (a tuple of ``(case, initial_state)``) and returns one output per
+    case (:func:`simulate_group`). ``consolidate=False`` leaves ``results.h5`` of a run that
+    completes to the caller (the report writes it once, with its derived results; the
+    shards are the truth until then); an interrupted run always writes it.
 
     Raises
     ------
@@ -275,12 +373,14 @@ def run_campaign(
     """
     with store.locked():
         replaced = _claim(store, config, replace)
-        run = _run(config, store, workers, client, progress, fn, scheduler_timeout_s)
+        run = _run(config, store, workers, client, progress, fn, scheduler_timeout_s, consolidate)
         run.replaced = replaced
         return run
 
 
-def _run(config, store, workers, client, progress, fn, scheduler_timeout_s) -> CampaignRun:
+def _run(
+    config, store, workers, client, progress, fn, scheduler_timeout_s, consolidate
+) -> CampaignRun:
     cases = config.cases()
     keys = [c.key for c in cases]
     finished = store.finished_keys()
@@ -322,11 +422,35 @@ def _run(config, store, workers, client, progress, fn, scheduler_timeout_s) -> C
         )
     last_consolidate = [time.perf_counter(), 0.0]  # when, and how long it took [s]
     keep = set(keys) | _onset_keys(config, store, finished)
-    tasks = list(ready)  # grows as sweep cases are released, in the executor's numbering
+    parallel = sum(client.nthreads().values()) if client is not None else workers
+    # Chains first (a sweep's first cases), then the longest groups: the critical path starts
+    # at once and the short groups fill the end.
+    first = group_tasks(ready, parallel)
+    first.sort(key=lambda g: (not any(c.key in successor for c, _ in g), -_work(g)))
+    tasks = list(first)  # grows as groups are released, in the executor's numbering
     done: set[str] = set()
+    ride_failures: list = []
 
-    def on_done(i: int, out: dict) -> list:
-        case = tasks[i][0]
+    def on_done(i: int, outs: list) -> list:
+        released = []
+        for (case, _), out in zip(tasks[i], outs, strict=True):
+            if "error" in out:
+                ride_failures.append((case, out["error"]))
+                continue
+            released += stored(case, out)
+        groups = group_tasks(released, parallel)
+        tasks.extend(groups)
+        return groups
+
+    def on_fail(i: int, error: str) -> list | None:
+        if len(tasks[i]) == 1:
+            return None  # reported
+        singles = [(item,) for item in tasks[i]]  # find the case at fault
+        tasks.extend(singles)
+        return singles
+
+    def stored(case: Case, out: dict) -> list:
+        """Store one case; the pairs it releases (the next ride of its sweep or search)."""
         store.write_case(case.key, out["attrs"], out["series"], out["units"], campaign=config.name)
         keep.add(case.key)
         done.add(case.key)
@@ -335,7 +459,9 @@ def _run(config, store, workers, client, progress, fn, scheduler_timeout_s) -> C
         if bar is not None:
             bar.update(case.duration_s)
         since = time.perf_counter() - last_consolidate[0]
-        if since > max(_CONSOLIDATE_EVERY_S, _CONSOLIDATE_SHARE * last_consolidate[1]):
+        if consolidate and since > max(
+            _CONSOLIDATE_EVERY_S, _CONSOLIDATE_SHARE * last_consolidate[1]
+        ):
             t0 = time.perf_counter()
             store.consolidate(config.to_attrs(), keep_keys=keep)
             last_consolidate[:] = [time.perf_counter(), time.perf_counter() - t0]
@@ -349,25 +475,26 @@ def _run(config, store, workers, client, progress, fn, scheduler_timeout_s) -> C
             run.n_cases += 1
             if bar is not None:
                 bar.total += nxt.duration_s
-            tasks.append((nxt, None))
-            return [tasks[-1]]
+            return [(nxt, None)]
         nxt = successor.get(case.key)
         if nxt is None:
             return []
-        tasks.append((nxt, out["series"]["final_state"]))
-        return [tasks[-1]]
+        return [(nxt, out["series"]["final_state"])]
 
     full = None
     failures: list[CaseFailure] = []
+    completed = False
     try:
         failures = run_cases(
             fn,
-            ready,
+            first,
             on_done,
             workers=workers,
             client=client,
             scheduler_timeout_s=scheduler_timeout_s,
+            on_fail=on_fail,
         )
+        completed = True
     except OSError as exc:
         if not _disk_full(exc):
             raise
@@ -376,7 +503,8 @@ def _run(config, store, workers, client, progress, fn, scheduler_timeout_s) -> C
         if bar is not None:
             bar.close()
         try:
-            store.consolidate(config.to_attrs(), keep_keys=keep)
+            if consolidate or not completed:  # an interrupted run leaves a current results.h5
+                store.consolidate(config.to_attrs(), keep_keys=keep)
         except OSError as exc:
             if not _disk_full(exc):
                 raise
@@ -391,7 +519,7 @@ def _run(config, store, workers, client, progress, fn, scheduler_timeout_s) -> C
             f"{len(store.finished_keys() & keep)} of the campaign in all; free space there "
             "and rerun the same command: stored cases are skipped",
         ) from full
-    run.failures = [(tasks[f.index][0], f.error) for f in failures]
+    run.failures = [(tasks[f.index][0][0], f.error) for f in failures] + ride_failures
     todo = [c for c in todo if c.step != "onset"]  # an onset search stops at its failed ride
     failed = {c.key for c, _ in run.failures}
     for c in todo:  # sweep cases behind a failed one never ran

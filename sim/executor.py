@@ -120,12 +120,11 @@ def _lost(address, why: str) -> SchedulerLostError:
     )
 
 
-def _run_on_client(fn, queue: _Queue, on_done, client, max_in_flight, timeout_s):
+def _run_on_client(fn, queue: _Queue, on_done, fail, client, max_in_flight, timeout_s):
     from concurrent.futures import CancelledError
 
     from distributed import as_completed
 
-    failures: list[CaseFailure] = []
     address = getattr(client, "scheduler", None) and client.scheduler.address
     limit = max_in_flight or 4 * max(1, sum(client.nthreads().values()))
     index, futures = {}, {}
@@ -172,7 +171,7 @@ def _run_on_client(fn, queue: _Queue, on_done, client, max_in_flight, timeout_s)
                         address, f"a finished result did not arrive within {timeout_s:g} s"
                     ) from None
                 except Exception as exc:  # noqa: BLE001 - reported per case, the run goes on
-                    failures.append(CaseFailure(i, f"{type(exc).__name__}: {exc}"))
+                    fail(i, f"{type(exc).__name__}: {exc}")
                 else:
                     queue.add(on_done(i, result))
             fill()
@@ -182,7 +181,6 @@ def _run_on_client(fn, queue: _Queue, on_done, client, max_in_flight, timeout_s)
         except Exception:  # noqa: BLE001 - the client may be gone already
             pass
         raise
-    return failures
 
 
 #: Schemes of a Dask scheduler address that take HOST:PORT.
@@ -257,6 +255,7 @@ def run_cases(
     client=None,
     max_in_flight: int | None = None,
     scheduler_timeout_s: float = 10.0,
+    on_fail: Callable[[int, str], list | None] | None = None,
 ) -> list[CaseFailure]:
     """Run ``fn(case)`` for every case and hand each result to ``on_done(index, result)``.
 
@@ -280,12 +279,16 @@ def run_cases(
         worker thread), so a lost scheduler loses little. Local workers run one case each.
     scheduler_timeout_s : float
         Dask: how long [s] the client may be without its scheduler before the run stops.
+    on_fail : callable(int, str) -> list or None, optional
+        Called with a task that raised or whose worker died twice, and the error text; the
+        tasks it returns are run instead (numbered on like released ones: a group of cases
+        run again one by one), and if it returns none the task is reported as failed.
 
     Returns
     -------
     list of CaseFailure
-        The tasks that raised or whose worker died twice (by number); every other task was
-        handed to ``on_done``.
+        The tasks that raised or whose worker died twice (by number) and were not replaced
+        by ``on_fail``; every other task was handed to ``on_done``.
 
     Raises
     ------
@@ -297,8 +300,18 @@ def run_cases(
         raise ValueError(f"workers = {workers!r} is out of range; allowed: >= 1")
     failures: list[CaseFailure] = []
     queue = _Queue(cases)
+
+    def fail(i: int, text: str) -> None:
+        instead = on_fail(i, text) if on_fail is not None else None
+        if instead:
+            queue.add(instead)
+        else:
+            failures.append(CaseFailure(i, text))
+
     if client is not None:
-        return _run_on_client(fn, queue, on_done, client, max_in_flight, scheduler_timeout_s)
+        _run_on_client(fn, queue, on_done, fail, client, max_in_flight, scheduler_timeout_s)
+        failures.sort(key=lambda f: f.index)
+        return failures
     _check_stop()
     if workers == 1:
         while (item := queue.next()) is not None:
@@ -307,10 +320,10 @@ def run_cases(
             try:
                 result = fn(case)
             except Exception as exc:  # noqa: BLE001 - reported per case, run goes on
-                failures.append(CaseFailure(i, f"{type(exc).__name__}: {exc}"))
+                fail(i, f"{type(exc).__name__}: {exc}")
                 continue
             queue.add(on_done(i, result))
         return failures
-    run_local(fn, queue, on_done, workers, lambda i, text: failures.append(CaseFailure(i, text)))
+    run_local(fn, queue, on_done, workers, fail)
     failures.sort(key=lambda f: f.index)
     return failures

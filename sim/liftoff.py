@@ -52,8 +52,10 @@ class LiftOffCounter:
     """Accumulates :class:`LiftOffStats` of ``n_rides`` rides over chunks of steps (flights
     may span chunk boundaries), all rides at once."""
 
-    def __init__(self, start_step: int, dt: float, n_rides: int = 1):
-        self.start_step, self.dt = start_step, dt
+    def __init__(self, start_step, dt: float, n_rides: int = 1):
+        # The first step counted: one for all rides, or one per ride.
+        self.start_step = np.broadcast_to(np.asarray(start_step, dtype=np.int64), (n_rides,))
+        self.dt = dt
         shape = (n_rides, 2)
         self.n = np.zeros(n_rides, dtype=np.int64)  # steps counted per ride
         self.off = np.zeros(shape, dtype=np.int64)
@@ -71,7 +73,13 @@ class LiftOffCounter:
         if force.ndim == 2:
             force = force[None]
         r = np.arange(self.off.shape[0]) if rides is None else np.asarray(rides, dtype=np.intp)
-        skip = max(0, self.start_step - first_step)
+        skips = np.maximum(0, self.start_step[r] - first_step)
+        if r.size and np.any(skips != skips[0]):  # rides of different windows: one call each
+            for skip in np.unique(skips):
+                these = skips == skip
+                self.add(first_step, force[these], r[these])
+            return
+        skip = int(skips[0]) if r.size else 0
         force = force[:, skip:]
         n = force.shape[1]
         if n == 0 or r.size == 0:

@@ -23,7 +23,7 @@ from __future__ import annotations
 import functools
 import math
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import mujoco
 import numpy as np
@@ -297,15 +297,7 @@ class RideResult:
 
 
 def _check_batch(configs: list[RideConfig]) -> None:
-    keys = (
-        "duration_s",
-        "output_rate_hz",
-        "timestep_s",
-        "integrator",
-        "stats_start_s",
-        "mode",
-        "drive",
-    )
+    keys = ("output_rate_hz", "timestep_s", "integrator", "mode", "drive")
     if not all(isinstance(c, RideConfig) for c in configs):
         raise TypeError("run_rides: every config must be a RideConfig")
     for c in configs[1:]:
@@ -343,8 +335,11 @@ def run_rides(
     Parameters
     ----------
     configs : sequence of RideConfig
-        Rides that share duration, output rate, time step, integrator, statistics window,
-        mode and drive options (vehicles, roads and speeds may differ).
+        Rides that share output rate, time step, integrator, mode and drive options
+        (vehicles, roads, speeds, durations and statistics windows may differ). A ride
+        shorter than the longest is stepped on with its road continued and cut at its own
+        duration (its result is its ride alone), so its road must reach as far: harmonic
+        roads always do; a finite profile that does not is refused like a road too short.
     nthread : int, optional
         Threads of the rollout; default min(len(configs), os.cpu_count()).
     initial_states : sequence of (ndarray or None), optional
@@ -394,7 +389,10 @@ def run_rides(
         raise ValueError(
             f"stops has {len(stops)} entries; allowed: one SteadyStop or None per config ({nb})"
         )
-    inputs = [road_input(c) for c in configs]
+    # Every road input spans the longest ride (packed rides step together); results are cut
+    # at each ride's own duration.
+    longest = max(c.duration_s for c in configs)
+    inputs = [road_input(replace(c, duration_s=longest)) for c in configs]
     starts = _initial_states(inputs, initial_states)
     n_models = max(nthread, -(-nb // vehicles_per_model))
     size = -(-nb // n_models)
@@ -448,8 +446,9 @@ def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResul
     :class:`~porpoise.sim.steady_stop.SteadyStop` or None); raises the first divergence."""
     c0 = configs[0]
     nb, size = len(configs), len(packs[0])
-    dt, dec, n_steps = c0.timestep_s, c0.decimation, c0.n_steps
-    rate = c0.output_rate_hz
+    dt, dec, rate = c0.timestep_s, c0.decimation, c0.output_rate_hz
+    own_steps = np.array([c.n_steps for c in configs])  # each ride's own length
+    n_steps = int(own_steps.max())
     m0 = inputs[0].model
     spec = inputs[0].control_spec
     if size == 1:
@@ -464,11 +463,12 @@ def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResul
     tyre_cols = [sensor_column(m0, f"{s}_tyre_force_n") for s in ("front", "rear")]
     series_cols = [sensor_column(m0, name) for name in ("pitch_rad", "bounce_m")]
     qadr = [m0.joint(j).qposadr[0] for j in ("bounce", "pitch")]
-    n_out = c0.n_output
+    own_out = [c.n_output for c in configs]
+    n_out = max(own_out)
     t_out = np.arange(n_out) * (dec * dt)
     recorded = np.empty((nb, n_out, m0.nsensordata))  # the sensors at the output samples
-    start_step = math.ceil(c0.stats_start_s / dt - 1e-9)
-    counter = LiftOffCounter(start_step, dt, nb)
+    start_steps = np.array([math.ceil(c.stats_start_s / dt - 1e-9) for c in configs])
+    counter = LiftOffCounter(start_steps, dt, nb)
     # Whole output periods per chunk, and a bounded chunk memory for large batches; with
     # stopping rules, short chunks (the rides stop within about a second of converging).
     per_step = len(packs) * size * (state_map.width + m0.nsensordata)
@@ -476,10 +476,14 @@ def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResul
     if any(stops):
         chunk = min(chunk, round(_STOP_CHUNK_S / dt))
     chunk = max(dec, (chunk // dec) * dec)
-    checks = [None if rule is None else list(rule.check_samples(rate, n_out)) for rule in stops]
-    ends = np.full(nb, n_out)  # output samples kept per ride
+    checks = [
+        None if rule is None else list(rule.check_samples(rate, own_out[i]))
+        for i, rule in enumerate(stops)
+    ]
+    ends = np.array(own_out)  # output samples kept per ride
     errors = np.full(nb, np.nan)
-    stopped = np.zeros(nb, dtype=bool)
+    stopped = np.zeros(nb, dtype=bool)  # ended: at steady state, or at its own duration
+    steady = np.zeros(nb, dtype=bool)  # ended by its stopping rule
     final = np.empty((nb, state_map.width))
     live = list(range(len(packs)))  # models still stepping
     k_out = 0
@@ -506,15 +510,16 @@ def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResul
         # the output samples, the state where a ride ends. Everything is gathered only if
         # something is not finite (check_chunk then names the ride and the step).
         pick = np.arange((-i0) % dec, n, dec)
+        going_configs = [inputs[i].config for i in going]  # their roads span the chunk
         checks_cols = state_map.index[:, [0, 1 + qadr[0], 1 + qadr[1]]]
         if np.isfinite(state).all() and np.isfinite(sensordata).all():
             small = _gather(state, checks_cols, rows)
-            check_chunk([configs[i] for i in going], datas, small, small[:, :, :0], i0, n, dt,
+            check_chunk(going_configs, datas, small, small[:, :, :0], i0, n, dt,
                         _CHECK_QADR)  # fmt: skip
         else:
             full_state = _gather(state, state_map.index, rows)
             full_sensors = _gather(sensordata, sensor_cols, rows)
-            check_chunk([configs[i] for i in going], datas, full_state, full_sensors, i0, n, dt,
+            check_chunk(going_configs, datas, full_state, full_sensors, i0, n, dt,
                         qadr)  # fmt: skip
         recorded[going, k_out : k_out + pick.size] = _gather(sensordata[:, pick], sensor_cols, rows)
         k_out += pick.size
@@ -529,6 +534,9 @@ def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResul
                     stop_rows[g] = sample * dec - i0  # steps of this chunk it keeps
                     ends[i] = sample
                     checks[i] = []
+                    steady[i] = True
+            if g not in stop_rows and own_steps[i] <= i0 + n:  # its own duration is reached
+                stop_rows[g] = own_steps[i] - i0
         forces = _gather(sensordata, sensor_cols[:, tyre_cols], rows)
         whole = [g for g in range(len(going)) if g not in stop_rows]
         counter.add(i0, forces[whole], [going[g] for g in whole])
@@ -547,15 +555,17 @@ def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResul
     out = []
     for b, inp in enumerate(inputs):
         rule = stops[b]
-        if stopped[b]:
+        duration = configs[b].duration_s
+        if steady[b]:
             record = StopRecord("steady", ends[b] * dec * dt, errors[b], rule.rtol, rule.window_s)
         elif rule is not None:
-            record = StopRecord("duration", c0.duration_s, errors[b], rule.rtol, rule.window_s)
+            record = StopRecord("duration", duration, errors[b], rule.rtol, rule.window_s)
         else:
-            record = StopRecord("duration", c0.duration_s, np.nan, np.nan, np.nan)
+            record = StopRecord("duration", duration, np.nan, np.nan, np.nan)
         e = ends[b]
-        liftoff = counter.result(start_step * dt, b)
-        out.append(_result(inp, recorded[b, :e], t_out[:e], liftoff, final[b], record))
+        liftoff = counter.result(start_steps[b] * dt, b)
+        result = _result(inp, recorded[b, :e], t_out[:e], liftoff, final[b], record)
+        out.append(replace(result, config=configs[b]))
     return out
 
 

@@ -1,10 +1,11 @@
 """Faults to inject into campaign runs (importable by worker processes: a top-level module).
 
 - :func:`arm` and :func:`dying_task`: the executor's task function, except that a worker
-  running a case with a chosen label kills itself with SIGKILL (as kill -9 or the OOM killer
-  would), every time or only the first time. The choice is a small JSON file named by the
-  PID of the run's main process (the workers' grandparent through the forkserver), read at
-  each task: the forkserver outlives a run and keeps the environment it started with.
+  running a group with a case of a chosen label kills itself with SIGKILL (as kill -9 or
+  the OOM killer would), every time or only the first time. The choice is a small JSON
+  file named by the PID of the run's main process (the workers' grandparent through the
+  forkserver), read at each task: the forkserver outlives a run and keeps the environment
+  it started with.
 - :func:`descendants`, :func:`wait_gone`, :func:`kill_all`: the process tree of a run.
 """
 
@@ -16,7 +17,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from porpoise.sim import simulate_task
+from porpoise.sim import simulate_group
 
 
 def control_path(pid: int) -> Path:
@@ -44,16 +45,19 @@ def _spec() -> dict:
 
 
 def dying_task(task):
-    label = task[0].label
+    """:func:`porpoise.sim.simulate_group`, except that a worker given a group holding an
+    armed label dies (a group of several cases is then run again case by case)."""
     spec = _spec()
-    if label in spec["always"]:
-        os.kill(os.getpid(), signal.SIGKILL)
-    if label in spec["once"]:
-        marker = Path(spec["marker_dir"]) / hashlib.sha256(label.encode()).hexdigest()[:16]
-        if not marker.exists():
-            marker.write_text(str(os.getpid()))
+    for case, _ in task:
+        label = case.label
+        if label in spec["always"]:
             os.kill(os.getpid(), signal.SIGKILL)
-    return simulate_task(task)
+        if label in spec["once"]:
+            marker = Path(spec["marker_dir"]) / hashlib.sha256(label.encode()).hexdigest()[:16]
+            if not marker.exists():
+                marker.write_text(str(os.getpid()))
+                os.kill(os.getpid(), signal.SIGKILL)
+    return simulate_group(task)
 
 
 def descendants(pid: int) -> list:

@@ -74,19 +74,26 @@ def test_layout_round_trip_and_refusal(base):
 @pytest.mark.parametrize(("mode", "drive"), MODES)
 def test_packed_rides_equal_rides_alone(base, mode, drive):
     # Five rides, three per model: two models, the second padded with a copy of its first.
+    # Durations and statistics windows differ (as a campaign's speeds do): the shorter
+    # rides are stepped on with the longest and cut at their own end.
     v2 = load_vehicle("v2")
     configs = [
-        RideConfig(veh, HarmonicRoad.from_frequency(f, speed, 0.015), speed, 3.0,
-                   stats_start_s=1.0, mode=mode, drive=drive)
-        for veh, f, speed in ((base, 1.79, 12.0), (v2, 1.2, 4.0), (base, 2.5, 8.0),
-                              (v2, 1.79, 12.0), (base, 1.0, 2.0))
+        RideConfig(veh, HarmonicRoad.from_frequency(f, speed, 0.015), speed, duration,
+                   stats_start_s=start, mode=mode, drive=drive)
+        for veh, f, speed, duration, start in (
+            (base, 1.79, 12.0, 3.0, 1.0), (v2, 1.2, 4.0, 2.5, 0.5), (base, 2.5, 8.0, 3.0, 1.2),
+            (v2, 1.79, 12.0, 2.0, 1.0), (base, 1.0, 2.0, 2.7, 0.3))
     ]  # fmt: skip
     packed = run_rides(configs, nthread=2, vehicles_per_model=3)
-    alone = run_rides(configs, nthread=2, vehicles_per_model=1)
     # One model per ride, one data per thread stepping all of them: each ride is its own
     # (the Fiala plugin re-reads its vehicle when its data meets another model).
-    own = run_rides(configs[1:2], nthread=1)[0]
-    assert np.array_equal(alone[1].pitch_rad, own.pitch_rad)
+    alone = run_rides(configs, nthread=2, vehicles_per_model=1)
+    own = [run_rides([c], nthread=1)[0] for c in configs]  # each ride truly alone
+    for a, b in zip(alone, own, strict=True):
+        assert a.config == b.config and a.t_s.size == b.t_s.size
+        assert a.stop == b.stop and a.liftoff.to_attrs() == b.liftoff.to_attrs()
+        assert np.array_equal(a.pitch_rad, b.pitch_rad)
+        assert np.array_equal(a.final_state, b.final_state)
     # Nothing couples the vehicles of a model: the same arithmetic, bit for bit here (the
     # promise is round-off; a solver that mixed the vehicles' dofs would break it).
     for a, b in zip(packed, alone, strict=True):

@@ -187,3 +187,58 @@ def test_drive_case_stores_its_extra_series(tmp_path):
     with h5py.File(tmp_path / "drive" / "results.h5", "r") as f:
         g = f["cases"][case.key]
         assert g["drive_force_n"].shape == out["series"]["drive_force_n"].shape
+
+
+def test_groups_are_batched_rollouts_of_one_signature():
+    # Harmonic cases of every speed share a group (durations may differ); random roads only
+    # with their own duration; each mode apart, at most one batched model, and >= 2 groups
+    # per worker where there are enough cases.
+    from porpoise.models import Mode
+    from porpoise.sim import VEHICLES_PER_MODEL
+    from porpoise.sim.campaign_run import group_tasks
+
+    cfg = parse_campaign(
+        SWEEP
+        | {
+            "speeds_m_s": [2.0, 6.0, 12.0],
+            "models": ["rig", "fiala"],
+            "harmonic": SWEEP["harmonic"] | {"sweep": "none"},
+            "random": {"duration_s": 4.0, "seeds": [3, 4]},
+        }
+    )
+    cases = cfg.cases()
+    items = [(c, None) for c in cases]
+    # 9 harmonic cases per model: ceil(9 / (2 x workers)) per group.
+    for parallel, size in ((1, 5), (2, 3)):
+        groups = group_tasks(items, parallel)
+        assert sorted(c.key for g in groups for c, _ in g) == sorted(c.key for c in cases)
+        for g in groups:
+            first = g[0][0]
+            assert len({(c.mode, c.kind) for c, _ in g}) == 1
+            assert len(g) <= VEHICLES_PER_MODEL[first.mode]
+            if first.kind.value == "random":
+                assert len({c.duration_s for c, _ in g}) == 1
+        harmonic = [g for g in groups if g[0][0].kind.value == "harmonic"]
+        for mode in (Mode.RIG, Mode.FIALA):
+            sizes = [len(g) for g in harmonic if g[0][0].mode is mode]
+            assert sum(sizes) == 9 and max(sizes) == size
+        if parallel == 1:  # different speeds (so durations) in one group
+            assert max(len({c.speed_m_s for c, _ in g}) for g in harmonic) > 1
+
+
+def test_grouped_campaign_equals_cases_alone(tmp_path):
+    # The batched groups store what each case's own ride gives, bit for bit, sweeps too.
+    from porpoise.sim.campaign_run import simulate_case
+
+    cfg = parse_campaign(SWEEP)
+    store = ResultsStore(tmp_path / "out")
+    run = run_campaign(cfg, store, workers=1, progress=False)
+    assert run.n_run == 12 and not run.failures
+    stored = _series(store.path)
+    finals = {}
+    for case in cfg.cases():  # in order: each sweep case after the one it continues
+        state = None if case.previous is None else finals[case.previous.key]
+        out = simulate_case(case, state)
+        finals[case.key] = out["series"]["final_state"]
+        for name, value in out["series"].items():
+            assert np.array_equal(stored[case.key][name], value), (case.label, name)
