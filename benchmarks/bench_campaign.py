@@ -1,11 +1,22 @@
-"""Campaign speed: the paper campaign on 1 and on 2 workers, wall time, time per case, speed-up.
+"""Campaign speed, end to end: the paper campaign, the rig-only paper campaign, --quick.
 
-    python benchmarks/bench_campaign.py            # the full paper campaign, twice
-    python benchmarks/bench_campaign.py --quick    # the --quick campaign (CI smoke test)
+    python benchmarks/bench_campaign.py            # all three, on the machine's cores
+    python benchmarks/bench_campaign.py --quick    # --quick only (a smoke test)
 
-Targets (issue 4): the full default campaign in <= 120 s wall on this 2-core machine, a
-parallel speed-up >= 1.7 on 2 workers, --quick in <= 20 s. The figures are printed; nothing
-is asserted here beyond the exit code (1 if a target is missed).
+Each is the real command (``scripts/run_campaign.py``) in a fresh output folder; printed per
+campaign: cases, simulated seconds, wall time of the whole command, of its ride phase and of
+the rest (post-processing and report), and vehicle-steps per second of the ride phase; then
+a rerun with everything stored (resume).
+
+- **paper**: ``campaigns/paper.toml`` as it stands (rig and full Fiala model, up and down
+  sweeps at every speed, singles in the coexistence band, the random road).
+- **rig-only paper**: the same file with the rig only, no sweeps, every frequency a single
+  ride (the paper campaign before the lift-off dynamics and multibody issues: 576 harmonic
+  rides and 12 random rides of 150 s).
+- **--quick**: ``--quick`` without ``--workers`` (a small campaign runs in-process).
+
+Targets (issue 13): paper <= 20 s, rig-only paper <= 15 s, --quick <= 5 s on this 2-core
+machine. The figures are printed; the exit code is 1 if a target is missed.
 """
 
 from __future__ import annotations
@@ -19,59 +30,74 @@ import time
 from pathlib import Path
 
 import h5py
-import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
+PAPER = ROOT / "campaigns" / "paper.toml"
+TARGETS_S = {"paper": 20.0, "rig-only paper": 15.0, "--quick": 5.0}
 
 
-def _run(args: list[str], out: Path) -> tuple[float, float]:
-    """Wall time of the whole command and of its ride phase (as the command prints it)."""
-    t0 = time.perf_counter()
+def rig_only_paper(text: str) -> str:
+    """campaigns/paper.toml with the rig only, no sweeps, every frequency a single ride."""
+    text = re.sub(r"(?m)^models = .*$", 'models = ["rig"]', text)
+    text = re.sub(r'(?m)^sweep = "[a-z-]+"', 'sweep = "none"', text)
+    text = re.sub(r"(?m)^singles = \[.*\]\s*$", "", text)
+    return text
+
+
+def _run(args: list[str], out: Path) -> dict:
+    """The command's wall time and what it printed about its rides."""
     cmd = [sys.executable, str(ROOT / "scripts" / "run_campaign.py"), *args]
+    t0 = time.perf_counter()
     proc = subprocess.run(
         [*cmd, "--out", str(out), "--no-progress"], check=True, capture_output=True, text=True
     )
-    total = time.perf_counter() - t0
-    rides = re.search(r"skipped, ([0-9.]+) s;", proc.stdout)
-    return total, float(rides.group(1))
+    wall = time.perf_counter() - t0
+    rides = float(re.search(r"skipped, ([0-9.]+) s;", proc.stdout).group(1))
+    where = re.search(r"cases on (.+?) ->", proc.stdout).group(1)
+    return {"wall_s": wall, "rides_s": rides, "where": where}
 
 
-def _case_walls(out: Path) -> np.ndarray:
+def _simulated(out: Path) -> tuple[int, float, float]:
+    """Cases, simulated seconds and vehicle-steps of the stored rides."""
+    import json
+
+    n, sim, steps = 0, 0.0, 0.0
     with h5py.File(out / "results.h5", "r") as f:
-        return np.array([g.attrs["wall_s"] for g in f["cases"].values()])
+        for g in f["cases"].values():
+            ride = json.loads(g.attrs["ride"])
+            stop = json.loads(g.attrs["stop"])
+            n += 1
+            sim += stop["stopped_s"]
+            steps += stop["stopped_s"] / ride["timestep_s"]
+    return n, sim, steps
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    p.add_argument("--quick", action="store_true")
+    p.add_argument("--quick", action="store_true", help="--quick only")
     args = p.parse_args(argv)
-    extra = ["--quick"] if args.quick else []
     ok = True
     with tempfile.TemporaryDirectory() as tmp:
-        walls, rides = {}, {}
-        for workers in (2, 1):
-            out = Path(tmp) / f"w{workers}"
-            walls[workers], rides[workers] = _run([*extra, "--workers", str(workers)], out)
-            per_case = _case_walls(out)
+        rig_toml = Path(tmp) / "paper_rig.toml"
+        rig_toml.write_text(rig_only_paper(PAPER.read_text()))
+        runs = {"--quick": ["--quick"]}
+        if not args.quick:
+            runs = {"paper": [], "rig-only paper": ["--config", str(rig_toml)]} | runs
+        for name, extra in runs.items():
+            out = Path(tmp) / re.sub(r"\W+", "_", name)
+            r = _run(extra, out)
+            n, sim, steps = _simulated(out)
+            again = _run(extra, out)
+            target = TARGETS_S[name]
+            met = r["wall_s"] <= target
+            ok &= met
             print(
-                f"{workers} worker(s): {walls[workers]:6.1f} s wall ({rides[workers]:.1f} s "
-                f"rides, {walls[workers] - rides[workers]:.1f} s post-processing and report) "
-                f"for {per_case.size} cases; ride wall per case mean "
-                f"{1e3 * per_case.mean():.1f} ms, max {1e3 * per_case.max():.1f} ms"
+                f"{name}: {n} cases, {sim:.0f} s simulated, on {r['where']}: {r['wall_s']:.1f} s "
+                f"wall ({r['rides_s']:.1f} s rides, {r['wall_s'] - r['rides_s']:.1f} s start-up, "
+                f"post-processing and report); {steps / r['rides_s'] / 1e6:.2f} M "
+                f"vehicle-steps/s in the ride phase; rerun with everything stored "
+                f"{again['wall_s']:.1f} s; target <= {target:g} s: {'met' if met else 'missed'}"
             )
-        again, _ = _run([*extra, "--workers", "2"], Path(tmp) / "w2")
-        print(f"rerun with everything stored (resume): {again:.1f} s")
-    speedup = rides[1] / rides[2]
-    print(
-        f"parallel speed-up of the ride phase on 2 workers: {speedup:.2f} (target >= 1.7); "
-        f"whole command {walls[1] / walls[2]:.2f} (post-processing is serial)"
-    )
-    limit = 20.0 if args.quick else 120.0
-    print(f"2-worker wall {walls[2]:.1f} s (target <= {limit:g} s)")
-    if walls[2] > limit:
-        ok = False
-    if not args.quick and speedup < 1.7:
-        ok = False
     return 0 if ok else 1
 
 

@@ -178,3 +178,29 @@ def test_sweep_serial_parallel_and_resume_identical(tmp_path):
     for key in a:
         for name in a[key]:
             assert np.array_equal(a[key][name], c[key][name]), (key, name)
+
+
+def test_sweep_cases_are_phased_against_their_own_road(tmp_path):
+    # A sweep case's road continues the phase of the case before it, so x1 does not start at
+    # phase 0: the pitch phase is taken against x1's own. Main gave +-180 deg on half the
+    # sweep cases of the paper campaign while their amplitudes agreed to 0.06 %.
+    from porpoise.postproc.studies import analyse_cases
+
+    spec = SWEEP | {
+        "speeds_m_s": [6.0],
+        "harmonic": SWEEP["harmonic"]
+        | {
+            "amplitude_m": 0.001,
+            "frequencies_hz": [1.0, 2.55, 3.3],
+            "steady_s": 4.0,
+            "settle_s": 0.0,
+        },  # automatic: 7 slowest time constants
+    }
+    cfg = parse_campaign(spec)
+    store = ResultsStore(tmp_path / "out")
+    assert not run_campaign(cfg, store, workers=1, progress=False).failures
+    table = analyse_cases(store, cfg.cases(), cfg.postproc).harmonic
+    assert not table.lifted.any()
+    # RK4 at 1 ms: phase within 0.002 deg of T at 1 mm (docs/mjcf_model.md); 0.01 deg bound.
+    assert np.max(np.abs(table.phase_error_deg)) < 0.01
+    assert np.max(np.abs(table.amplitude_ratio - 1.0)) < 1e-3

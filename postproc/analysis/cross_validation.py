@@ -459,6 +459,7 @@ def compare_harmonic(
     bounce_m: np.ndarray,
     start: str = "abrupt",
     branch: str = "single",
+    road_front_m: np.ndarray | None = None,
 ) -> HarmonicTable:
     """One harmonic ride against the linear model, as a table of one row.
 
@@ -481,6 +482,11 @@ def compare_harmonic(
         Bounce [m] of the ride, same samples.
     start, branch : str
         How the ride started and which sweep it belongs to (``HarmonicTable``).
+    road_front_m : (n_steps,) ndarray, optional
+        The road under the front wheel, x1 [m], same samples: the simulated phase is then
+        taken against x1's own phase in the fitted window, as T = phi / x1 is (a sweep case's
+        road continues the phase of the case before it, so x1 need not start at phase 0).
+        Without it, x1 = A sin(2 pi f t) is assumed (a ride entering the road at t = 0).
     """
     f, amp = freq_hz, amplitude_m
     try:
@@ -490,6 +496,11 @@ def compare_harmonic(
         fit = fit_steady_sine(t_s, pitch_rad, f, settle_s, convergence_rtol=np.inf)
         steady = False
     window = t_s >= fit.start_s
+    phase = fit.phase_rad
+    if road_front_m is not None:  # against x1's phase in the same window
+        phase -= fit_steady_sine(
+            t_s, road_front_m, f, fit.start_s, convergence_rtol=np.inf
+        ).phase_rad
     bounce = fit_steady_sine(t_s, bounce_m, f, settle_s, convergence_rtol=np.inf)
     spread = max(
         stroboscopic_spread(t_s, pitch_rad, f, fit.start_s, fit.amplitude),
@@ -505,7 +516,7 @@ def compare_harmonic(
         freq_hz=np.array([f]),
         amplitude_m=np.array([amp]),
         sim_amplitude_rad=np.array([fit.amplitude]),
-        sim_phase_rad=np.array([fit.phase_rad]),
+        sim_phase_rad=np.array([phase]),
         sim_half_range_rad=np.array([0.5 * float(np.ptp(pitch_rad[window]))]),
         sim_peak_rad=np.array([float(np.max(np.abs(pitch_rad[window])))]),
         bounce_amplitude_m=np.array([bounce.amplitude]),

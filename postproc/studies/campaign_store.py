@@ -34,7 +34,7 @@ from ..analysis import (
 
 __all__ = ["analyse_cases", "write_derived"]
 
-_SERIES = ("t_s", "pitch_rad", "pitch_acc_rad_s2", "bounce_m")
+_SERIES = ("t_s", "pitch_rad", "pitch_acc_rad_s2", "bounce_m", "road_m")
 
 
 def _liftoff(attrs: dict) -> LiftOffRecord:
@@ -89,6 +89,7 @@ def analyse_cases(store: ResultsStore, cases: list[Case], spec: PostprocSpec) ->
                     series["bounce_m"],
                     start=case.start.value,
                     branch=case.branch.value,
+                    road_front_m=series["road_m"][:, 0],
                 )
             )
         else:
