@@ -350,7 +350,12 @@ class ResultsStore:
                 g.attrs["campaign"] = campaign
             seal(g, arrays)
 
-        write_atomic(self.case_dir / f"{key}.h5", h5_image(fill))
+        path = self.case_dir / f"{key}.h5"
+        write_atomic(path, h5_image(fill))
+        # Whole by construction (built and sealed in memory, written and renamed): counted
+        # without reading it back, so a report in this process does not hash every shard.
+        st = path.stat()
+        self._checked[path.name] = ((st.st_ino, st.st_size, st.st_mtime_ns), None, True)
 
     def write_case(
         self, key: str, attrs: dict, series: dict, units: dict, campaign: str | None = None

@@ -19,6 +19,7 @@ pitch against |T|^2 G(f).
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
+from functools import cached_property
 
 import numpy as np
 from scipy.signal import welch
@@ -175,14 +176,16 @@ class HarmonicTable:
         samples collapse; :data:`~postproc.analysis.branches.PERIODIC_SPREAD`)."""
         return np.nan_to_num(self.strobe_spread, nan=np.inf) <= PERIODIC_SPREAD
 
-    def steady_state(self, i: int) -> SteadyState:
-        """Row ``i`` as a :class:`~postproc.analysis.branches.SteadyState`."""
+    def steady_state(self, i: int, lifted: np.ndarray | None = None) -> SteadyState:
+        """Row ``i`` as a :class:`~postproc.analysis.branches.SteadyState` (``lifted``: the
+        table's :attr:`lifted`, when the caller has it already)."""
         share = self.share_off_ground[i]
+        lifted = self.lifted if lifted is None else lifted
         return SteadyState(
             float(self.sim_amplitude_rad[i]),
             float(self.bounce_amplitude_m[i]),
             (float(share[0]), float(share[1])),
-            bool(self.lifted[i]),
+            bool(lifted[i]),
         )
 
     def input_groups(self) -> dict:
@@ -198,13 +201,15 @@ class HarmonicTable:
             groups.setdefault(key, []).append(i)
         return groups
 
-    @property
+    @cached_property
     def coexisting(self) -> np.ndarray:
         """(n,) bool: another ride of the same input (a sweep from the other side, or the
-        other start) settled on a different branch (:func:`~branches.states_differ`)."""
+        other start) settled on a different branch (:func:`~branches.states_differ`).
+        Computed once per table (the table is not changed after it is built)."""
         out = np.zeros(len(self), dtype=bool)
+        lifted = self.lifted
         for rows in self.input_groups().values():
-            states = [self.steady_state(i) for i in rows]
+            states = [self.steady_state(i, lifted) for i in rows]
             if any(states_differ(a, b) for k, a in enumerate(states) for b in states[k + 1 :]):
                 out[rows] = True
         return out
