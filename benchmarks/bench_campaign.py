@@ -49,9 +49,11 @@ def _run(args: list[str], out: Path) -> dict:
     cmd = [sys.executable, str(ROOT / "scripts" / "run_campaign.py"), *args]
     t0 = time.perf_counter()
     proc = subprocess.run(
-        [*cmd, "--out", str(out), "--no-progress"], check=True, capture_output=True, text=True
+        [*cmd, "--out", str(out), "--no-progress"], capture_output=True, text=True, check=False
     )
     wall = time.perf_counter() - t0
+    if proc.returncode != 0:
+        sys.exit(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stderr[-3000:]}")
     rides = float(re.search(r"skipped, ([0-9.]+) s;", proc.stdout).group(1))
     where = re.search(r"cases on (.+?) ->", proc.stdout).group(1)
     return {"wall_s": wall, "rides_s": rides, "where": where}

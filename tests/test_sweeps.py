@@ -204,3 +204,18 @@ def test_sweep_cases_are_phased_against_their_own_road(tmp_path):
     # RK4 at 1 ms: phase within 0.002 deg of T at 1 mm (docs/mjcf_model.md); 0.01 deg bound.
     assert np.max(np.abs(table.phase_error_deg)) < 0.01
     assert np.max(np.abs(table.amplitude_ratio - 1.0)) < 1e-3
+
+
+@pytest.mark.parametrize("end_s", [16.67, 17.7, 20.0])
+def test_road_phase_uses_the_pitch_fits_window(base, end_s):
+    # The road's fit takes the pitch fit's whole periods also when the window starts between
+    # samples (the paper campaign's report crashed: 3 periods found where the pitch had 4).
+    from porpoise.postproc.analysis import LiftOffRecord, compare_harmonic
+
+    f, amp, phase = 0.3, 0.015, 1.1
+    t = np.arange(0.0, end_s, 0.01)
+    road = amp * np.sin(2 * np.pi * f * t + phase)
+    pitch = 1e-3 * np.sin(2 * np.pi * f * t + phase + 0.4)
+    off = LiftOffRecord(np.zeros(2), np.zeros(2), np.full(2, 1e4), np.full(2, 1e5))
+    row = compare_harmonic("k", base, 8.0, f, amp, t, pitch, 2.9, off, 0 * t, road_front_m=road)
+    assert abs(row.sim_phase_rad[0] - 0.4) < 1e-9  # pitch against x1: exactly the lead

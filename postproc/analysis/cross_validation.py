@@ -503,9 +503,13 @@ def compare_harmonic(
     window = t_s >= fit.start_s
     phase = fit.phase_rad
     if road_front_m is not None:  # against x1's phase in the same window
-        phase -= fit_steady_sine(
-            t_s, road_front_m, f, fit.start_s, convergence_rtol=np.inf
-        ).phase_rad
+        # Half a sample before the window's first sample: the same whole periods (the fit
+        # counts the periods after its settle time, and the window starts on a sample).
+        half = 0.5 * (t_s[1] - t_s[0])
+        road = fit_steady_sine(
+            t_s, road_front_m, f, fit.start_s - t_s[0] - half, convergence_rtol=np.inf
+        )
+        phase -= road.phase_rad
     bounce = fit_steady_sine(t_s, bounce_m, f, settle_s, convergence_rtol=np.inf)
     spread = max(
         stroboscopic_spread(t_s, pitch_rad, f, fit.start_s, fit.amplitude),
