@@ -38,7 +38,8 @@ TARGETS_S = {"paper": 20.0, "rig-only paper": 15.0, "--quick": 5.0}
 
 def rig_only_paper(text: str) -> str:
     """campaigns/paper.toml with the rig only, no sweeps, every frequency a single ride."""
-    text = re.sub(r"(?m)^models = .*$", 'models = ["rig"]', text)
+    text = re.sub(r"(?m)^models = .*\n", "", text)  # the default mode: rig
+    text = re.sub(r"(?m)^\[drive\][^\[]*", "", text)  # the full model's drive only
     text = re.sub(r'(?m)^sweep = "[a-z-]+"', 'sweep = "none"', text)
     text = re.sub(r"(?m)^singles = \[.*\]\s*$", "", text)
     return text
@@ -77,6 +78,7 @@ def _simulated(out: Path) -> tuple[int, float, float]:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--quick", action="store_true", help="--quick only")
+    p.add_argument("--only", choices=list(TARGETS_S), help="one campaign only")
     args = p.parse_args(argv)
     ok = True
     with tempfile.TemporaryDirectory() as tmp:
@@ -85,6 +87,8 @@ def main(argv=None) -> int:
         runs = {"--quick": ["--quick"]}
         if not args.quick:
             runs = {"paper": [], "rig-only paper": ["--config", str(rig_toml)]} | runs
+        if args.only:
+            runs = {args.only: runs[args.only]}
         for name, extra in runs.items():
             out = Path(tmp) / re.sub(r"\W+", "_", name)
             r = _run(extra, out)

@@ -102,10 +102,13 @@ class SteadyStop:
         return max(MIN_PERIODS, math.ceil(MIN_WINDOW_S / period - 1e-9)) * period
 
     def check_samples(self, output_rate_hz: float, n_output: int) -> np.ndarray:
-        """Output sample indices of the check times t_2, t_3, ... (t_k rounded to the output
-        grid) that fall inside a record of ``n_output`` samples."""
+        """Output sample indices of the check times t_2, t_3, ... (t_k rounded up to the
+        output grid, so that a ride ending there holds at least the 2 windows, i.e. at least
+        2 MIN_PERIODS whole periods after settle_s, as the steady-state fit of the analysis
+        needs) that fall inside a record of ``n_output`` samples."""
         k = np.arange(2, 2 + max(0, int(n_output / (self.window_s * output_rate_hz)) + 1))
-        samples = np.round((self.settle_s + k * self.window_s) * output_rate_hz).astype(int)
+        t_k = (self.settle_s + k * self.window_s) * output_rate_hz
+        samples = np.ceil(t_k - 1e-9).astype(int)
         return samples[samples < n_output]
 
     def change(self, t_s: np.ndarray, series: list[np.ndarray], sample: int, rate: float):

@@ -90,3 +90,22 @@ def test_stop_does_not_depend_on_the_batch(base):
     # period-1 response (measured change 0.83 between windows): it runs its duration.
     assert together[1].stop.rule == "duration" and together[1].stop.error > 0.1
     assert together[0].stop.rule == "steady"
+
+
+@pytest.mark.parametrize(("freq_hz", "rate_hz"), [(0.3, 100.0), (0.7, 100.0), (1.3, 200.0)])
+def test_a_stopped_record_holds_the_fits_whole_periods(freq_hz, rate_hz):
+    # The check times are rounded up to the output grid: a ride stopped there holds 2 windows
+    # (>= 4 whole periods) after the settle time, what the analysis's fit needs. Rounded to
+    # the nearest sample, 0.3 Hz at 1 m/s ended 3 ms short and the report crashed.
+    for settle in (13.7, 2.0, 0.35):
+        rule = SteadyStop(freq_hz, settle)
+        for k, sample in enumerate(rule.check_samples(rate_hz, 100_000)[:3], start=2):
+            t = np.arange(sample) / rate_hz
+            y = np.sin(2 * math.pi * freq_hz * t)
+            fit = fit_steady_sine(t, y, freq_hz, settle, convergence_rtol=np.inf)
+            assert fit.n_periods >= 4
+            # The record ends (one sample after its last) at t_k or less than a sample later.
+            end = sample / rate_hz
+            assert (
+                settle + k * rule.window_s <= end + 1e-12 < settle + k * rule.window_s + 1 / rate_hz
+            )
