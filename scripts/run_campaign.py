@@ -280,6 +280,7 @@ def _run(parser, args, config, store, workers, client, n_cases) -> int:
     finally:
         _IN_RIDES[0] = False
     if stop_requested():  # arrived as the last ride was stored
+        _fold(store, config)
         return _fail(parser, _stopped(store, "SIGTERM"), 143)
     if run.replaced is not None:
         print(f"the other campaign's results were moved to {run.replaced}")
@@ -292,7 +293,7 @@ def _run(parser, args, config, store, workers, client, n_cases) -> int:
         "parallel speed-up": f"{run.parallel_speedup:.2f}" if run.n_run else "-",
     }
     if run.failures:
-        store.consolidate(config.to_attrs(), keep_keys=campaign_keys(config, store))
+        _fold(store, config)
         for case, error in run.failures:
             print(f"FAILED {case.label}: {' '.join(error.split())}", file=sys.stderr)
         print(
@@ -304,6 +305,7 @@ def _run(parser, args, config, store, workers, client, n_cases) -> int:
     try:
         outputs = report_campaign(store, config, timings=timings, workers=workers)
     except _Stopped:
+        _fold(store, config)
         return _fail(parser, _stopped(store, "SIGTERM"), 143)
     except OSError as exc:
         if exc.errno not in DISK_FULL_ERRNOS:
@@ -321,6 +323,15 @@ def _run(parser, args, config, store, workers, client, n_cases) -> int:
     )
     print(f"report: {outputs.report}\nsummary: {outputs.summary_csv}\nresults: {store.path}")
     return 0
+
+
+def _fold(store: ResultsStore, config) -> None:
+    """Write results.h5 on the way out after the rides (the report would have written it)."""
+    try:
+        store.consolidate(config.to_attrs(), keep_keys=campaign_keys(config, store))
+    except OSError as exc:
+        if exc.errno not in DISK_FULL_ERRNOS:
+            raise  # a full disk: the shards hold every case, the next run writes it
 
 
 def _stopped(store: ResultsStore, how: str) -> str:

@@ -71,7 +71,10 @@ _STOP_CHUNK_S = 1.0
 
 #: Vehicles per MuJoCo model by mode (:func:`run_rides`), chosen by
 #: ``benchmarks/bench_ride.py``: per-vehicle step rate against vehicles per model, the
-#: smallest count within a few percent of the best.
+#: smallest count within a few percent of the best. Measured on one thread (M vehicle-steps
+#: per second): rig 1: 0.21, 4: 0.41, 8: 0.54, 16: 0.69, 32: 0.74, 64: 0.77; Fiala 1: 0.11,
+#: 4: 0.14, 8: 0.14, 16: 0.17, 32: 0.17. The drive mode, between the two, takes the Fiala
+#: mode's count. More vehicles per model also means longer waits for a pack's slowest ride.
 VEHICLES_PER_MODEL = {Mode.RIG: 32, Mode.DRIVE: 16, Mode.FIALA: 16}
 
 #: Every dataset a ride can record, with its units.
@@ -451,15 +454,22 @@ def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResul
     n_steps = int(own_steps.max())
     m0 = inputs[0].model
     spec = inputs[0].control_spec
-    if size == 1:
-        models = [inputs[p[0]].model for p in packs]
-    else:
-        models = [_batch_model(tuple(configs[j].vehicle for j in p), c0) for p in packs]
-    state_map = BatchLayout(m0, models[0], size, _FULL)
-    ctrl_map = BatchLayout(m0, models[0], size, spec)
-    sensor_cols = BatchLayout.sensors(m0, models[0], size)
+
+    def setup(packs):
+        """The models of ``packs`` and the maps between their vectors and the rides'."""
+        size = len(packs[0])
+        if size == 1:
+            models = [inputs[p[0]].model for p in packs]
+        else:
+            models = [_batch_model(tuple(configs[j].vehicle for j in p), c0) for p in packs]
+        state_map = BatchLayout(m0, models[0], size, _FULL)
+        ctrl_map = BatchLayout(m0, models[0], size, spec)
+        sensor_cols = BatchLayout.sensors(m0, models[0], size)
+        datas = [mujoco.MjData(models[0]) for _ in range(min(nthread, len(packs)))]
+        return size, models, state_map, ctrl_map, sensor_cols, datas
+
+    size, models, state_map, ctrl_map, sensor_cols, datas = setup(packs)
     state0 = np.stack([state_map.pack(starts[p]) for p in packs])
-    datas = [mujoco.MjData(models[0]) for _ in range(min(nthread, len(packs)))]
     tyre_cols = [sensor_column(m0, f"{s}_tyre_force_n") for s in ("front", "rear")]
     series_cols = [sensor_column(m0, name) for name in ("pitch_rad", "bounce_m")]
     qadr = [m0.joint(j).qposadr[0] for j in ("bounce", "pitch")]
@@ -552,6 +562,22 @@ def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResul
         live = [k for k in live if not all(stopped[i] for i in packs[k])]
         if not live:
             break
+        # Rides that ended leave their models: once at most half the vehicles stepped are
+        # still wanted, the others go on in fewer or smaller models from where they are (each
+        # vehicle's arithmetic is its own, so their results do not change).
+        wanted = list(dict.fromkeys(i for k in live for i in packs[k] if not stopped[i]))
+        if size > 1 and 2 * len(wanted) <= len(live) * size:
+            now = {}  # ride -> its state, from the first model it sits in
+            for k in live:
+                for j, row in zip(packs[k], state_map.unpack(state0[k]), strict=True):
+                    now.setdefault(j, row)
+            n_models = min(len(live), len(wanted))
+            new_size = -(-len(wanted) // n_models)
+            packs = [wanted[q : q + new_size] for q in range(0, len(wanted), new_size)]
+            packs = [pack + [pack[0]] * (new_size - len(pack)) for pack in packs]
+            size, models, state_map, ctrl_map, sensor_cols, datas = setup(packs)
+            state0 = np.stack([state_map.pack(np.array([now[j] for j in p])) for p in packs])
+            live = list(range(len(packs)))
     out = []
     for b, inp in enumerate(inputs):
         rule = stops[b]

@@ -101,6 +101,7 @@ COVERED = {
     "python scripts/ride.py --mode fiala [--driven-axles front|rear|both|cg|none]": (
         "test_fiala_ride_with_each_drive",
     ),
+    "python scripts/ride.py --mode fiala": ("test_fiala_ride_with_each_drive",),
     "python benchmarks/bench_tyre_mechanism.py": ("test_benchmark_quick",),
     "python benchmarks/bench_drive.py": ("test_benchmark_quick",),
     "python benchmarks/bench_band_estimator.py": ("test_band_estimator_benchmark_quick",),

@@ -116,8 +116,9 @@ def test_no_preformatted_text_dicts_or_machine_numbers(page, quick_campaign):
     assert "<pre" not in page
     assert "{'" not in text and "':" not in text  # no Python dict dumps
     assert str(quick_campaign[0]) not in page and "/work/" not in page and "/tmp/" not in page
-    # No Python float exponents (1.105e+04, 4.208e-05) outside the figures.
-    assert not re.findall(r"\d[eE][+-]?\d\d", text), re.findall(r"\S*\d[eE][+-]?\d\d\S*", text)
+    # No Python float exponents (1.105e+04, 4.208e-05) outside the figures. Python always
+    # signs them; unsigned, the commit hash of the version line (0.1.0+gc5e76b1) matched.
+    assert not re.findall(r"\d[eE][+-]\d\d", text), re.findall(r"\S*\d[eE][+-]\d\d\S*", text)
     assert f"11{NNBSP}053" in text  # the base vehicle's mass, Tab. 1
     assert "ISO 8608 class E" in text
     # The sections that were <pre> text are tables now.

@@ -86,6 +86,9 @@ def test_stop_does_not_depend_on_the_batch(base):
         alone = run_rides([config], stops=[rule], vehicles_per_model=1)[0]
         assert r.stop == alone.stop
         assert np.array_equal(r.pitch_rad, alone.pitch_rad)
+        # Also after the rides that stopped left the model (the rest go on in a smaller one).
+        assert np.array_equal(r.final_state, alone.final_state)
+        assert r.liftoff.to_attrs() == alone.liftoff.to_attrs()
     # 1.79 Hz with 15 mm: the front tyre off the road 40 % of the time, no steady
     # period-1 response (measured change 0.83 between windows): it runs its duration.
     assert together[1].stop.rule == "duration" and together[1].stop.error > 0.1
