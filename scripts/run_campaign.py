@@ -249,7 +249,9 @@ def _with_client(parser, args, config, source, out, client) -> int:
 
 def _run(parser, args, config, store, workers, client, n_cases) -> int:
     where = f"Dask scheduler {args.scheduler}" if client else f"{workers} worker(s)"
-    print(f"campaign {config.name}: {n_cases} cases on {where} -> {store.out_dir}")
+    searches = len(config.onset_searches())
+    also = f" and {searches} lift-off onset searches" if searches else ""
+    print(f"campaign {config.name}: {n_cases} cases{also} on {where} -> {store.out_dir}")
     t0 = time.perf_counter()
     _IN_RIDES[0] = True
     try:

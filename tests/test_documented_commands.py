@@ -75,6 +75,9 @@ COVERED = {
     "python scripts/run_campaign.py --config campaigns/ablation.toml": (
         "test_ablation_campaign_on_a_dask_cluster",
     ),
+    "python scripts/run_campaign.py --config campaigns/liftoff.toml": (
+        "test_liftoff_campaign_cut_down",
+    ),
     "python scripts/sensitivity.py [--vehicle base] [--out DIR] [--quick]": ("test_sensitivity",),
     # docs/
     "python scripts/ride.py --mode drive [--wheel-radius] [--horizontal-forces] "
@@ -741,3 +744,24 @@ def test_documented_python_runs(where, source, quick_campaign, tmp_path, monkeyp
     (tmp_path / "out" / "paper").symlink_to(quick_campaign[0], target_is_directory=True)
     monkeypatch.chdir(tmp_path)
     exec(compile(source, where, "exec"), {"__name__": "__doc_snippet__"})  # noqa: S102
+
+
+def test_liftoff_campaign_cut_down(tmp_path, monkeypatch):
+    # campaigns/liftoff.toml with its vehicle, starts and amplitude range, at one speed and
+    # one frequency, 2 halvings: 2 searches of 4 rides, and the onset table in the report.
+    monkeypatch.chdir(ROOT)
+    full = tomllib.loads((ROOT / "campaigns" / "liftoff.toml").read_text())
+    onset = full["onset"] | {"frequencies_hz": [1.8], "steps": 2, "steady_s": 4.0}
+    path = tmp_path / "liftoff_quick.toml"
+    path.write_text(
+        f'name = "liftoff_quick"\nvehicles = {json.dumps(full["vehicles"])}\n'
+        "speeds_m_s = [12.0]\n[onset]\n"
+        + "".join(f"{k} = {json.dumps(v)}\n" for k, v in onset.items())
+    )
+    argv = ["--config", str(path), "--out", str(tmp_path / "out"), "--no-progress"]
+    status, stdout = run_main("scripts/run_campaign.py", argv)
+    assert status == 0, stdout
+    assert "0 cases and 2 lift-off onset searches" in stdout
+    assert "rides: 8 run" in stdout
+    page = (tmp_path / "out" / "report.html").read_text()
+    assert "Onset of lift-off: 2 bisection searches; where an onset was found (2)" in page

@@ -216,7 +216,10 @@ def nonlinear_section(
             name = vehicle.name
             mine = [p for p in points if p.vehicle == name]
             freqs = np.linspace(0.3, 5.0, 189)
-            speeds = np.linspace(min(config.speeds_m_s), max(config.speeds_m_s), 60)
+            lo, hi = min(config.speeds_m_s), max(config.speeds_m_s)
+            if hi - lo < 1.0:  # one speed (or close ones): a map of +-2 m/s around them
+                lo, hi = max(0.5, lo - 2.0), hi + 2.0
+            speeds = np.linspace(lo, hi, 60)
             amap = critical_amplitude_map(vehicle, freqs, speeds)
             png = save_figure(onset_map_figure(amap, mine), fig_dir / f"onset_map_{name}")[0]
             blocks.append(
