@@ -142,7 +142,15 @@ SENSORS = (
     Sensor("pitch_rad", "jointpos", 'joint="pitch"', "rad"),
     Sensor("bounce_rate_m_s", "jointvel", 'joint="bounce"', "m/s"),
     Sensor("pitch_rate_rad_s", "jointvel", 'joint="pitch"', "rad/s"),
-    Sensor("chassis_angacc_rad_s2", "frameangacc", 'objtype="body" objname="chassis"', "rad/s^2"),
+    # Not in the rig: its pitch acceleration is (a F1 - b F2) / J exactly (sim.ride), and this
+    # sensor alone costs a fifth of the rig's step (mj_rnePostConstraint in every RK4 stage).
+    Sensor(
+        "chassis_angacc_rad_s2",
+        "frameangacc",
+        'objtype="body" objname="chassis"',
+        "rad/s^2",
+        _TRAVEL,
+    ),
     Sensor(
         "front_tyre_force_n", "actuatorfrc", 'actuator="front_tyre"', "N", (Mode.RIG, Mode.DRIVE)
     ),

@@ -639,9 +639,17 @@ def _result(inp, recorded, t_out, liftoff: LiftOffStats, final_state, stop) -> R
     def read(name: str) -> np.ndarray:
         return recorded[:, sensor_column(m, name)].copy()
 
-    # Global angular acceleration; the pitch axis is -y, so pitch_acc = -angacc_y.
-    pitch_acc = -recorded[:, sensor_column(m, "chassis_angacc_rad_s2") + 1]
     force = np.column_stack([read("front_tyre_force_n"), read("rear_tyre_force_n")])
+    if inp.config.mode is Mode.RIG:
+        # The rig's joint-space inertia is diag(m, J) with the pitch hinge at the centre of
+        # gravity (no gravity or Coriolis term in pitch), and the tyres act on the tendons
+        # z + a phi and z - b phi: J phi'' = a F1 - b F2, what MuJoCo's qacc is (tested
+        # against the frameangacc sensor of the drive mode with its switches off).
+        v = inp.config.vehicle
+        pitch_acc = (v.a * force[:, 0] - v.b * force[:, 1]) / v.J
+    else:
+        # Global angular acceleration; the pitch axis is -y, so pitch_acc = -angacc_y.
+        pitch_acc = -recorded[:, sensor_column(m, "chassis_angacc_rad_s2") + 1]
     road_m, _ = inp.config.wheel_inputs(t_out)
     return RideResult(
         config=inp.config,

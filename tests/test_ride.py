@@ -114,12 +114,21 @@ def test_unsprung_mass_does_not_move_linear_response(base):
 
 
 def test_pitch_acceleration_equals_tyre_moment(base):
-    r = run_ride(RideConfig(base, HarmonicRoad.from_frequency(1.79, 12.0, 0.015), 12.0, 5.0))
-    moment = base.a * r.tyre_force_n[:, 0] - base.b * r.tyre_force_n[:, 1]
-    # The same arithmetic up to the order of operations: round-off (measured 4e-16 relative).
-    scale = np.max(np.abs(r.pitch_acc_rad_s2))
-    np.testing.assert_allclose(r.pitch_acc_rad_s2, moment / base.J, rtol=0, atol=1e-12 * scale)
-    assert np.array_equal(r.in_contact, r.tyre_force_n > 0.0)
+    # The rig computes its pitch acceleration as (a F1 - b F2) / J (no acceleration sensor:
+    # it cost a fifth of a step). MuJoCo's own, the frameangacc sensor of the drive mode with
+    # its switches off (the same tendons, the servo at the centre of gravity), is that.
+    from porpoise.models import Mode
+
+    road = HarmonicRoad.from_frequency(1.79, 12.0, 0.015)
+    drive = run_ride(RideConfig(base, road, 12.0, 5.0, mode=Mode.DRIVE))
+    moment = base.a * drive.tyre_force_n[:, 0] - base.b * drive.tyre_force_n[:, 1]
+    # The same arithmetic up to the order of operations: round-off.
+    scale = np.max(np.abs(drive.pitch_acc_rad_s2))
+    np.testing.assert_allclose(drive.pitch_acc_rad_s2, moment / base.J, rtol=0, atol=1e-12 * scale)
+    rig = run_ride(RideConfig(base, road, 12.0, 5.0))
+    rig_moment = base.a * rig.tyre_force_n[:, 0] - base.b * rig.tyre_force_n[:, 1]
+    assert np.array_equal(rig.pitch_acc_rad_s2, rig_moment / base.J)
+    assert np.array_equal(rig.in_contact, rig.tyre_force_n > 0.0)
 
 
 def test_nonlinear_regime_lift_off_against_scipy_reference(base):
