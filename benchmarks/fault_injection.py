@@ -148,6 +148,21 @@ def tree(pid: int) -> list:
         return []
 
 
+def workers_of(pid: int) -> list:
+    """The worker processes below ``pid`` (forked by the forkserver, not by ``pid``); a child
+    that ends while we look (the C compiler, ...) is left out."""
+    import psutil
+
+    out = []
+    for p in tree(pid):
+        try:
+            if p.ppid() != pid:
+                out.append(p)
+        except psutil.NoSuchProcess:
+            pass
+    return out
+
+
 def gone_after(procs, bound_s: float) -> float:
     """Seconds until every process of ``procs`` is gone (raises past ``bound_s``; kills)."""
     import psutil
@@ -258,8 +273,7 @@ def started(env: Env, out: Path, config: Path | None = None, workers: int = 2):
 
     def ready():
         kids = tree(proc.pid)
-        workers_up = [p for p in kids if p.ppid() != proc.pid]
-        return len(workers_up) >= workers and shards(out) and kids
+        return len(workers_of(proc.pid)) >= workers and shards(out) and kids
 
     try:
         wait_for(ready, 180.0, "workers and a stored case")
@@ -468,7 +482,7 @@ def _(env):
 def _(env):
     out = env.out("killw")
     proc = started(env, out)
-    worker = next(p for p in tree(proc.pid) if p.ppid() != proc.pid)
+    worker = workers_of(proc.pid)[0]
     worker.kill()
     proc.wait(600)
     stdout, stderr = proc.communicate(timeout=30)

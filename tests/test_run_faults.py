@@ -17,6 +17,7 @@ import threading
 import time
 
 import h5py
+import psutil
 import pytest
 from conftest import ROOT
 from fault_helpers import arm, descendants, dying_task, kill_all, wait_gone
@@ -126,7 +127,10 @@ def _start_and_wait_for_workers(tmp_path, n_workers: int = 2):
     tree = []
     while time.monotonic() < deadline:
         tree = descendants(proc.pid)
-        workers = [p for p in tree if p.ppid() != proc.pid]  # forked by the forkserver
+        try:
+            workers = [p for p in tree if p.ppid() != proc.pid]  # forked by the forkserver
+        except psutil.NoSuchProcess:  # a short-lived child just ended: look again
+            continue
         if len(workers) >= n_workers and any(out.glob("results.h5.cases/*.h5")):
             break
         time.sleep(0.1)
@@ -136,10 +140,17 @@ def _start_and_wait_for_workers(tmp_path, n_workers: int = 2):
     return proc, descendants(proc.pid), out
 
 
+def _cmdline(p) -> list:
+    try:
+        return p.cmdline()
+    except psutil.NoSuchProcess:
+        return []
+
+
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
 def test_workers_die_with_the_main_process(tmp_path, sig):
     proc, tree, out = _start_and_wait_for_workers(tmp_path)
-    names = " ".join(" ".join(p.cmdline()) for p in tree)
+    names = " ".join(" ".join(_cmdline(p)) for p in tree)
     assert "forkserver" in names and "resource_tracker" in names
     try:
         os.kill(proc.pid, sig)
@@ -147,7 +158,7 @@ def test_workers_die_with_the_main_process(tmp_path, sig):
         alive = wait_gone(tree, ORPHAN_BOUND_S)
     finally:
         kill_all(tree)  # leave nothing behind, whatever the verdict
-    assert not alive, [" ".join(p.cmdline())[:80] for p in alive]
+    assert not alive, [" ".join(_cmdline(p))[:80] for p in alive]
     if sig == signal.SIGTERM:
         # Unwound like Ctrl-C: one line, finished cases folded into results.h5.
         assert proc.returncode == 143, stderr
