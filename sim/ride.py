@@ -72,7 +72,7 @@ _STOP_CHUNK_S = 1.0
 #: Vehicles per MuJoCo model by mode (:func:`run_rides`), chosen by
 #: ``benchmarks/bench_ride.py``: per-vehicle step rate against vehicles per model, the
 #: smallest count within a few percent of the best. Measured on one thread (M vehicle-steps
-#: per second): rig 1: 0.21, 4: 0.41, 8: 0.54, 16: 0.69, 32: 0.74, 64: 0.77; Fiala 1: 0.11,
+#: per second): rig 1: 0.22, 4: 0.51, 8: 0.64, 16: 0.73, 32: 0.81, 64: 0.87; Fiala 1: 0.11,
 #: 4: 0.14, 8: 0.14, 16: 0.17, 32: 0.17. The drive mode, between the two, takes the Fiala
 #: mode's count. More vehicles per model also means longer waits for a pack's slowest ride.
 VEHICLES_PER_MODEL = {Mode.RIG: 32, Mode.DRIVE: 16, Mode.FIALA: 16}
