@@ -54,8 +54,8 @@ COVERED = {
     "pip install .": (CI,),
     "porpoise-campaign": (CI, "test_console_scripts_are_the_scripts"),
     "porpoise-ride": (CI, "test_console_scripts_are_the_scripts"),
-    "porpoise-linear-study": ("test_console_scripts_are_the_scripts",),
-    "porpoise-sensitivity": ("test_console_scripts_are_the_scripts",),
+    "porpoise-linear-study": (CI, "test_console_scripts_are_the_scripts"),
+    "porpoise-sensitivity": (CI, "test_console_scripts_are_the_scripts"),
     "porpoise-campaign --quick --out DIR": (CI,),
     "python scripts/run_campaign.py --quick --out DIR": ("test_quick_campaign",),
     # README: the main command, the tour
@@ -331,6 +331,8 @@ def test_ci_runs_the_install_commands():
         "pip wheel",
         "porpoise-campaign --quick --out",
         "porpoise-ride --quick --out",
+        "porpoise-linear-study --quick --out",
+        "porpoise-sensitivity --quick --out",
         "python benchmarks/fault_injection.py --quick",
     ):
         assert step in ci, step
