@@ -99,10 +99,10 @@ def simulate_group(task: tuple) -> list[dict]:
     ]
 
 
-#: Cases per group at most, per mode: one batched model of
-#: :data:`porpoise.sim.ride.VEHICLES_PER_MODEL` vehicles (a worker steps one model per
-#: core; more per group would not step faster).
 def _group_cap(mode) -> int:
+    """Cases per group at most: one batched model of
+    :data:`porpoise.sim.ride.VEHICLES_PER_MODEL` vehicles (a worker steps one model per core;
+    more per group would not step faster)."""
     from .ride import VEHICLES_PER_MODEL
 
     return VEHICLES_PER_MODEL[mode]
