@@ -18,15 +18,16 @@ case already stored; a lost Dask scheduler with
 from __future__ import annotations
 
 import errno
+import functools
 import json
 import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .campaign import CampaignConfig, Case, CaseKind
+from .campaign import Branch, CampaignConfig, Case, CaseKind
 from .executor import CaseFailure, run_cases
-from .store import ResultsStore, code_version
+from .store import ResultsStore, case_image, code_version
 
 __all__ = [
     "CampaignRun",
@@ -68,7 +69,7 @@ def simulate_task(task: tuple) -> dict:
     return simulate_case(*task)
 
 
-def simulate_group(task: tuple) -> list[dict]:
+def simulate_group(task: tuple, campaign: str | None = None) -> list[dict]:
     """Run a group of ``(case, initial_state)`` pairs in one batched rollout (what the
     executor runs: :func:`group_tasks` forms the groups).
 
@@ -76,6 +77,10 @@ def simulate_group(task: tuple) -> list[dict]:
     model, :func:`porpoise.sim.run_rides`). Returns per pair, in order, what the store keeps
     of it, or ``{"error": text}`` for a ride that diverged (the others are kept). Each
     case's ``wall_s`` is its share of the group's wall time (the total divided evenly).
+
+    With ``campaign`` (the campaign's name), each output carries its sealed shard as
+    ``image`` (:func:`porpoise.sim.store.case_image`, built here, in the worker) and of its
+    series only ``final_state`` (what the main process needs to continue a sweep).
     """
     from .ride import run_rides
 
@@ -91,12 +96,18 @@ def simulate_group(task: tuple) -> list[dict]:
         errors="return",
     )
     wall = (time.perf_counter() - t0) / len(task)
-    return [
+    outs = [
         {"error": f"{type(r).__name__}: {r}"}
         if isinstance(r, Exception)
         else _stored(case, config, r, wall)
         for (case, _), config, r in zip(task, configs, results, strict=True)
     ]
+    if campaign is not None:
+        for out in outs:
+            if "error" not in out:
+                out["image"] = case_image(out["attrs"], out["series"], out["units"], campaign)
+                out["series"] = {"final_state": out["series"]["final_state"]}
+    return outs
 
 
 def _group_cap(mode) -> int:
@@ -108,15 +119,24 @@ def _group_cap(mode) -> int:
     return VEHICLES_PER_MODEL[mode]
 
 
-def group_tasks(items, parallel: int) -> list[tuple]:
+def group_tasks(items, parallel: int, spread: bool = True) -> list[tuple]:
     """Tasks of the executor from ``(case, initial_state)`` pairs: groups of cases that one
     :func:`porpoise.sim.run_rides` call can step together (the same output rate, step,
     integrator, mode and drive options; random roads also the same duration, since a finite
-    profile cannot be ridden further), at most one batched model each, and at least two
-    groups per worker where there are enough cases, so that no worker waits at the end.
+    profile cannot be ridden further), at most one batched model each.
+
+    With ``spread``, the groups are as many as keep every worker busy: sweep cases (the
+    heads of chains that run case after case) one group per worker, since each group is a
+    pipeline that stays its size to the end of the sweep, and other cases at least two
+    groups per worker where there are enough, so that no worker waits at the end. Without
+    it (the next cases of one finished group's sweeps, released together) the cases stay
+    together: splitting them again at every step would leave a sweep one vehicle per model
+    after two steps (measured: the rig's sweeps stepped at 0.18 M vehicle-steps/s per worker
+    in the paper campaign, against 0.42 M in their groups of 6).
     Within a signature the cases are taken in order of duration (a group steps as long as
     its longest ride). The groups are deterministic; the rides do not depend on them.
     """
+
     by_signature: dict = {}
     for case, state in items:
         signature = (
@@ -126,12 +146,18 @@ def group_tasks(items, parallel: int) -> list[tuple]:
             case.mode,
             case.drive,
             None if case.kind is CaseKind.HARMONIC else case.duration_s,
+            case.branch is not Branch.SINGLE,  # chains apart: they must not wait on singles
         )
         by_signature.setdefault(signature, []).append((case, state))
     out = []
-    for members in by_signature.values():
+    for signature, members in by_signature.items():
         members.sort(key=lambda item: item[0].duration_s)
-        size = min(_group_cap(members[0][0].mode), -(-len(members) // (2 * max(1, parallel))))
+        cap = _group_cap(members[0][0].mode)
+        if spread:
+            per_worker = 1 if signature[-1] else 2
+            size = min(cap, -(-len(members) // (per_worker * max(1, parallel))))
+        else:
+            size = cap
         out += [tuple(members[k : k + size]) for k in range(0, len(members), size)]
     return out
 
@@ -215,8 +241,12 @@ def _stored(case: Case, config, result, wall: float) -> dict:
 
 
 def _work(group: tuple) -> float:
-    """Simulated seconds of a group's longest ride (what its rollout steps)."""
-    return max(case.duration_s for case, _ in group)
+    """Rough cost of a group: its longest ride's simulated seconds (what its rollout steps)
+    times its vehicles times the cost of its mode's step against the rig's."""
+    from .budget import _MODE_FACTOR
+
+    case = group[0][0]
+    return max(c.duration_s for c, _ in group) * len(group) * _MODE_FACTOR[case.mode]
 
 
 def _lifted(liftoff: dict) -> bool:
@@ -423,10 +453,20 @@ def _run(
     last_consolidate = [time.perf_counter(), 0.0]  # when, and how long it took [s]
     keep = set(keys) | _onset_keys(config, store, finished)
     parallel = sum(client.nthreads().values()) if client is not None else workers
-    # Chains first (a sweep's first cases), then the longest groups: the critical path starts
-    # at once and the short groups fill the end.
+    # The longest remaining work first: a group's step times the cases left in its longest
+    # sweep chain (1 for other cases), so the chains' critical path starts at once and never
+    # waits behind independent groups or shorter chains, which fill the time between.
+    rest: dict[str, int] = {}  # cases left in a case's chain, itself included
+    for c in reversed(todo):  # a case comes before its successor
+        nxt = successor.get(c.key)
+        rest[c.key] = 1 + (rest.get(nxt.key, 1) if nxt is not None else 0)
+
+    def priority(group: tuple) -> float:
+        return _work(group) * max(rest.get(c.key, 1) for c, _ in group)
+
+    if fn is simulate_group:  # the shards are built where the rides run
+        fn = functools.partial(simulate_group, campaign=config.name)
     first = group_tasks(ready, parallel)
-    first.sort(key=lambda g: (not any(c.key in successor for c, _ in g), -_work(g)))
     tasks = list(first)  # grows as groups are released, in the executor's numbering
     done: set[str] = set()
     ride_failures: list = []
@@ -438,7 +478,7 @@ def _run(
                 ride_failures.append((case, out["error"]))
                 continue
             released += stored(case, out)
-        groups = group_tasks(released, parallel)
+        groups = group_tasks(released, parallel, spread=False)
         tasks.extend(groups)
         return groups
 
@@ -451,7 +491,10 @@ def _run(
 
     def stored(case: Case, out: dict) -> list:
         """Store one case; the pairs it releases (the next ride of its sweep or search)."""
-        store.write_case(case.key, out["attrs"], out["series"], out["units"], campaign=config.name)
+        if "image" in out:  # built in the worker
+            store.write_case_image(case.key, out["image"])
+        else:
+            store.write_case(case.key, out["attrs"], out["series"], out["units"], config.name)
         keep.add(case.key)
         done.add(case.key)
         run.n_run += 1
@@ -493,6 +536,7 @@ def _run(
             client=client,
             scheduler_timeout_s=scheduler_timeout_s,
             on_fail=on_fail,
+            priority=priority,
         )
         completed = True
     except OSError as exc:

@@ -14,11 +14,11 @@ parent); a Dask scheduler that goes away ends the run within ``timeout_s`` with
 
 from __future__ import annotations
 
+import heapq
 import math
 import os
 import threading
 import time
-from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
 from urllib.parse import urlsplit
@@ -90,20 +90,27 @@ def default_workers() -> int:
 
 
 class _Queue:
-    """Tasks waiting to run, numbered in the order they were given or released."""
+    """Tasks waiting to run, numbered in the order they were given or released; the next is
+    the one of highest ``priority(task)`` (None: all equal), the lowest number among equals.
+    """
 
-    def __init__(self, tasks):
+    def __init__(self, tasks, priority: Callable | None = None):
         self.tasks: list = []
-        self.waiting: deque = deque()
+        self.waiting: list = []  # heap of (-priority, number, task)
+        self.priority = priority
         self.add(tasks)
 
     def add(self, tasks) -> None:
         for task in tasks or ():
-            self.waiting.append((len(self.tasks), task))
+            p = 0.0 if self.priority is None else float(self.priority(task))
+            heapq.heappush(self.waiting, (-p, len(self.tasks), task))
             self.tasks.append(task)
 
     def next(self):
-        return self.waiting.popleft() if self.waiting else None
+        if not self.waiting:
+            return None
+        _, i, task = heapq.heappop(self.waiting)
+        return i, task
 
 
 #: How often the Dask path looks at its futures and the client's connection [s]: small
@@ -256,6 +263,7 @@ def run_cases(
     max_in_flight: int | None = None,
     scheduler_timeout_s: float = 10.0,
     on_fail: Callable[[int, str], list | None] | None = None,
+    priority: Callable | None = None,
 ) -> list[CaseFailure]:
     """Run ``fn(case)`` for every case and hand each result to ``on_done(index, result)``.
 
@@ -283,6 +291,10 @@ def run_cases(
         Called with a task that raised or whose worker died twice, and the error text; the
         tasks it returns are run instead (numbered on like released ones: a group of cases
         run again one by one), and if it returns none the task is reported as failed.
+    priority : callable(task) -> float, optional
+        Of the tasks waiting, the one of highest priority runs next (ties and the default: in
+        the order given or released). A campaign gives the remaining work of a task's sweep
+        chains, so the longest chain never waits behind independent tasks or shorter chains.
 
     Returns
     -------
@@ -299,7 +311,7 @@ def run_cases(
     if workers < 1:
         raise ValueError(f"workers = {workers!r} is out of range; allowed: >= 1")
     failures: list[CaseFailure] = []
-    queue = _Queue(cases)
+    queue = _Queue(cases, priority)
 
     def fail(i: int, text: str) -> None:
         instead = on_fail(i, text) if on_fail is not None else None

@@ -51,6 +51,7 @@ __all__ = [
     "FolderBusyError",
     "ResultsStore",
     "StoreWarning",
+    "case_image",
     "code_version",
 ]
 
@@ -102,6 +103,25 @@ def write_case_group(group: h5py.Group, attrs: dict, series: dict, units: dict) 
         ds = group.create_dataset(name, data=arr, **kw)
         if name in units:
             ds.attrs["units"] = units[name]
+
+
+def _shard_image(fill_case, campaign: str | None, arrays=None) -> bytes:
+    def fill(f):
+        g = f.create_group("case")
+        fill_case(g)
+        if campaign is not None:
+            g.attrs["campaign"] = campaign
+        seal(g, arrays)
+
+    return h5_image(fill)
+
+
+def case_image(attrs: dict, series: dict, units: dict, campaign: str | None = None) -> bytes:
+    """The bytes of one case's shard, sealed (what :meth:`ResultsStore.write_case` writes):
+    pure, so a worker can build it beside its ride and the main process only writes it
+    (:meth:`ResultsStore.write_case_image`; 14 ms per case of the paper campaign that the
+    main process no longer spends while the workers wait for a sweep's next cases)."""
+    return _shard_image(lambda g: write_case_group(g, attrs, series, units), campaign, series)
 
 
 def _aside(path: Path, suffix: str) -> Path:
@@ -343,15 +363,11 @@ class ResultsStore:
 
     # -- writing ------------------------------------------------------------------------
     def _write_shard(self, key: str, fill_case, campaign: str | None, arrays=None) -> None:
-        def fill(f):
-            g = f.create_group("case")
-            fill_case(g)
-            if campaign is not None:
-                g.attrs["campaign"] = campaign
-            seal(g, arrays)
+        self._write_image(key, _shard_image(fill_case, campaign, arrays))
 
+    def _write_image(self, key: str, image: bytes) -> None:
         path = self.case_dir / f"{key}.h5"
-        write_atomic(path, h5_image(fill))
+        write_atomic(path, image)
         # Whole by construction (built and sealed in memory, written and renamed): counted
         # without reading it back, so a report in this process does not hash every shard.
         st = path.stat()
@@ -365,9 +381,13 @@ class ResultsStore:
         ``campaign`` is the name of the campaign it belongs to (:meth:`holder_campaign`).
         """
         with self.locked():
-            self._write_shard(
-                key, lambda g: write_case_group(g, attrs, series, units), campaign, series
-            )
+            self._write_image(key, case_image(attrs, series, units, campaign))
+
+    def write_case_image(self, key: str, image: bytes) -> None:
+        """Store one finished case from its shard's bytes (:func:`case_image`, built where the
+        ride ran: a worker), atomically like :meth:`write_case`."""
+        with self.locked():
+            self._write_image(key, image)
 
     def consolidate(
         self, campaign_attrs: dict, keep_keys: set[str] | None = None, extra=None

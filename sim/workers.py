@@ -151,12 +151,15 @@ def run_local(fn, queue, on_done, workers: int, report_failure, check_stop=None)
     clean = False
     try:
         while True:
-            for w in pool:
-                while len(w.items) < _PER_WORKER:
-                    item = retry.popleft() if retry else queue.next()
-                    if item is None:
-                        break
-                    w.give(item)
+            # One task to every worker first, then the next ones: the two highest-priority
+            # tasks (two sweep chains) run on two workers, not one after the other.
+            for depth in range(1, _PER_WORKER + 1):
+                for w in pool:
+                    if len(w.items) < depth:
+                        item = retry.popleft() if retry else queue.next()
+                        if item is None:
+                            break
+                        w.give(item)
             if not any(w.items for w in pool):
                 break
             if check_stop is not None:

@@ -7,6 +7,7 @@
   forkserver), read at each task: the forkserver outlives a run and keeps the environment
   it started with.
 - :func:`descendants`, :func:`wait_gone`, :func:`kill_all`: the process tree of a run.
+- :func:`which_worker`: a task function that tells which process ran the task.
 """
 
 import hashlib
@@ -98,3 +99,8 @@ def kill_all(procs) -> None:
             p.kill()
         except psutil.NoSuchProcess:
             pass
+
+
+def which_worker(task):
+    """The task and the PID of the process that ran it (where the executor placed a task)."""
+    return task, os.getpid()

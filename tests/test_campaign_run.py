@@ -226,6 +226,48 @@ def test_groups_are_batched_rollouts_of_one_signature():
             assert max(len({c.speed_m_s for c, _ in g}) for g in harmonic) > 1
 
 
+def test_sweep_chains_stay_batched_to_their_end(tmp_path):
+    # A sweep group's next cases run as one group again: re-spreading them at every step
+    # left the paper campaign's sweeps one vehicle per model after two steps. Sweep heads
+    # form one group per worker (the chains are pipelines), apart from single rides.
+    from porpoise.sim.campaign_run import group_tasks, simulate_group
+
+    cfg = parse_campaign(SWEEP | {"speeds_m_s": [4.0, 6.0, 8.0, 12.0]})
+    heads = [(c, None) for c in cfg.cases() if c.previous is None]
+    assert len(heads) == 8  # 4 speeds x up and down
+    assert [len(g) for g in group_tasks(heads, 2)] == [4, 4]
+    assert [len(g) for g in group_tasks(heads, 1)] == [8]
+    sizes = []
+
+    def recording(task):
+        sizes.append(len(task))
+        return simulate_group(task)
+
+    run = run_campaign(cfg, ResultsStore(tmp_path / "out"), workers=1, progress=False,
+                       fn=recording)  # fmt: skip
+    assert run.n_run == 24 and not run.failures
+    assert sizes == [8, 8, 8]  # the 3 frequencies of every chain, 8 chains each time
+
+
+def test_executor_runs_the_highest_priority_first_and_spreads_it_over_workers():
+    # The two longest chains run at once on two workers (each worker is handed two tasks:
+    # before, both went to the first worker, which ran one after the other); one process
+    # runs them in order of priority, ties in the order given.
+    from fault_helpers import which_worker
+
+    from porpoise.sim.executor import run_cases
+
+    tasks = [("a", 1.0), ("b", 5.0), ("c", 4.0), ("d", 0.0), ("e", 1.0)]
+    where = {}
+    run_cases(which_worker, tasks, lambda i, out: where.update({out[0][0]: out[1]}),
+              workers=2, priority=lambda t: t[1])  # fmt: skip
+    assert sorted(where) == ["a", "b", "c", "d", "e"]
+    assert where["b"] != where["c"]
+    order = []
+    run_cases(lambda t: t, tasks, lambda i, out: order.append(out[0]), priority=lambda t: t[1])
+    assert order == ["b", "c", "a", "e", "d"]
+
+
 def test_grouped_campaign_equals_cases_alone(tmp_path):
     # The batched groups store what each case's own ride gives, bit for bit, sweeps too.
     from porpoise.sim.campaign_run import simulate_case

@@ -191,14 +191,14 @@ def test_scheduler_closed_mid_run_ends_the_run_and_keeps_finished_cases(tmp_path
         ) as cluster,
     ):
         client = connect_scheduler(cluster.scheduler_address, timeout_s=5.0)
-        write = store.write_case
+        write = store.write_case_image  # the shards come built from the workers
 
         def write_then_close(*args, **kwargs):
             write(*args, **kwargs)
             if len(list(store.case_dir.glob("*.h5"))) == 2:
                 cluster.sync(cluster.scheduler.close)
 
-        store.write_case = write_then_close
+        store.write_case_image = write_then_close
 
         def run():
             try:

@@ -249,6 +249,26 @@ static void tyre(const mjModel* m, const mjData* d, const Vehicle* v, int i, Tyr
   out->torque = 0.0;
 }
 
+/* qfrc += J(point, body)' force + Jr(body)' torque, over the dofs that move the body only.
+ * mj_applyFT does the same with dense Jacobians of length nv, which makes a model of N
+ * vehicles cost O(N) per tyre (O(N^2) per step): 16 vehicles per model stepped at half
+ * the speed. The columns are MuJoCo's own (mj_jac): jacp_j = cdof_lin + cdof_ang x (p - c),
+ * jacr_j = cdof_ang, with c the centre of mass of the body's root subtree, so
+ * J' F = cdof_lin . F + cdof_ang . ((p - c) x F + torque). */
+static void apply_ft(const mjModel* m, mjData* d, const mjtNum force[3],
+                     const mjtNum torque[3], const mjtNum point[3], int body, mjtNum* qfrc) {
+  const mjtNum* c = d->subtree_com + 3 * m->body_rootid[body];
+  mjtNum off[3] = {point[0] - c[0], point[1] - c[1], point[2] - c[2]}, moment[3];
+  mju_cross(moment, off, force);
+  for (int k = 0; k < 3; k++) moment[k] += torque[k];
+  while (body > 0 && m->body_dofnum[body] == 0) body = m->body_parentid[body];
+  if (body <= 0) return;
+  for (int j = m->body_dofadr[body] + m->body_dofnum[body] - 1; j >= 0; j = m->dof_parentid[j]) {
+    const mjtNum* cdof = d->cdof + 6 * j;
+    qfrc[j] += mju_dot3(cdof, moment) + mju_dot3(cdof + 3, force);
+  }
+}
+
 static double drive_force(const mjModel* m, const mjData* d, const Vehicle* v) {
   int jq = m->jnt_qposadr[v->drive_joint], jv = m->jnt_dofadr[v->drive_joint];
   int act = m->actuator_actadr[v->drive_actuator];
@@ -267,6 +287,11 @@ static Vehicle* vehicle_for(const mjModel* m, mjData* d, int instance) {
 
 static void compute(const mjModel* m, mjData* d, int instance, int capability_bit) {
   Vehicle* v = vehicle_for(m, d, instance);
+  if (capability_bit == mjPLUGIN_ACTUATOR) {
+    d->actuator_force[v->slip_actuator] = 0.0;  /* a state holder: no force of its own */
+    return;
+  }
+  if (capability_bit != mjPLUGIN_PASSIVE && capability_bit != mjPLUGIN_SENSOR) return;
   Tyre ty[2];
   double fd = v->drive ? drive_force(m, d, v) : 0.0;
   for (int i = 0; i < 2; i++) {
@@ -293,19 +318,14 @@ static void compute(const mjModel* m, mjData* d, int instance, int capability_bi
     s[8] = fd;
     return;
   }
-  if (capability_bit == mjPLUGIN_ACTUATOR) {
-    d->actuator_force[v->slip_actuator] = 0.0;  /* a state holder: no force of its own */
-    return;
-  }
-  if (capability_bit != mjPLUGIN_PASSIVE) return;
   for (int i = 0; i < 2; i++) {
     const Axle* a = &v->axle[i];
     mjtNum force[3], torque[3] = {0.0, ty[i].my + ty[i].torque, 0.0};
     for (int j = 0; j < 3; j++) force[j] = ty[i].fz * ty[i].n[j] + ty[i].fx * ty[i].t[j];
-    mj_applyFT(m, d, force, torque, ty[i].point, a->wheel_body, d->qfrc_passive);
+    apply_ft(m, d, force, torque, ty[i].point, a->wheel_body, d->qfrc_passive);
     if (ty[i].torque != 0.0) {  /* the drive torque's reaction on the body */
       mjtNum zero[3] = {0.0, 0.0, 0.0}, back[3] = {0.0, -ty[i].torque, 0.0};
-      mj_applyFT(m, d, zero, back, d->xpos + 3 * v->chassis_body, v->chassis_body,
+      apply_ft(m, d, zero, back, d->xpos + 3 * v->chassis_body, v->chassis_body,
                  d->qfrc_passive);
     }
   }
@@ -319,7 +339,7 @@ static void compute(const mjModel* m, mjData* d, int instance, int capability_bi
     mju_mulMatVec3(hitch, R, local);
     for (int j = 0; j < 3; j++) hitch[j] += x[j];
     mjtNum pull[3] = {-v->drawbar_n, 0.0, 0.0}, zero[3] = {0.0, 0.0, 0.0};
-    mj_applyFT(m, d, pull, zero, hitch, v->chassis_body, d->qfrc_passive);
+    apply_ft(m, d, pull, zero, hitch, v->chassis_body, d->qfrc_passive);
   }
 }
 
