@@ -75,6 +75,13 @@ typedef struct {
   double w_eps, kp, ki, drawbar_n, drawbar_height_m, cg_height_m, rear_distance_m;
   int chassis_body, drive_joint, drive_actuator, sensor_adr, slip_actuator, slip_act;
   const mjModel* model;  /* the model these parameters were read from */
+  /* The slip law's inputs from the last passive-force evaluation, per axle: V_sx and |V_x|
+   * (functions of position and velocity only). MuJoCo evaluates the passive forces before
+   * the activation rates in every forward pass (and skips both stages together), so the
+   * rates reuse them: kappa' = -(V_sx + |V_x| kappa) / sigma with kappa read now, the same
+   * arithmetic as a fresh evaluation (a tenth of the step cost saved). */
+  double slip_vsx[2], slip_vx_abs[2];
+  int slip_valid;
 } Vehicle;
 
 static double attr(const mjModel* m, int instance, const char* name, int* ok) {
@@ -109,6 +116,7 @@ static int nsensordata(const mjModel* m, int instance, int sensor_id) { return N
 static int configure(const mjModel* m, int instance, Vehicle* v) {
   int ok = 1;
   v->model = m;
+  v->slip_valid = 0;
   const char* prefix = mj_getPluginConfig(m, instance, "prefix");
   if (!prefix) prefix = "";
   v->userdata_adr = (int)attr(m, instance, "userdata_adr", &ok);
@@ -188,11 +196,13 @@ static void destroy(mjData* d, int instance) {
   d->plugin_data[instance] = 0;
 }
 
-static void reset(const mjModel* m, mjtNum* plugin_state, void* plugin_data, int instance) {}
+static void reset(const mjModel* m, mjtNum* plugin_state, void* plugin_data, int instance) {
+  if (plugin_data) ((Vehicle*)plugin_data)->slip_valid = 0;
+}
 
 /* The tyre of axle i: forces, the slip state's rate and what the sensor reports. */
 typedef struct {
-  double fz, fx, kappa, kappa_dot, my, torque, point[3], n[3], t[3];
+  double fz, fx, kappa, kappa_dot, my, torque, point[3], n[3], t[3], vsx, vx_abs;
 } Tyre;
 
 static double fiala_fx(const Axle* a, double kappa, double fz) {
@@ -240,7 +250,9 @@ static void tyre(const mjModel* m, const mjData* d, const Vehicle* v, int i, Tyr
   double vx = mju_dot3(out->t, vw);
   double vsx = vx - re * mju_dot3(out->t, wxn);
   out->kappa = d->act[v->slip_act + i];
-  out->kappa_dot = -(vsx + fabs(vx) * out->kappa) / a->relax;
+  out->vsx = vsx;
+  out->vx_abs = fabs(vx);
+  out->kappa_dot = -(out->vsx + out->vx_abs * out->kappa) / a->relax;
   out->fz = fz;
   double damped = out->kappa + a->tread_c / a->slip * a->relax * out->kappa_dot;
   out->fx = fiala_fx(a, damped, fz);
@@ -319,6 +331,11 @@ static void compute(const mjModel* m, mjData* d, int instance, int capability_bi
     return;
   }
   for (int i = 0; i < 2; i++) {
+    v->slip_vsx[i] = ty[i].vsx;
+    v->slip_vx_abs[i] = ty[i].vx_abs;
+  }
+  v->slip_valid = 1;
+  for (int i = 0; i < 2; i++) {
     const Axle* a = &v->axle[i];
     mjtNum force[3], torque[3] = {0.0, ty[i].my + ty[i].torque, 0.0};
     for (int j = 0; j < 3; j++) force[j] = ty[i].fz * ty[i].n[j] + ty[i].fx * ty[i].t[j];
@@ -346,9 +363,15 @@ static void compute(const mjModel* m, mjData* d, int instance, int capability_bi
 static void act_dot(const mjModel* m, mjData* d, int instance) {
   Vehicle* v = vehicle_for(m, d, instance);
   for (int i = 0; i < 2; i++) {
-    Tyre ty;
-    tyre(m, d, v, i, &ty);
-    d->act_dot[v->slip_act + i] = ty.kappa_dot;
+    if (v->slip_valid) {
+      double kappa = d->act[v->slip_act + i];
+      d->act_dot[v->slip_act + i] = -(v->slip_vsx[i] + v->slip_vx_abs[i] * kappa)
+                                    / v->axle[i].relax;
+    } else {
+      Tyre ty;
+      tyre(m, d, v, i, &ty);
+      d->act_dot[v->slip_act + i] = ty.kappa_dot;
+    }
   }
 }
 

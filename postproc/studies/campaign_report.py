@@ -453,7 +453,7 @@ def _report(store, config, timings, pool) -> CampaignOutputs:
         sections.append(lift)
     verdict_extra: list[str] = []
     if config.ablation or config.models:
-        ablation, verdict_extra = ablation_section(store, config, fig_dir)
+        ablation, verdict_extra = ablation_section(store, config, fig_dir, first=an)
         sections.append(ablation)
     sections += _sensitivity(an, config, fig_dir, pool.map)
     # The expanded cases and the stored rides of the campaign's onset searches.
