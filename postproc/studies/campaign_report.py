@@ -18,6 +18,7 @@ its cases and :class:`~porpoise.sim.PostprocSpec`) and its :class:`~porpoise.sim
 from __future__ import annotations
 
 import csv
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
@@ -447,19 +448,27 @@ def _report(store, config, timings, pool) -> CampaignOutputs:
     first_step = next(iter(config.step_cases().values()))
     an = analyse_cases(store, first_step, config.postproc)
     fig_dir = store.out_dir / "figures"
-    sections = [_paper_figures(an, config, store.out_dir)]
-    lift = nonlinear_section(store, config, an, fig_dir)
-    if lift is not None:
-        sections.append(lift)
-    verdict_extra: list[str] = []
-    if config.ablation or config.models:
-        ablation, verdict_extra = ablation_section(store, config, fig_dir, first=an)
-        sections.append(ablation)
-    sections += _sensitivity(an, config, fig_dir, pool.map)
     # The expanded cases and the stored rides of the campaign's onset searches.
     keep = campaign_keys(config, store)
-    store.consolidate(attrs, keep_keys=keep, extra=lambda f: write_derived(f, an))
-    summary = _write_summary_csv(store.out_dir / "summary.csv", an)
+    # results.h5 (every case and the derived results, which need only ``an``) is written in
+    # a thread while the rest is analysed and drawn: its write to disk (5 s of the paper
+    # campaign's 680 MB here) runs without the GIL. The folder's lock is taken here first, so
+    # its recovery runs before, in this thread.
+    with store.locked(), ThreadPoolExecutor(1, thread_name_prefix="results.h5") as bg:
+        written = bg.submit(
+            store.consolidate, attrs, keep_keys=keep, extra=lambda f: write_derived(f, an)
+        )
+        sections = [_paper_figures(an, config, store.out_dir)]
+        lift = nonlinear_section(store, config, an, fig_dir)
+        if lift is not None:
+            sections.append(lift)
+        verdict_extra: list[str] = []
+        if config.ablation or config.models:
+            ablation, verdict_extra = ablation_section(store, config, fig_dir, first=an)
+            sections.append(ablation)
+        sections += _sensitivity(an, config, fig_dir, pool.map)
+        summary = _write_summary_csv(store.out_dir / "summary.csv", an)
+        written.result()  # raises what the write raised (a full disk)
     pool.wait()  # the page embeds the PNGs
     report = write_report(
         an,
