@@ -71,9 +71,9 @@ _MODE_FACTOR = {Mode.RIG: 1.0, Mode.DRIVE: 2.0, Mode.FIALA: 3.0}
 _CASE_OVERHEAD_S = 0.1
 # The rides batched many vehicles per model (porpoise.sim.run_rides, as campaigns run them):
 # wall time per vehicle-step on one core, RK4 at 1 ms, measured by benchmarks/bench_ride.py
-# (rig 0.81 M vehicle-steps/s, Fiala 0.17 M at 16-32 per model), rounded up by ~10 %;
+# (rig 0.80 M vehicle-steps/s, Fiala 0.215 M at 16-32 per model), rounded up by ~10 %;
 # other integrators scale as _STEP_S. An estimate for choosing how to run, not a limit.
-_BATCHED_STEP_S = {Mode.RIG: 1.4e-6, Mode.DRIVE: 3e-6, Mode.FIALA: 6.5e-6}
+_BATCHED_STEP_S = {Mode.RIG: 1.4e-6, Mode.DRIVE: 3e-6, Mode.FIALA: 5.1e-6}
 _ROAD_SAMPLE_S = 2e-7
 
 
