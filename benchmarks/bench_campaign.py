@@ -13,10 +13,14 @@ a rerun with everything stored (resume).
 - **rig-only paper**: the same file with the rig only, no sweeps, every frequency a single
   ride (the paper campaign before the lift-off dynamics and multibody issues: 576 harmonic
   rides and 12 random rides of 150 s).
+- **rig paper with sweeps**: the same file with the rig only, sweeps and singles as they stand
+  (the paper campaign after the lift-off dynamics issue, before the multibody one: 1260 rides).
 - **--quick**: ``--quick`` without ``--workers`` (a small campaign runs in-process).
 
 Targets (issue 13): paper <= 20 s, rig-only paper <= 15 s, --quick <= 5 s on this 2-core
-machine. The figures are printed; the exit code is 1 if a target is missed.
+machine; issue 10: the rig paper with sweeps <= 2 minutes; issue 11: the paper campaign with
+all its models <= 3 minutes (the tighter 20 s is the one checked). The figures are printed;
+the exit code is 1 if a target is missed.
 """
 
 from __future__ import annotations
@@ -33,7 +37,7 @@ import h5py
 
 ROOT = Path(__file__).resolve().parent.parent
 PAPER = ROOT / "campaigns" / "paper.toml"
-TARGETS_S = {"paper": 20.0, "rig-only paper": 15.0, "--quick": 5.0}
+TARGETS_S = {"paper": 20.0, "rig-only paper": 15.0, "rig paper with sweeps": 120.0, "--quick": 5.0}
 
 
 def rig_only_paper(text: str) -> str:
@@ -43,6 +47,12 @@ def rig_only_paper(text: str) -> str:
     text = re.sub(r'(?m)^sweep = "[a-z-]+"', 'sweep = "none"', text)
     text = re.sub(r"(?m)^singles = \[.*\]\s*$", "", text)
     return text
+
+
+def rig_paper_with_sweeps(text: str) -> str:
+    """campaigns/paper.toml with the rig only (its sweeps and singles as they stand)."""
+    text = re.sub(r"(?m)^models = .*\n", "", text)
+    return re.sub(r"(?m)^\[drive\][^\[]*", "", text)
 
 
 def _run(args: list[str], out: Path) -> dict:
@@ -84,9 +94,15 @@ def main(argv=None) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         rig_toml = Path(tmp) / "paper_rig.toml"
         rig_toml.write_text(rig_only_paper(PAPER.read_text()))
+        sweeps_toml = Path(tmp) / "paper_rig_sweeps.toml"
+        sweeps_toml.write_text(rig_paper_with_sweeps(PAPER.read_text()))
         runs = {"--quick": ["--quick"]}
         if not args.quick:
-            runs = {"paper": [], "rig-only paper": ["--config", str(rig_toml)]} | runs
+            runs = {
+                "paper": [],
+                "rig-only paper": ["--config", str(rig_toml)],
+                "rig paper with sweeps": ["--config", str(sweeps_toml)],
+            } | runs
         if args.only:
             runs = {args.only: runs[args.only]}
         for name, extra in runs.items():

@@ -108,6 +108,8 @@ COVERED = {
     "python benchmarks/bench_tyre_mechanism.py": ("test_benchmark_quick",),
     "python benchmarks/bench_drive.py": ("test_benchmark_quick",),
     "python benchmarks/bench_band_estimator.py": ("test_band_estimator_benchmark_quick",),
+    # docs/campaign_runs.md
+    "python benchmarks/bench_campaign.py": ("test_campaign_benchmark_quick",),
 }
 
 
@@ -706,6 +708,18 @@ def test_benchmark_quick(script, expected):
     status, stdout = run_main(script, ["--quick", "--repeat", "1"])
     assert status in (0, 1)
     assert re.search(expected, stdout), stdout
+
+
+def test_campaign_benchmark_quick():
+    # Its --quick form: the real --quick command in a fresh folder, then again with
+    # everything stored (exit 1 only if the 5 s target was missed on a loaded machine).
+    status, stdout = run_main("benchmarks/bench_campaign.py", ["--quick"])
+    assert status in (0, 1)
+    assert re.search(
+        r"--quick: 8 cases, [0-9]+ s simulated, on 1 worker\(s\): [0-9.]+ s wall \([0-9.]+ s "
+        r"rides, .*rerun with everything stored [0-9.]+ s; target <= 5 s: (met|missed)",
+        stdout,
+    ), stdout
 
 
 def test_report_screenshots(quick_campaign, tmp_path):
