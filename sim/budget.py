@@ -37,7 +37,7 @@ from porpoise.roads import ride_length_m
 
 from .campaign import CampaignConfig, _settle_s
 
-__all__ = ["LIMITS", "Budget", "BudgetError", "count_cases", "estimate_budget"]
+__all__ = ["LIMITS", "MODE_STEP_FACTOR", "Budget", "BudgetError", "count_cases", "estimate_budget"]
 
 GIB = 1024**3
 
@@ -67,7 +67,7 @@ _STORED_BYTES_PER_SAMPLE = 2 * 15 * 8.0
 _STEP_S = {Integrator.RK4: 9e-6, Integrator.EULER: 3e-6, Integrator.IMPLICITFAST: 5e-6}
 # Cost of a step of the drive and the full (Fiala) mode against the rig's; the Fiala mode
 # measured 2.2x (docs/fiala_mode.md), rounded up. Its rides also search the disc contact.
-_MODE_FACTOR = {Mode.RIG: 1.0, Mode.DRIVE: 2.0, Mode.FIALA: 3.0}
+MODE_STEP_FACTOR = {Mode.RIG: 1.0, Mode.DRIVE: 2.0, Mode.FIALA: 3.0}
 _CASE_OVERHEAD_S = 0.1
 # The rides batched many vehicles per model (porpoise.sim.run_rides, as campaigns run them):
 # wall time per vehicle-step on one core, RK4 at 1 ms, measured by benchmarks/bench_ride.py
@@ -288,7 +288,7 @@ def estimate_budget(config: CampaignConfig, parallel: int = 1, local: bool = Tru
         mem = _FIXED_BYTES + _BYTES_PER_OUTPUT_SAMPLE * samples
         mem += _BYTES_PER_ROAD_SAMPLE * g.road_samples
         wall = _CASE_OVERHEAD_S + _ROAD_SAMPLE_S * g.road_samples
-        wall += g.duration_s / dt * step_s * _MODE_FACTOR[g.mode]
+        wall += g.duration_s / dt * step_s * MODE_STEP_FACTOR[g.mode]
         if g.mode is not Mode.RIG:
             mem += _BYTES_PER_CONTACT_POINT * g.speed_m_s * g.duration_s / _CONTACT_SPACING_M
         for name, value in (

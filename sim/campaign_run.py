@@ -25,6 +25,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .budget import MODE_STEP_FACTOR
 from .campaign import Branch, CampaignConfig, Case, CaseKind
 from .executor import CaseFailure, run_cases
 from .store import ResultsStore, case_image, code_version
@@ -136,7 +137,6 @@ def group_tasks(items, parallel: int, spread: bool = True) -> list[tuple]:
     Within a signature the cases are taken in order of duration (a group steps as long as
     its longest ride). The groups are deterministic; the rides do not depend on them.
     """
-
     by_signature: dict = {}
     for case, state in items:
         signature = (
@@ -147,14 +147,14 @@ def group_tasks(items, parallel: int, spread: bool = True) -> list[tuple]:
             case.drive,
             None if case.kind is CaseKind.HARMONIC else case.duration_s,
             case.branch is not Branch.SINGLE,  # chains apart: they must not wait on singles
-        )
+        )  # the last entry: the cases head or continue sweep chains
         by_signature.setdefault(signature, []).append((case, state))
     out = []
-    for signature, members in by_signature.items():
+    for (*_, chained), members in by_signature.items():
         members.sort(key=lambda item: item[0].duration_s)
         cap = _group_cap(members[0][0].mode)
         if spread:
-            per_worker = 1 if signature[-1] else 2
+            per_worker = 1 if chained else 2
             size = min(cap, -(-len(members) // (per_worker * max(1, parallel))))
         else:
             size = cap
@@ -243,10 +243,8 @@ def _stored(case: Case, config, result, wall: float) -> dict:
 def _work(group: tuple) -> float:
     """Rough cost of a group: its longest ride's simulated seconds (what its rollout steps)
     times its vehicles times the cost of its mode's step against the rig's."""
-    from .budget import _MODE_FACTOR
-
     case = group[0][0]
-    return max(c.duration_s for c, _ in group) * len(group) * _MODE_FACTOR[case.mode]
+    return max(c.duration_s for c, _ in group) * len(group) * MODE_STEP_FACTOR[case.mode]
 
 
 def _lifted(liftoff: dict) -> bool:
@@ -370,7 +368,7 @@ def run_campaign(
     workers: int = 1,
     client=None,
     progress: bool = True,
-    fn=simulate_group,
+    fn=None,
     replace: bool = False,
     scheduler_timeout_s: float = 10.0,
     consolidate: bool = True,
@@ -386,7 +384,9 @@ def run_campaign(
     again case by case, so that only the case at fault fails.
 
     ``fn`` runs one group (a tuple of ``(case, initial_state)``) and returns one output per
-    case (:func:`simulate_group`). ``consolidate=False`` leaves ``results.h5`` of a run that
+    case; default :func:`simulate_group` with the campaign's name, so each case's shard is
+    built in the worker that rode it (a ``fn`` whose outputs carry no ``image`` has its
+    shards built here). ``consolidate=False`` leaves ``results.h5`` of a run that
     completes to the caller (the report writes it once, with its derived results; the
     shards are the truth until then); an interrupted run always writes it.
 
@@ -464,7 +464,7 @@ def _run(
     def priority(group: tuple) -> float:
         return _work(group) * max(rest.get(c.key, 1) for c, _ in group)
 
-    if fn is simulate_group:  # the shards are built where the rides run
+    if fn is None:  # the shards are built where the rides run
         fn = functools.partial(simulate_group, campaign=config.name)
     first = group_tasks(ready, parallel)
     tasks = list(first)  # grows as groups are released, in the executor's numbering
