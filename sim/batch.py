@@ -52,13 +52,19 @@ class BatchLayout:
         self.width = int(mujoco.mj_stateSize(single, spec))
         self.batch_width = int(mujoco.mj_stateSize(batch, spec))
         index = np.empty((self.n, self.width), dtype=np.intp)
+        # The components as (single start, size, batch start): the batch holds a component
+        # of size s as n blocks of s, vehicle after vehicle (the time: once).
+        self._blocks: list[tuple[int, int, int]] = []
+        self._time: tuple[int, int] | None = None  # (single, batch) column of the time
         at_single = at_batch = 0
         for bit in _bits(spec):
             size = int(mujoco.mj_stateSize(single, bit))
             size_b = int(mujoco.mj_stateSize(batch, bit))
             if bit == _TIME:
                 index[:, at_single] = at_batch
+                self._time = (at_single, at_batch)
             else:
+                self._blocks.append((at_single, size, at_batch))
                 if size_b != self.n * size:
                     raise ValueError(
                         f"batch model: state component {mujoco.mjtState(bit).name} has "
@@ -74,10 +80,17 @@ class BatchLayout:
         """The batch vector(s) from the vehicles' own: ``rows`` (n, ..., width) ->
         (..., batch_width). The shared time is vehicle 0's."""
         rows = np.asarray(rows)
+        if rows.shape[0] != self.n or rows.shape[-1] != self.width:
+            raise ValueError(f"rows of shape {rows.shape}; allowed: ({self.n}, ..., {self.width})")
+        lead = rows.shape[1:-1]
         if out is None:
-            out = np.empty(rows.shape[1:-1] + (self.batch_width,))
-        for i in range(self.n - 1, -1, -1):  # vehicle 0 writes the shared time last
-            out[..., self.index[i]] = rows[i]
+            out = np.empty(lead + (self.batch_width,))
+        for at_single, size, at_batch in self._blocks:  # slice copies, no fancy indexing
+            for i in range(self.n):
+                at = at_batch + i * size
+                out[..., at : at + size] = rows[i, ..., at_single : at_single + size]
+        if self._time is not None:  # the shared time is vehicle 0's
+            out[..., self._time[1]] = rows[0, ..., self._time[0]]
         return out
 
     def unpack(self, batch: np.ndarray) -> np.ndarray:

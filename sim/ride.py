@@ -497,16 +497,22 @@ def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResul
     final = np.empty((nb, state_map.width))
     live = list(range(len(packs)))  # models still stepping
     k_out = 0
+    scratch = _Scratch()
     for i0 in range(0, n_steps, chunk):
         n = min(chunk, n_steps - i0)
         t_ctrl = control_time_s(c0, i0, n)
         rides = sorted({i for k in live for i in packs[k]})
-        own = np.zeros((nb, n, ctrl_map.width))
-        own[rides] = [inputs[i].controls(t_ctrl) for i in rides]
-        ctrl = np.stack([ctrl_map.pack(own[packs[k]]) for k in live])
+        own = scratch.get("own", (nb, n, ctrl_map.width))  # rows of live rides are written
+        for i in rides:
+            own[i] = inputs[i].controls(t_ctrl)
+        ctrl = scratch.get("ctrl", (len(live), n, ctrl_map.batch_width))
+        for row_k, k in enumerate(live):
+            ctrl_map.pack(own[packs[k]], out=ctrl[row_k])
         state, sensordata = rollout.rollout(
             [models[k] for k in live], datas[: len(live)], state0[live], ctrl,
             control_spec=spec, persistent_pool=len(datas) > 1,
+            state=scratch.get("state", (len(live), n, state_map.batch_width)),
+            sensordata=scratch.get("sensordata", (len(live), n, models[0].nsensordata)),
         )  # fmt: skip
         # Ride i is vehicle j of live model k at its first place: row k * size + j.
         first = {}
@@ -593,6 +599,29 @@ def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResul
         result = _result(inp, recorded[b, :e], t_out[:e], liftoff, final[b], record)
         out.append(replace(result, config=configs[b]))
     return out
+
+
+class _Scratch:
+    """Reused chunk arrays: a C-contiguous view of the first values of one flat buffer per
+    name, grown when a larger shape is asked for.
+
+    Why: every chunk of a batch needs its controls, states and sensors (tens of MB each), and
+    freshly allocated memory is paid for by a page fault per 4 KiB page on first touch. On
+    the 2-core virtual machine these campaigns are measured on that first touch costs up to
+    10 ms per MB when the host has taken the pages back (measured: 0.02 s to 0.97 s to touch
+    100 MB in a fresh process), more than the rollout of the chunk itself. A view is only
+    valid until the next ``get`` of its name.
+    """
+
+    def __init__(self) -> None:
+        self._buffers: dict[str, np.ndarray] = {}
+
+    def get(self, name: str, shape: tuple) -> np.ndarray:
+        size = math.prod(shape)
+        buffer = self._buffers.get(name)
+        if buffer is None or buffer.size < size:
+            buffer = self._buffers[name] = np.empty(size)
+        return buffer[:size].reshape(shape)
 
 
 @functools.lru_cache(maxsize=64)
