@@ -240,6 +240,11 @@ def _stored(case: Case, config, result, wall: float) -> dict:
     return {"attrs": attrs, "series": series, "units": units, "wall_s": wall}
 
 
+def _ms(duration_s: float) -> int:
+    """A simulated duration [s] in whole milliseconds (the progress bar's count)."""
+    return round(1000.0 * duration_s)
+
+
 def _work(group: tuple) -> float:
     """Rough cost of a group: its longest ride's simulated seconds (what its rollout steps)
     times its vehicles times the cost of its mode's step against the rig's."""
@@ -442,9 +447,12 @@ def _run(
     if progress and todo:
         from tqdm import tqdm
 
+        # Counted in whole simulated milliseconds (shown in seconds): a float sum of the
+        # durations in another order can end an ulp above its total, which tqdm warns about.
         bar = tqdm(
-            total=sum(c.duration_s for c in todo),
+            total=sum(_ms(c.duration_s) for c in todo),
             unit="sim-s",
+            unit_scale=1e-3,
             file=sys.stderr,
             desc=f"{config.name}: {len(todo)} rides",
             dynamic_ncols=True,
@@ -500,7 +508,7 @@ def _run(
         run.n_run += 1
         run.case_wall_s.append(out["wall_s"])
         if bar is not None:
-            bar.update(case.duration_s)
+            bar.update(_ms(case.duration_s))
         since = time.perf_counter() - last_consolidate[0]
         if consolidate and since > max(
             _CONSOLIDATE_EVERY_S, _CONSOLIDATE_SHARE * last_consolidate[1]
@@ -517,7 +525,7 @@ def _run(
             searching[nxt.key] = search
             run.n_cases += 1
             if bar is not None:
-                bar.total += nxt.duration_s
+                bar.total += _ms(nxt.duration_s)
             return [(nxt, None)]
         nxt = successor.get(case.key)
         if nxt is None:

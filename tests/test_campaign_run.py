@@ -284,3 +284,21 @@ def test_grouped_campaign_equals_cases_alone(tmp_path):
         finals[case.key] = out["series"]["final_state"]
         for name, value in out["series"].items():
             assert np.array_equal(stored[case.key][name], value), (case.label, name)
+
+
+def test_progress_bar_ends_at_its_total_without_a_warning(tmp_path, capsys):
+    # Durations that are not sums of binary fractions (settle 0.1 s + steady 2.7 s at three
+    # speeds, random rides of 2.3 s): summed as floats in another order than they finish,
+    # the count ended an ulp above the total and tqdm warned "clamping frac to range [0, 1]"
+    # at the end of the paper campaign (an error here: warnings are errors in the suite).
+    data = SWEEP | {
+        "name": "bar",
+        "speeds_m_s": [5.0, 7.0, 11.0],
+        "harmonic": SWEEP["harmonic"] | {"settle_s": 0.1, "steady_s": 2.7},
+        "random": {"duration_s": 2.3, "seeds": [1, 2]},
+    }
+    cfg = parse_campaign(data)
+    total_s = sum(c.duration_s for c in cfg.cases())
+    run_campaign(cfg, ResultsStore(tmp_path / "o"), workers=1, progress=True)
+    last = capsys.readouterr().err.replace("\r", "\n").strip().splitlines()[-1]
+    assert f"| {total_s:.0f}/{total_s:.0f} sim-s" in last, last

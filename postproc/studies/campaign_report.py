@@ -43,6 +43,7 @@ from ..figures import (
     liftoff_map_figure,
     pitch_psd_map_figure,
     ranking_figure,
+    rendering_with,
     same_road_ratio_figure,
     save_figure,
     sim_amplitude_figure,
@@ -320,16 +321,31 @@ _GROUP_NAMES = {
 }
 
 
-def _linear_study(an: CampaignAnalysis, config: CampaignConfig, out_dir: Path) -> list:
-    """The paper's section-3 figures (Figs. 2-5) from the linear model, beside the rides."""
-    spectrum = _road_spectrum(config)
+def _linear_study_files(vehicles: list, out_dir: Path, spectrum) -> list[Path]:
+    """Run the linear study (:func:`run_linear_study`) and return its files: what a worker of
+    the report's pool runs, rendering its own figures, while the report goes on (it needs
+    nothing of the rides; in the report's process it ran 2.6x slower than alone, 14 s
+    against 5.3 s, contending for the interpreter with the thread writing results.h5)."""
+    with rendering_with(None):  # this process renders (a forked worker: not the pool's)
+        return list(run_linear_study(vehicles, out_dir, road=spectrum).files)
+
+
+def _start_linear_study(an: CampaignAnalysis, config: CampaignConfig, out_dir: Path, pool):
+    """The linear study of the campaign's vehicles, started on ``pool``: a future of its
+    files (:func:`_linear_study_files`)."""
     vehicles = list(an.vehicles.values())
     names = {v.name for v in vehicles}
     # Figs. 4-5 compare the bundled versions 1-5 with the base vehicle.
     if config.postproc.bundled:
         vehicles += [load_vehicle(n) for n in bundled_vehicle_names() if n not in names]
-    result = run_linear_study(vehicles, out_dir, road=spectrum)
-    pngs = {p.name: p for p in result.files if p.suffix == ".png"}
+    return pool.submit(_linear_study_files, vehicles, out_dir, _road_spectrum(config))
+
+
+def _linear_study(an: CampaignAnalysis, config: CampaignConfig, files: list[Path]) -> list:
+    """The paper's section-3 figures (Figs. 2-5) from the linear model, beside the rides
+    (``files``: the linear study's, :func:`_start_linear_study`)."""
+    spectrum = _road_spectrum(config)
+    pngs = {p.name: p for p in files if p.suffix == ".png"}
     road = f"G_d(Ω0) = {format_number(spectrum.gd_omega0_m3, 'sci')} m³, w = {spectrum.waviness:g}"
     figs = []
     for name in an.vehicles:
@@ -365,11 +381,13 @@ def _linear_study(an: CampaignAnalysis, config: CampaignConfig, out_dir: Path) -
     return figs
 
 
-def _paper_figures(an: CampaignAnalysis, config: CampaignConfig, out_dir: Path) -> Section:
+def _paper_figures(
+    an: CampaignAnalysis, config: CampaignConfig, drawn: dict, linear_files
+) -> Section:
     """Figs. 2-8 in the paper's order, each with porpoise's own figures beside it, and the
-    harmonic and random tables."""
-    linear = _linear_study(an, config, out_dir / "linear_study")
-    drawn = campaign_figures(an, out_dir / "figures")
+    harmonic and random tables (``drawn``: :func:`campaign_figures`; ``linear_files``: the
+    linear study's files)."""
+    linear = _linear_study(an, config, linear_files)
     subsections = [
         Section(
             "The linear model (Figs. 2-5)",
@@ -454,11 +472,14 @@ def _report(store, config, timings, pool) -> CampaignOutputs:
     # a thread while the rest is analysed and drawn: its write to disk (5 s of the paper
     # campaign's 680 MB here) runs without the GIL. The folder's lock is taken here first, so
     # its recovery runs before, in this thread.
+    # The linear study (Figs. 2-5) runs on a worker of the pool meanwhile.
+    linear = _start_linear_study(an, config, store.out_dir / "linear_study", pool)
     with store.locked(), ThreadPoolExecutor(1, thread_name_prefix="results.h5") as bg:
         written = bg.submit(
             store.consolidate, attrs, keep_keys=keep, extra=lambda f: write_derived(f, an)
         )
-        sections = [_paper_figures(an, config, store.out_dir)]
+        drawn = campaign_figures(an, fig_dir)
+        sections = []
         lift = nonlinear_section(store, config, an, fig_dir)
         if lift is not None:
             sections.append(lift)
@@ -468,6 +489,7 @@ def _report(store, config, timings, pool) -> CampaignOutputs:
             sections.append(ablation)
         sections += _sensitivity(an, config, fig_dir, pool.map)
         summary = _write_summary_csv(store.out_dir / "summary.csv", an)
+        sections.insert(0, _paper_figures(an, config, drawn, linear.result()))
         written.result()  # raises what the write raised (a full disk)
     pool.wait()  # the page embeds the PNGs
     report = write_report(

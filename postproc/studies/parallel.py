@@ -17,7 +17,7 @@ workers).
 from __future__ import annotations
 
 import multiprocessing
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Future, ProcessPoolExecutor
 from contextlib import contextmanager
 
 from porpoise.postproc.figures import render_png, rendering_with
@@ -42,6 +42,18 @@ class PostPool:
         if self.executor is None or len(items) < 2:
             return [fn(x) for x in items]
         return list(self.executor.map(fn, items))
+
+    def submit(self, fn, *args) -> Future:
+        """``fn(*args)`` started on a worker (``fn`` a module-level function); with no
+        workers run here, now. A future of its result (or of what it raised)."""
+        if self.executor is not None:
+            return self.executor.submit(fn, *args)
+        done: Future = Future()
+        try:
+            done.set_result(fn(*args))
+        except Exception as exc:  # noqa: BLE001 - raised by result(), as from a worker
+            done.set_exception(exc)
+        return done
 
     def _render(self, figure_bytes: bytes, png: str, dpi: float) -> None:
         self.pending.append((png, self.executor.submit(render_png, figure_bytes, png, dpi)))
