@@ -220,6 +220,9 @@ def _one_line_dask_logs(parser, active: bool):
 
 def _with_client(parser, args, config, source, out, client) -> int:
     workers = args.workers if args.workers is not None else default_workers()
+    # The report's figures and analyses run on processes forked from this one (no imports to
+    # repeat): as many as there are workers, also when the rides run in this process.
+    report_workers = workers
     parallel = sum(client.nthreads().values()) if client is not None else workers
     budget = estimate_budget(config, parallel, local=client is None)
     if args.workers is None and client is None and budget.batched_wall_s < _IN_PROCESS_BELOW_S:
@@ -244,10 +247,10 @@ def _with_client(parser, args, config, source, out, client) -> int:
             stacklevel=2,
         )
     with _holding(parser, store):
-        return _run(parser, args, config, store, workers, client, len(cases))
+        return _run(parser, args, config, store, workers, client, len(cases), report_workers)
 
 
-def _run(parser, args, config, store, workers, client, n_cases) -> int:
+def _run(parser, args, config, store, workers, client, n_cases, report_workers) -> int:
     where = f"Dask scheduler {args.scheduler}" if client else f"{workers} worker(s)"
     searches = len(config.onset_searches())
     also = f" and {searches} lift-off onset searches" if searches else ""
@@ -305,7 +308,7 @@ def _run(parser, args, config, store, workers, client, n_cases) -> int:
         )
         return 1
     try:
-        outputs = report_campaign(store, config, timings=timings, workers=workers)
+        outputs = report_campaign(store, config, timings=timings, workers=report_workers)
     except _Stopped:
         _fold(store, config)
         return _fail(parser, _stopped(store, "SIGTERM"), 143)
