@@ -468,12 +468,12 @@ def _report(store, config, timings, pool) -> CampaignOutputs:
     fig_dir = store.out_dir / "figures"
     # The expanded cases and the stored rides of the campaign's onset searches.
     keep = campaign_keys(config, store)
+    # The linear study (Figs. 2-5) runs on a worker of the pool while the rest goes on.
+    linear = _start_linear_study(an, config, store.out_dir / "linear_study", pool)
     # results.h5 (every case and the derived results, which need only ``an``) is written in
     # a thread while the rest is analysed and drawn: its write to disk (5 s of the paper
     # campaign's 680 MB here) runs without the GIL. The folder's lock is taken here first, so
     # its recovery runs before, in this thread.
-    # The linear study (Figs. 2-5) runs on a worker of the pool meanwhile.
-    linear = _start_linear_study(an, config, store.out_dir / "linear_study", pool)
     with store.locked(), ThreadPoolExecutor(1, thread_name_prefix="results.h5") as bg:
         written = bg.submit(
             store.consolidate, attrs, keep_keys=keep, extra=lambda f: write_derived(f, an)
