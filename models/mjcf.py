@@ -20,8 +20,9 @@ Drive mode (:attr:`Mode.DRIVE`)::
 
     world
       front_contact, rear_contact   mocap bodies, placed each step at the tyre's contact point
-      carriage  [drive: slide x]    massless; the speed servo acts here (or at the ground point)
-        chassis [bounce, pitch]     as in the rig; sites front/rear_wheel_centre
+      chassis [drive: slide x, bounce, pitch]   as in the rig, travelling along x; sites
+                                    front/rear_wheel_centre; the speed servo acts on x (or at
+                                    the ground point)
 
 The contact point is geometry, computed from the road for the nominal path x(t) = x0 + V t
 (:func:`porpoise.roads.wheel_path`) and fed per step (no MuJoCo contacts: a rigid disc or a
@@ -47,7 +48,7 @@ Drive servo: a ``general`` actuator with an integrator activation, act' = ctrl =
 F = kp (act - x) - kd dx/dt, critically damped (:data:`SERVO_TIME_CONSTANT_S`), on the target
 act = x0 + (kd / kp) V + V t. The activation is part of the state and integrated with it, so
 the servo holds the nominal path: a mean resistance gives no drift, only F / kp of offset. It
-acts on the carriage's x (force at the centre of gravity), or with
+acts on the chassis's x (force at the centre of gravity), or with
 ``DriveOptions.drive_at_ground`` on the fixed tendon ``x + h phi``, the point cg_height_m below
 the centre of gravity.
 
@@ -188,7 +189,6 @@ def element_names(mode: Mode = Mode.RIG, drive: DriveOptions | None = None) -> d
                 "world",
                 "front_contact",
                 "rear_contact",
-                "carriage",
                 "chassis",
                 "front_wheel",
                 "rear_wheel",
@@ -216,7 +216,6 @@ def element_names(mode: Mode = Mode.RIG, drive: DriveOptions | None = None) -> d
             "world",
             "front_contact",
             "rear_contact",
-            "carriage",
             "chassis",
         ),
         "joint": ("drive", "bounce", "pitch"),
@@ -282,16 +281,25 @@ def _axle_geoms(side: str, axle, x_m: float, cg_height_m: float, site: bool, p: 
             zaxis="0 1 0" rgba="0.15 0.15 0.15 1"/>{centre}"""
 
 
-def _chassis_body(v: Vehicle, sites: bool, p: str = "") -> str:
-    """The chassis at the centre of gravity with its bounce and pitch joints: one rigid body
-    of the file's mass m and pitch inertia J (axles and all)."""
+def _travel_joint(p: str) -> str:
+    """The travelling modes' slide along the road (the speed servo's joint ``drive``), the
+    chassis's first joint: the vehicle's x, then its bounce and pitch about the moved origin
+    (MuJoCo composes a body's joints in order). A carriage body of its own for it, as this
+    model first had, cost 5 % of a Fiala vehicle-step (benchmarks/bench_ride.py)."""
+    return f'\n      <joint name="{p}drive" type="slide" axis="1 0 0"/>'
+
+
+def _chassis_body(v: Vehicle, sites: bool, p: str = "", travel: bool = False) -> str:
+    """The chassis at the centre of gravity with its bounce and pitch joints (after the
+    travelling slide with ``travel``): one rigid body of the file's mass m and pitch inertia J
+    (axles and all)."""
     h = v.cg_height_m
     box_len = v.wheelbase_m + v.front.wheel_radius_m + v.rear.wheel_radius_m
     axles = _axle_geoms("front", v.front, v.a, h, sites, p) + _axle_geoms(
         "rear", v.rear, -v.b, h, sites, p
     )
     return f"""
-    <body name="{p}chassis" pos="0 0 {_num(h)}">
+    <body name="{p}chassis" pos="0 0 {_num(h)}">{_travel_joint(p) if travel else ""}
       <joint name="{p}bounce" type="slide" axis="0 0 1"/>
       <joint name="{p}pitch" type="hinge" axis="0 -1 0"/>
       <inertial pos="0 0 0" mass="{_num(v.m)}" diaginertia="{_num(v.J)} {_num(v.J)} {_num(v.J)}"/>
@@ -325,7 +333,7 @@ def _fiala_chassis(v: Vehicle, p: str = "") -> str:
         </body>"""
         )
     return f"""
-      <body name="{p}chassis" pos="0 0 {_num(h)}">
+      <body name="{p}chassis" pos="0 0 {_num(h)}">{_travel_joint(p)}
         <joint name="{p}bounce" type="slide" axis="0 0 1"/>
         <joint name="{p}pitch" type="hinge" axis="0 -1 0"/>
         <inertial pos="{_num(x_c)} 0 {_num(z_c)}" mass="{_num(mass_c)}"
@@ -415,7 +423,7 @@ def _vehicle_parts(v: Vehicle, mode, drive, gravity_m_s2, p: str, userdata_adr: 
     if mode is Mode.FIALA:
         chassis = _fiala_chassis(v, p)
     else:
-        chassis = _chassis_body(v, sites=mode is Mode.DRIVE, p=p)
+        chassis = _chassis_body(v, sites=mode is Mode.DRIVE, p=p, travel=mode is Mode.DRIVE)
     tendons, actuators, bodies, plugin, nuserdata = [], [], [], "", 0
     for side, axle, x, load, k, c in sides:
         if mode is not Mode.RIG:
@@ -460,13 +468,7 @@ def _vehicle_parts(v: Vehicle, mode, drive, gravity_m_s2, p: str, userdata_adr: 
             actuators.append(
                 f'<plugin name="{p}slip" instance="{p}tyres" joint="{p}front_spin" actdim="2"/>'
             )
-        # MuJoCo refuses a massless body with a joint: the carriage has a negligible mass.
-        world = "\n    ".join(bodies) + (
-            f'\n    <body name="{p}carriage" pos="0 0 0">'
-            f'\n      <joint name="{p}drive" type="slide" axis="1 0 0"/>'
-            '\n      <inertial pos="0 0 0" mass="1e-3" diaginertia="1e-6 1e-6 1e-6"/>'
-            f"{chassis}\n    </body>"
-        )
+        world = "\n    ".join(bodies) + chassis
     sensors = [
         f'<{s.element} name="{p}{s.name}" {_prefixed(s.target, p)}/>'
         for s in SENSORS
@@ -508,8 +510,8 @@ def build_mjcf(
     Returns
     -------
     str
-        The model; ``qpos = 0`` is static equilibrium on a flat road at height 0 (drive: with
-        the carriage at x = 0), element names as :func:`element_names`.
+        The model; ``qpos = 0`` is static equilibrium on a flat road at height 0 (travelling modes:
+        with the chassis at x = 0), element names as :func:`element_names`.
     """
     return _assemble(
         [vehicle], [""], timestep_s, integrator, gravity_m_s2, mode, drive, vehicle.name
