@@ -46,6 +46,7 @@ from porpoise.sim import (
     connect_scheduler,
     default_workers,
     estimate_budget,
+    keep_freed_memory,
     load_campaign,
     request_stop,
     run_campaign,
@@ -153,6 +154,7 @@ def _fail(parser, text: str, status: int = 1) -> int:
 
 def main(argv=None) -> int:
     parser = _parser()
+    keep_freed_memory()  # the report reads the whole campaign back (porpoise.sim.runtime)
     with _cli.one_line_warnings(parser), _sigterm_unwinds():
         return _main(parser, parser.parse_args(argv))
 

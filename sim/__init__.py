@@ -22,6 +22,8 @@
   names, distinct vehicles, a stable step, inputs below the output Nyquist frequency),
   :func:`campaign_warnings` (questionable settings) and :func:`estimate_budget` ->
   :class:`Budget` against :data:`BUDGET_LIMITS` (:class:`BudgetError`).
+- :func:`keep_freed_memory`: an entry point's allocator setting that spares a campaign's
+  processes the page faults of memory they freed (sim/runtime.py).
 """
 
 from .budget import LIMITS as BUDGET_LIMITS
@@ -81,12 +83,14 @@ from .ride import (
     run_rides,
 )
 from .ride_io import RideFile, read_ride, write_ride
+from .runtime import keep_freed_memory
 from .stepping import SettingWarning, StepCheck, setting_warnings, step_check
 from .store import ResultsStore, StoreWarning
 from .version import code_version
 
 __all__ = [
     "COMMON_DATASETS",
+    "keep_freed_memory",
     "Branch",
     "Sweep",
     "DATASET_UNITS",

@@ -45,6 +45,7 @@ from .batch import BatchLayout
 from .divergence import RideDivergedError, check_chunk, quiet_mujoco_log
 from .liftoff import LiftOffCounter, LiftOffStats
 from .road_input import control_time_s, road_input
+from .runtime import mujoco_profiler_off
 from .steady_stop import SteadyStop, StopRecord
 
 __all__ = [
@@ -508,12 +509,13 @@ def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResul
         ctrl = scratch.get("ctrl", (len(live), n, ctrl_map.batch_width))
         for row_k, k in enumerate(live):
             ctrl_map.pack(own[packs[k]], out=ctrl[row_k])
-        state, sensordata = rollout.rollout(
-            [models[k] for k in live], datas[: len(live)], state0[live], ctrl,
-            control_spec=spec, persistent_pool=len(datas) > 1,
-            state=scratch.get("state", (len(live), n, state_map.batch_width)),
-            sensordata=scratch.get("sensordata", (len(live), n, models[0].nsensordata)),
-        )  # fmt: skip
+        with mujoco_profiler_off():
+            state, sensordata = rollout.rollout(
+                [models[k] for k in live], datas[: len(live)], state0[live], ctrl,
+                control_spec=spec, persistent_pool=len(datas) > 1,
+                state=scratch.get("state", (len(live), n, state_map.batch_width)),
+                sensordata=scratch.get("sensordata", (len(live), n, models[0].nsensordata)),
+            )  # fmt: skip
         # Ride i is vehicle j of live model k at its first place: row k * size + j.
         first = {}
         for row_k, k in enumerate(live):

@@ -30,6 +30,8 @@ import time
 from collections import deque
 from multiprocessing.connection import wait
 
+from .runtime import keep_freed_memory
+
 __all__ = ["run_local"]
 
 #: A task is run at most this many times when its worker dies under it (the issue: "retried
@@ -63,6 +65,7 @@ def _watch_parent(parent_pid: int) -> None:
 
 def _worker_main(conn, fn, parent_pid: int) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    keep_freed_memory()  # each ride's arrays reuse the last one's pages (sim/runtime.py)
     threading.Thread(target=_watch_parent, args=(parent_pid,), daemon=True).start()
     while True:
         try:

@@ -1,0 +1,77 @@
+"""Process settings of sim/runtime.py: MuJoCo's profiler off around rollouts, freed memory kept."""
+
+import subprocess
+import sys
+import textwrap
+
+import mujoco
+import numpy as np
+import pytest
+
+from porpoise.models import Mode, build_model, load_vehicle
+from porpoise.roads import HarmonicRoad
+from porpoise.sim import RideConfig, run_ride
+from porpoise.sim.runtime import _timer_slot, mujoco_profiler_off
+
+
+@pytest.fixture(scope="module")
+def base():
+    return load_vehicle("base")
+
+
+def _step_timer_s(model, data) -> float:
+    mujoco.mj_step(model, data)
+    return float(data.timer[mujoco.mjtTimer.mjTIMER_STEP].duration)
+
+
+def test_profiler_is_off_inside_and_restored_after(base):
+    assert _timer_slot() is not None  # the library's mjcb_time is reachable on this platform
+    model = build_model(base)
+    data = mujoco.MjData(model)
+    before = _step_timer_s(model, data)
+    assert before > 0.0  # the bindings' default timer measures each step
+    with mujoco_profiler_off():
+        off = mujoco.MjData(model)
+        assert _step_timer_s(model, off) == 0.0
+        assert off.timer[mujoco.mjtTimer.mjTIMER_STEP].number == 1  # the step ran
+    assert _step_timer_s(model, data) > before  # back on for the caller's own timing
+
+
+def test_rides_leave_the_callers_profiler_on(base):
+    run_ride(RideConfig(base, HarmonicRoad(10.0), 5.0, 0.1, mode=Mode.RIG))
+    model = build_model(base)
+    assert _step_timer_s(model, mujoco.MjData(model)) > 0.0
+
+
+def test_keep_freed_memory_reuses_freed_pages():
+    # Arrays of 1-16 MB allocated and freed five times over: with glibc's defaults the
+    # second round still faults in fresh pages (the mmap threshold adapts block by block);
+    # with the memory kept, every round after the first reuses the pages of the first.
+    probe = textwrap.dedent(
+        """
+        import resource, sys
+        import numpy as np
+        from porpoise.sim import keep_freed_memory
+        if sys.argv[1] == "keep":
+            assert keep_freed_memory()
+        rounds = []
+        for _ in range(5):
+            f0 = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+            for mb in (1, 3, 8, 2, 16, 5):
+                a = np.ones(mb * 131072)
+                del a
+            rounds.append(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - f0)
+        print(*rounds)
+        """
+    )
+
+    def faults(mode):
+        out = subprocess.run(
+            [sys.executable, "-c", probe, mode], capture_output=True, text=True, check=True
+        )
+        return np.array(out.stdout.split(), dtype=int)
+
+    default, kept = faults("default"), faults("keep")
+    # 16 MB is 4096 pages; measured: default 3.2 k then 772 faults, kept 1.5-2 k then 0.
+    assert default[1] > 200
+    assert kept[1:].sum() < 50
