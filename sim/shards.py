@@ -129,10 +129,12 @@ def verify_shard(path: Path, required=()) -> None:
         raise ShardError(f"{path}: {reason}")
 
 
-def h5_image(fill) -> bytes:
-    """The bytes of an HDF5 file built in memory by ``fill(h5py.File)``."""
+def h5_image(fill, block_size: int = 64 * 1024) -> bytes:
+    """The bytes of an HDF5 file built in memory by ``fill(h5py.File)``, its buffer grown
+    ``block_size`` bytes at a time (h5py's default 64 KiB; a large file builds faster in
+    larger steps)."""
     name = f"porpoise-{uuid.uuid4().hex}.h5"  # the core driver's name; nothing touches disk
-    with h5py.File(name, "w", driver="core", backing_store=False) as f:
+    with h5py.File(name, "w", driver="core", backing_store=False, block_size=block_size) as f:
         fill(f)
         f.flush()
         return f.id.get_file_image()

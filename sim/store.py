@@ -153,16 +153,20 @@ class ResultsStore:
     ----------
     out_dir : path
         Output directory (created if missing).
+    verified : dict, optional
+        :meth:`verified_shards` of another store of the same folder (a reader in another
+        process): those shards are not hashed again while their files' stat is unchanged.
     """
 
-    def __init__(self, out_dir: str | Path):
+    def __init__(self, out_dir: str | Path, verified: dict | None = None):
         self.out_dir = Path(out_dir)
         self.out_dir.mkdir(parents=True, exist_ok=True)
         self.path = self.out_dir / "results.h5"
         self.case_dir = self.out_dir / "results.h5.cases"
         self.case_dir.mkdir(exist_ok=True)
         self._lock = FolderLock(self.out_dir)
-        self._checked: dict[str, tuple] = {}  # shard name -> (stat signature, reason)
+        # shard name -> (stat signature, reason, sealed)
+        self._checked: dict[str, tuple] = dict(verified or {})
 
     # -- the lock -----------------------------------------------------------------------
     @contextmanager
@@ -274,6 +278,10 @@ class ResultsStore:
         self._checked[p.name] = (sig, reason, sealed)
         return reason
 
+    def verified_shards(self) -> dict:
+        """What this store has verified of its shards, per file version (for ``verified=``)."""
+        return dict(self._checked)
+
     def _valid_shards(self) -> dict[str, Path]:
         return {p.stem: p for p in sorted(self.case_dir.glob("*.h5")) if self._reason(p) is None}
 
@@ -329,7 +337,7 @@ class ResultsStore:
             return dict(f[group].attrs)
 
     # -- reading ------------------------------------------------------------------------
-    def read_cases(self, keys, names=None):
+    def read_cases(self, keys, names=None, attrs=None):
         """Yield ``(attrs, series)`` of each case of ``keys``, in that order.
 
         From each case's shard if it counts, else from ``results.h5``.
@@ -340,6 +348,9 @@ class ResultsStore:
             Case keys (:attr:`sim.campaign.Case.key`).
         names : sequence of str, optional
             The series to read (default all of the case's datasets).
+        attrs : sequence of str, optional
+            The attributes to read (default all; reading the 20 of a case was a quarter of
+            the time the report spent reading a case).
 
         Yields
         ------
@@ -367,7 +378,8 @@ class ResultsStore:
                 wanted = (
                     [n for n in g if isinstance(g[n], h5py.Dataset)] if names is None else names
                 )
-                yield dict(g.attrs), {n: g[n][()] for n in wanted}
+                stored = dict(g.attrs) if attrs is None else {a: g.attrs[a] for a in attrs}
+                yield stored, {n: g[n][()] for n in wanted}
 
     # -- writing ------------------------------------------------------------------------
     def _write_shard(self, key: str, fill_case, campaign: str | None, arrays=None) -> None:
@@ -436,7 +448,9 @@ class ResultsStore:
                 if extra is not None:
                     extra(f)
 
-            write_atomic(self.path, h5_image(fill))
+            # Grown 64 MiB at a time: the paper campaign's 660 MB built in 6.1-6.6 s instead
+            # of 7.0-7.2 s (fewer reallocations of the growing buffer).
+            write_atomic(self.path, h5_image(fill, block_size=64 * 1024 * 1024))
 
     def set_aside(self) -> Path | None:
         """Move every output of the campaign in the folder into ``DIR/replaced/<name>-<UTC

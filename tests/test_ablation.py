@@ -2,6 +2,7 @@
 
 import json
 import re
+import shutil
 from pathlib import Path
 
 import h5py
@@ -129,3 +130,11 @@ def test_ablation_campaign_end_to_end(tmp_path):
         ("wheel_radius", "drive", True, False),
         ("horizontal_forces", "drive", True, True),
     }
+    # Every step's rides read and compared on a pool of two (start_analysis): the same tables.
+    pooled = tmp_path.parent / f"{tmp_path.name}_pooled"
+    shutil.copytree(tmp_path, pooled, ignore=shutil.ignore_patterns("figures"))
+    report_campaign(ResultsStore(pooled), cfg, workers=2)
+    tables = sorted(p.name for p in (tmp_path / "figures").glob("*.csv"))
+    assert {"ablation_harmonic.csv", "fig6_amplitude_base_axles.csv"} <= set(tables)
+    for name in tables:
+        assert (pooled / "figures" / name).read_text() == (tmp_path / "figures" / name).read_text()

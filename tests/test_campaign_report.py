@@ -188,3 +188,21 @@ def test_bad_config_file_fails_at_once(tmp_path):
     )
     assert proc.returncode == 2
     assert "harmonic.amplitude_mm" in proc.stderr
+
+
+def test_report_on_one_process_equals_the_pool(quick_run, tmp_path):
+    # The rides are read and compared on the report's pool in chunks (start_analysis), in
+    # one process here: every table the report writes is the same, to the last digit.
+    import shutil
+
+    from porpoise.postproc.studies import report_campaign
+    from porpoise.sim import ResultsStore, load_campaign
+
+    out, _ = quick_run
+    folder = tmp_path / "serial"
+    shutil.copytree(out, folder, ignore=shutil.ignore_patterns("figures", "linear_study"))
+    report_campaign(ResultsStore(folder), load_campaign("quick"), workers=1)
+    tables = sorted(p.relative_to(out) for p in [out / "summary.csv", *out.glob("figures/*.csv")])
+    assert len(tables) > 5
+    for name in tables:
+        assert (folder / name).read_text() == (out / name).read_text(), name

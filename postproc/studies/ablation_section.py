@@ -35,7 +35,7 @@ __all__ = ["ablation_section", "write_ladder_csv"]
 
 
 def ablation_section(
-    store: ResultsStore, config: CampaignConfig, fig_dir: Path, first=None
+    store: ResultsStore, config: CampaignConfig, fig_dir: Path, started=None
 ) -> tuple[Section, list[str]]:
     """The assumption ladder (or the campaign's models): each step analysed against the
     linear model, then stacked.
@@ -43,15 +43,18 @@ def ablation_section(
     Writes the ladder's CSV files and figures into ``fig_dir`` and returns the report
     section (the steps, each step's largest change, the cases that change most, figures)
     and, for a campaign of several models, the sentences its verdict gains
-    (:func:`models_verdict`). ``first``: the first step's analysis if the caller has it
-    (the report's main figures show that step), so its rides are not read twice.
+    (:func:`models_verdict`). ``started``: the steps' analyses if the caller has started them
+    (step name -> :class:`~.campaign_store.StartedAnalysis`), so no ride is read twice.
     """
+    started = started or {}
     analyses = [
         (
             step,
-            first if k == 0 and first is not None else analyse_cases(store, cases, config.postproc),
+            started[step].result()
+            if step in started
+            else analyse_cases(store, cases, config.postproc),
         )
-        for k, (step, cases) in enumerate(config.step_cases().items())
+        for step, cases in config.step_cases().items()
     ]
     ladder = build_ladder(analyses)
     verdict = models_verdict(ladder) if config.models else []

@@ -49,7 +49,7 @@ from ..figures import (
     sim_amplitude_figure,
 )
 from .ablation_section import ablation_section
-from .campaign_store import analyse_cases, write_derived
+from .campaign_store import start_analysis, write_derived
 from .html_report import write_report
 from .linear_study import run_linear_study
 from .nonlinear_section import nonlinear_section
@@ -330,11 +330,11 @@ def _linear_study_files(vehicles: list, out_dir: Path, spectrum) -> list[Path]:
         return list(run_linear_study(vehicles, out_dir, road=spectrum).files)
 
 
-def _start_linear_study(an: CampaignAnalysis, config: CampaignConfig, out_dir: Path, pool):
-    """The linear study of the campaign's vehicles, started on ``pool``: a future of its
-    files (:func:`_linear_study_files`)."""
-    vehicles = list(an.vehicles.values())
-    names = {v.name for v in vehicles}
+def _start_linear_study(vehicles: dict, config: CampaignConfig, out_dir: Path, pool):
+    """The linear study of the campaign's vehicles (name -> Vehicle, in campaign order),
+    started on ``pool``: a future of its files (:func:`_linear_study_files`)."""
+    names = set(vehicles)
+    vehicles = list(vehicles.values())
     # Figs. 4-5 compare the bundled versions 1-5 with the base vehicle.
     if config.postproc.bundled:
         vehicles += [load_vehicle(n) for n in bundled_vehicle_names() if n not in names]
@@ -462,22 +462,35 @@ def report_campaign(
 
 def _report(store, config, timings, pool) -> CampaignOutputs:
     attrs = config.to_attrs()
-    # With an ablation the main figures show its first step (the rig with lift-off).
-    first_step = next(iter(config.step_cases().values()))
-    an = analyse_cases(store, first_step, config.postproc)
+    steps = config.step_cases()
     fig_dir = store.out_dir / "figures"
-    # The expanded cases and the stored rides of the campaign's onset searches.
-    keep = campaign_keys(config, store)
-    # The linear study (Figs. 2-5) runs on a worker of the pool while the rest goes on.
-    linear = _start_linear_study(an, config, store.out_dir / "linear_study", pool)
-    # results.h5 (every case and the derived results, which need only ``an``) is written in
-    # a thread while the rest is analysed and drawn: its write to disk (5 s of the paper
-    # campaign's 680 MB here) runs without the GIL. The folder's lock is taken here first, so
-    # its recovery runs before, in this thread.
+    # The folder's lock first, so that its recovery runs before anything reads the rides.
     with store.locked(), ThreadPoolExecutor(1, thread_name_prefix="results.h5") as bg:
+        # The linear study (Figs. 2-5) runs on a worker of the pool while the rest goes on,
+        # and every step's rides are read and compared there too (the analysis of the paper
+        # campaign's 2520 cases took 23 s in this process, its h5py calls queued behind the
+        # thread writing results.h5).
+        linear = _start_linear_study(
+            {c.vehicle.name: c.vehicle for c in config.cases()}, config,
+            store.out_dir / "linear_study", pool,
+        )  # fmt: skip
+        started = {
+            step: start_analysis(store, cases, config.postproc, pool)
+            for step, cases in steps.items()
+        }
+        # With an ablation the main figures show its first step (the rig with lift-off).
+        first = next(iter(started.values()))
+        # results.h5 (every case of the campaign and of its onset searches, then the derived
+        # results of ``first``) is written in a thread from the start: copying the cases
+        # needs no analysis, and its write to disk (5 s of the paper campaign's 680 MB) runs
+        # without the GIL.
         written = bg.submit(
-            store.consolidate, attrs, keep_keys=keep, extra=lambda f: write_derived(f, an)
+            store.consolidate,
+            attrs,
+            keep_keys=campaign_keys(config, store),
+            extra=lambda f: write_derived(f, first.result()),
         )
+        an = first.result()
         drawn = campaign_figures(an, fig_dir)
         sections = []
         lift = nonlinear_section(store, config, an, fig_dir)
@@ -485,7 +498,7 @@ def _report(store, config, timings, pool) -> CampaignOutputs:
             sections.append(lift)
         verdict_extra: list[str] = []
         if config.ablation or config.models:
-            ablation, verdict_extra = ablation_section(store, config, fig_dir, first=an)
+            ablation, verdict_extra = ablation_section(store, config, fig_dir, started=started)
             sections.append(ablation)
         sections += _sensitivity(an, config, fig_dir, pool.map)
         summary = _write_summary_csv(store.out_dir / "summary.csv", an)

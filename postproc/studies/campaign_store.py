@@ -15,6 +15,8 @@ one dataset per column of ``summary.csv``; see ``docs/results_hdf5.md``.
 from __future__ import annotations
 
 import json
+from concurrent.futures import Future
+from dataclasses import dataclass
 
 import h5py
 import numpy as np
@@ -32,7 +34,7 @@ from ..analysis import (
     overall_metrics,
 )
 
-__all__ = ["analyse_cases", "write_derived"]
+__all__ = ["StartedAnalysis", "analyse_cases", "start_analysis", "write_derived"]
 
 _SERIES = ("t_s", "pitch_rad", "pitch_acc_rad_s2", "bounce_m", "road_m")
 
@@ -48,7 +50,9 @@ def _liftoff(attrs: dict) -> LiftOffRecord:
     )
 
 
-def analyse_cases(store: ResultsStore, cases: list[Case], spec: PostprocSpec) -> CampaignAnalysis:
+def analyse_cases(
+    store: ResultsStore, cases: list[Case], spec: PostprocSpec, pool=None
+) -> CampaignAnalysis:
     """Compare the stored rides of ``cases`` (in this order) with the linear model.
 
     Parameters
@@ -60,19 +64,86 @@ def analyse_cases(store: ResultsStore, cases: list[Case], spec: PostprocSpec) ->
         :meth:`~porpoise.sim.CampaignConfig.step_cases`.
     spec : PostprocSpec
         Third-octave range, confidence level, Welch segment.
+    pool : PostPool, optional
+        Where the cases are read and compared (:func:`start_analysis`); default here.
 
     Raises
     ------
     KeyError
         If a case is not in the store.
     """
+    return start_analysis(store, cases, spec, pool).result()
+
+
+@dataclass(frozen=True)
+class StartedAnalysis:
+    """:func:`analyse_cases` under way: its chunks' futures, in case order."""
+
+    futures: tuple
+    vehicles: dict
+    confidence: float
+
+    def result(self) -> CampaignAnalysis:
+        """The analysis (waits for every chunk; raises what a chunk raised)."""
+        rows, randoms = [], []
+        for future in self.futures:
+            table, random = future.result()
+            if table is not None:
+                rows.append(table)
+            randoms += random
+        return CampaignAnalysis(
+            vehicles=self.vehicles,
+            harmonic=HarmonicTable.concatenate(rows) if rows else None,
+            random=randoms,
+            confidence=self.confidence,
+        )
+
+
+#: Chunks per pool worker: the workers also run the linear study and render figures, so
+#: several chunks each keep both busy to the end.
+_CHUNKS_PER_WORKER = 4
+
+
+def start_analysis(
+    store: ResultsStore, cases: list[Case], spec: PostprocSpec, pool=None
+) -> StartedAnalysis:
+    """Start :func:`analyse_cases`: with a ``pool``
+    (:class:`~porpoise.postproc.studies.parallel.PostPool`) of several workers, contiguous
+    chunks of the cases are read and compared there, each worker reading the shards itself
+    (in its own process: h5py serialises every call of one process, and the report's thread
+    writing ``results.h5`` holds it for seconds); otherwise all here, now. The numbers do not
+    depend on where (the same function on the same cases, the tables joined in order)."""
+    vehicles: dict = {}
+    for case in cases:
+        vehicles.setdefault(case.vehicle.name, case.vehicle)
+    workers = 1 if pool is None else pool.workers
+    n = max(1, min(len(cases), _CHUNKS_PER_WORKER * workers)) if workers > 1 else 1
+    bounds = np.linspace(0, len(cases), n + 1).round().astype(int)
+    chunks = [cases[i:j] for i, j in zip(bounds[:-1], bounds[1:], strict=True)]
+    reader = (store.out_dir, store.verified_shards())
+    if workers > 1:
+        futures = tuple(pool.submit(_compare_chunk, reader, chunk, spec) for chunk in chunks)
+    else:
+        done: Future = Future()
+        done.set_result(_compare(store, cases, spec))
+        futures = (done,)
+    return StartedAnalysis(futures, vehicles, spec.confidence)
+
+
+def _compare_chunk(reader, cases, spec):
+    """:func:`_compare` in a worker of the pool, on a store that trusts the shards the
+    report's process verified (each still checked against its file's current stat)."""
+    out_dir, verified = reader
+    return _compare(ResultsStore(out_dir, verified=verified), cases, spec)
+
+
+def _compare(store: ResultsStore, cases: list[Case], spec: PostprocSpec):
+    """(HarmonicTable of the harmonic cases or None, list of RandomCase) of ``cases``."""
     bands = ThirdOctaveBands.standard(spec.band_lo_hz, spec.band_hi_hz)
-    vehicles = {}
     rows: list[HarmonicTable] = []
     randoms = []
-    stored = store.read_cases([c.key for c in cases], names=_SERIES)
+    stored = store.read_cases([c.key for c in cases], names=_SERIES, attrs=("liftoff",))
     for case, (attrs, series) in zip(cases, stored, strict=True):
-        vehicles.setdefault(case.vehicle.name, case.vehicle)
         t, pitch = series["t_s"], series["pitch_rad"]
         if case.kind is CaseKind.HARMONIC:
             rows.append(
@@ -112,12 +183,7 @@ def analyse_cases(store: ResultsStore, cases: list[Case], spec: PostprocSpec) ->
                     oversample=round(1.0 / (case.timestep_s * case.output_rate_hz)),
                 )
             )
-    return CampaignAnalysis(
-        vehicles=vehicles,
-        harmonic=HarmonicTable.concatenate(rows) if rows else None,
-        random=randoms,
-        confidence=spec.confidence,
-    )
+    return (HarmonicTable.concatenate(rows) if rows else None), randoms
 
 
 def _fresh_group(f: h5py.File, key: str) -> h5py.Group:
