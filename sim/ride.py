@@ -269,8 +269,8 @@ class RideResult:
     stop : StopRecord
         How the ride ended: its duration, or a stopping rule (``run_rides(..., stops=...)``).
     extra : dict of str to ndarray
-        Drive mode only (units in :data:`DATASET_UNITS`): position_m, speed_m_s (n,) of the
-        carriage; drive_force_n (n,) the servo force that holds the speed; drive_height_m (n,)
+        Drive mode only (units in :data:`DATASET_UNITS`): position_m, speed_m_s (n,) along
+        the road; drive_force_n (n,) the servo force that holds the speed; drive_height_m (n,)
         height of its line of action above the mean road under the wheels; surface_m (n, 2)
         the effective road of each tyre (road, or disc envelope minus R); contact_x_m (n, 2)
         where each tyre touches the road; tyre_fx_n (n, 2) the longitudinal component of each

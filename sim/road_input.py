@@ -19,7 +19,7 @@ the unit normal n (contact -> wheel centre) its frame's z axis, and ctrl = c V (
 the contact point's normal velocity that MuJoCo's length rate n . v_W misses (mocap bodies
 have zero velocity; the term n' . (W - P) vanishes on the nominal path, where W - P = R n).
 The drive servo's control is V, the rate of its target. The vehicle starts at rest
-vertically, the carriage at V.
+vertically, travelling at V.
 
 Time base (both): row i of rollout's ``sensordata`` is computed in the ``mj_forward`` of step
 i, at t_i = i dt, from the state *before* that step's integration, with the control of step
@@ -208,7 +208,7 @@ class DriveInput:
         out[:, self.model.actuator(f"{side}_tyre").id] = damping[j] * normal_rate_m_s
 
     def _start(self, d) -> None:
-        """At rest vertically on the effective road at t = 0, the carriage at V."""
+        """At rest vertically on the effective road at t = 0, travelling at V."""
         c, v, model = self.config, self.config.vehicle, self.model
         front, rear = self.paths(np.zeros(1))
         d.qpos[model.joint("drive").qposadr[0]] = c.start_distance_m - v.a
@@ -216,7 +216,7 @@ class DriveInput:
         _at_rest_on(model, d, (float(front.surface_m[0]), float(rear.surface_m[0])), v)
 
     def initial_state(self) -> np.ndarray:
-        """At rest vertically on the effective road at t = 0, the carriage at V."""
+        """At rest vertically on the effective road at t = 0, travelling at V."""
         c, v, model = self.config, self.config.vehicle, self.model
         d = _fresh_data(model)
         self._start(d)
@@ -230,7 +230,7 @@ class DriveInput:
         return _state(model, d)
 
     def _travel(self, read, t_out: np.ndarray) -> dict:
-        """What every travelling mode records: carriage, drive force, contact geometry."""
+        """What every travelling mode records: travel, drive force, contact geometry."""
         paths = self.paths(t_out)
         return {
             "position_m": read("position_m"),

@@ -15,7 +15,7 @@ A = [[0, I], [-M^-1 K, -M^-1 C]]:
 The step is stable when the spectral radius of S (the growth per step of the worst mode) is
 at most 1. A tyre off the road only removes its spring and damper, so contact is the
 stiffest state: a step that is stable here is stable for the whole ride. The drive mode adds
-the speed servo on the carriage, critically damped at 1/(2 tau) per second
+the speed servo on the travel along x, critically damped at 1/(2 tau) per second
 (:data:`porpoise.models.SERVO_TIME_CONSTANT_S`).
 
 Accuracy: the integrator's modes are log(eig(S))/h; their relative distance from eig(A) is

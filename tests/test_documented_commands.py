@@ -544,7 +544,7 @@ def test_drive_ride_with_each_switch(tmp_path, switches):
     names = ("wheel_radius", "horizontal_forces", "drive_at_ground")
     drive = {n: f"--{n.replace('_', '-')}" in switches for n in names}
     ride = check_ride_file(out, mode="DRIVE", drive=drive, speed_m_s=12.0)
-    # The servo holds the nominal path x0 + V t: the carriage within microns (measured 25 um
+    # The servo holds the nominal path x0 + V t: the travel x within microns (measured 25 um
     # on this road with both geometry switches, 4e-13 m without), or with drive_at_ground the
     # ground point h below the centre of gravity, x + h phi (measured 2.2 mm: the vehicle
     # pitches about it, docs/drive_mode.md).

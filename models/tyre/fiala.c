@@ -34,9 +34,9 @@
  *
  * and applies F_z n + F_x t at the contact point r below the wheel centre, and M_y, to the
  * wheel body. Drive: with drive = 1, 2, 3 (front, rear, both) a PI speed controller on the
- * carriage, F_d = kp (V - x') + ki (x_target - x) with V the drive actuator's ctrl and
+ * travel (x), F_d = kp (V - x') + ki (x_target - x) with V the drive actuator's ctrl and
  * x_target its activation (integrated with the state), applies torque share_i F_d R_i to
- * each driven wheel, at most mu_s F_static,i R_i, and the reaction to the chassis; drive = 0 leaves the carriage to the
+ * each driven wheel, at most mu_s F_static,i R_i, and the reaction to the chassis; drive = 0 leaves the travel to the
  * native servo. Drawbar: a horizontal force -P at height h_d above the static road level,
  * on the chassis. Sensor (dimension 11): F_z front/rear [N], F_x front/rear [N], kappa
  * front/rear [1], wheel torque front/rear [N m], F_d [N], M_y front/rear [N m]. The
