@@ -90,6 +90,7 @@ from porpoise.models import (
     load_vehicle,
     slowest_time_constant_s,
 )
+from porpoise.models.tyre import plugin_source_sha256
 from porpoise.roads import (
     HarmonicRoad,
     IsoClass,
@@ -121,6 +122,10 @@ __all__ = [
 # Bump when a change of the simulation code changes the numbers of an existing case: it is
 # part of every case key, so stored results of the old code are run again.
 CASE_MODEL_VERSION = 2  # 2: step-rate maximum tyre force in the lift-off statistics
+# The same for the travelling modes' MJCF alone (part of drive and Fiala case keys only, so
+# that rig keys stay): 2: the chassis carries the slide along x (no 1e-3 kg carriage body;
+# 1e-7 of the results, but up to 26 % in the full model's non-periodic rides at 1 m/s).
+TRAVEL_MODEL_VERSION = 2
 
 
 class CampaignConfigError(ValueError):
@@ -448,7 +453,13 @@ class Case:
             if self.profile_sha256:
                 out["profile_sha256"] = self.profile_sha256
         if self.mode is not Mode.RIG:
-            out |= {"mode": self.mode.value, "drive": self.drive.to_attrs()}
+            out |= {
+                "mode": self.mode.value,
+                "drive": self.drive.to_attrs(),
+                "travel_model_version": TRAVEL_MODEL_VERSION,
+            }
+        if self.mode is Mode.FIALA:
+            out["tyre_plugin_sha256"] = plugin_source_sha256()
         if self.step:
             out["ablation_step"] = self.step
         return out

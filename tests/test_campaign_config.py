@@ -118,6 +118,26 @@ def test_drive_mode_keys_enter_the_case_key():
     assert cfg.to_attrs()["drive"]["horizontal_forces"] is True
 
 
+def test_the_tyre_plugin_source_enters_full_model_keys(monkeypatch):
+    # A full-model ride stored with another version of models/tyre/fiala.c is run again;
+    # the rig's keys do not depend on it (its stored rides stay valid).
+    import hashlib
+
+    import porpoise.models.tyre.fiala as fiala
+    import porpoise.sim.campaign as campaign
+
+    rig = [c.key for c in parse_campaign(GOOD).cases()]
+    full = parse_campaign(GOOD | {"mode": "fiala"}).cases()
+    full_keys = {c.key for c in full}
+    source = hashlib.sha256(fiala._SOURCE.read_bytes()).hexdigest()[:16]
+    assert full[0].to_attrs()["tyre_plugin_sha256"] == source
+    assert "tyre_plugin_sha256" not in parse_campaign(GOOD).cases()[0].to_attrs()
+    monkeypatch.setattr(campaign, "plugin_source_sha256", lambda: "another source")
+    other = {c.key for c in parse_campaign(GOOD | {"mode": "fiala"}).cases()}
+    assert len(other) == len(full_keys) and other.isdisjoint(full_keys)
+    assert [c.key for c in parse_campaign(GOOD).cases()] == rig
+
+
 @pytest.mark.parametrize(
     ("change", "words"),
     [

@@ -5,7 +5,8 @@
   controller at the driven wheels and the drawbar pull, evaluated at every force evaluation
   (each RK4 stage), and a sensor of what it applied.
 - :func:`load_plugin` builds it once per MuJoCo version into a cache folder with the system's C
-  compiler and loads it; :func:`plugin_config` writes the MJCF attributes of one vehicle.
+  compiler and loads it; :func:`plugin_config` writes the MJCF attributes of one vehicle;
+  :func:`plugin_source_sha256` names the source a full-model case was ridden with.
 """
 
 from .fiala import (
@@ -17,6 +18,7 @@ from .fiala import (
     load_plugin,
     plugin_config,
     plugin_library,
+    plugin_source_sha256,
 )
 
 __all__ = [
@@ -28,4 +30,5 @@ __all__ = [
     "load_plugin",
     "plugin_config",
     "plugin_library",
+    "plugin_source_sha256",
 ]

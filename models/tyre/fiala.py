@@ -18,6 +18,7 @@ rename (parallel workers may race to build it).
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import shutil
@@ -34,6 +35,7 @@ __all__ = [
     "load_plugin",
     "plugin_config",
     "plugin_library",
+    "plugin_source_sha256",
     "IDEAL_WHEEL_INERTIA_KG_M2",
     "ideal_wheels",
     "tread_damping_n_s_m",
@@ -70,6 +72,14 @@ class TyrePluginError(RuntimeError):
 
 def _cache_dir() -> Path:
     return Path(os.environ.get("PORPOISE_CACHE", Path.home() / ".cache" / "porpoise"))
+
+
+@functools.cache
+def plugin_source_sha256() -> str:
+    """sha256 (first 16 hex digits) of the plugin's C source: part of every full-model case's
+    key (:meth:`porpoise.sim.Case.to_attrs`), so rides stored by another version of the tyre
+    are run again, not reused (a comment-only change re-runs them too)."""
+    return hashlib.sha256(_SOURCE.read_bytes()).hexdigest()[:16]
 
 
 def plugin_library() -> Path:
