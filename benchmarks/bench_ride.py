@@ -44,6 +44,7 @@ from porpoise.models import (
 from porpoise.roads import HarmonicRoad
 from porpoise.sim import VEHICLES_PER_MODEL, RideConfig, run_ride, run_rides
 from porpoise.sim.road_input import control_time_s, road_input
+from porpoise.sim.runtime import mujoco_profiler_off
 
 TARGET_VEHICLE_STEPS = 2.2e6
 TARGET_WALL_S = 1.5  # issue 3: one 150 s rig ride
@@ -55,12 +56,15 @@ MODES = {
 
 
 def bare_step_rate(model: mujoco.MjModel, n_steps: int) -> float:
-    """Steps per second of a plain ``mj_step`` loop [1/s]."""
+    """Steps per second of a plain ``mj_step`` loop [1/s], with MuJoCo's profiler off as in
+    the rides (porpoise.sim.runtime; with it on the loop is slower, so the ratio would
+    flatter the rides)."""
     data = mujoco.MjData(model)
-    t0 = time.perf_counter()
-    for _ in range(n_steps):
-        mujoco.mj_step(model, data)
-    return n_steps / (time.perf_counter() - t0)
+    with mujoco_profiler_off():
+        t0 = time.perf_counter()
+        for _ in range(n_steps):
+            mujoco.mj_step(model, data)
+        return n_steps / (time.perf_counter() - t0)
 
 
 def cases(n: int, duration_s: float, mode: Mode, drive: DriveOptions) -> list[RideConfig]:
@@ -119,8 +123,9 @@ def rollout_rate(configs, per_model: int, nthread: int, repeat: int) -> float:
     sens = np.empty((len(packs), n, models[0].nsensordata))
 
     def go():
-        rollout.rollout(models, datas, state0, ctrl, control_spec=spec, state=state,
-                        sensordata=sens, persistent_pool=nthread > 1)  # fmt: skip
+        with mujoco_profiler_off():  # as in the rides
+            rollout.rollout(models, datas, state0, ctrl, control_spec=spec, state=state,
+                            sensordata=sens, persistent_pool=nthread > 1)  # fmt: skip
 
     return nb * n / best_of(repeat, go)
 
