@@ -18,6 +18,8 @@
 - :mod:`porpoise.models.nonlinear`: an independent scipy reference of the same 2-DOF
   equations with tyres that leave the road, :func:`simulate_nonlinear` ->
   :class:`NonlinearRide`.
+- :mod:`porpoise.models.tyre`: the Fiala tyre plugin of the full model;
+  :func:`plugin_source_sha256` names its source (part of every full-model case key).
 """
 
 from . import linear, mjcf, nonlinear
@@ -62,7 +64,7 @@ from .mjcf_options import (
     Mode,
 )
 from .nonlinear import NonlinearRide, simulate_nonlinear
-from .tyre import IDEAL_WHEEL_INERTIA_KG_M2, ideal_wheels
+from .tyre import IDEAL_WHEEL_INERTIA_KG_M2, ideal_wheels, plugin_source_sha256
 from .vehicle import (
     GRAVITY_M_S2,
     Axle,
@@ -116,6 +118,7 @@ __all__ = [
     "damping_matrix",
     "transmittance",
     "ideal_wheels",
+    "plugin_source_sha256",
     "tyre_control",
     "tyre_force_transmittance",
     "tyre_gains",

@@ -88,9 +88,9 @@ from porpoise.models import (
     VehicleFileError,
     ideal_wheels,
     load_vehicle,
+    plugin_source_sha256,
     slowest_time_constant_s,
 )
-from porpoise.models.tyre import plugin_source_sha256
 from porpoise.roads import (
     HarmonicRoad,
     IsoClass,
