@@ -470,8 +470,9 @@ def _report(store, config, timings, pool) -> CampaignOutputs:
         # and every step's rides are read and compared there too (the analysis of the paper
         # campaign's 2520 cases took 23 s in this process, its h5py calls queued behind the
         # thread writing results.h5).
+        # (its vehicles: the main figures', those of the first step's cases)
         linear = _start_linear_study(
-            {c.vehicle.name: c.vehicle for c in config.cases()}, config,
+            {c.vehicle.name: c.vehicle for c in next(iter(steps.values()))}, config,
             store.out_dir / "linear_study", pool,
         )  # fmt: skip
         started = {

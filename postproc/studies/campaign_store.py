@@ -15,7 +15,6 @@ one dataset per column of ``summary.csv``; see ``docs/results_hdf5.md``.
 from __future__ import annotations
 
 import json
-from concurrent.futures import Future
 from dataclasses import dataclass
 
 import h5py
@@ -33,6 +32,7 @@ from ..analysis import (
     compare_random,
     overall_metrics,
 )
+from .parallel import PostPool
 
 __all__ = ["StartedAnalysis", "analyse_cases", "start_analysis", "write_derived"]
 
@@ -116,17 +116,16 @@ def start_analysis(
     vehicles: dict = {}
     for case in cases:
         vehicles.setdefault(case.vehicle.name, case.vehicle)
-    workers = 1 if pool is None else pool.workers
-    n = max(1, min(len(cases), _CHUNKS_PER_WORKER * workers)) if workers > 1 else 1
-    bounds = np.linspace(0, len(cases), n + 1).round().astype(int)
-    chunks = [cases[i:j] for i, j in zip(bounds[:-1], bounds[1:], strict=True)]
-    reader = (store.out_dir, store.verified_shards())
-    if workers > 1:
-        futures = tuple(pool.submit(_compare_chunk, reader, chunk, spec) for chunk in chunks)
+    if pool is None or pool.workers == 1:  # here, now (PostPool.submit without workers)
+        futures = (PostPool(None).submit(_compare, store, cases, spec),)
     else:
-        done: Future = Future()
-        done.set_result(_compare(store, cases, spec))
-        futures = (done,)
+        n = max(1, min(len(cases), _CHUNKS_PER_WORKER * pool.workers))
+        bounds = np.linspace(0, len(cases), n + 1).round().astype(int)
+        reader = (store.out_dir, store.verified_shards())
+        futures = tuple(
+            pool.submit(_compare_chunk, reader, cases[i:j], spec)
+            for i, j in zip(bounds[:-1], bounds[1:], strict=True)
+        )
     return StartedAnalysis(futures, vehicles, spec.confidence)
 
 
