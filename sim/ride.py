@@ -23,6 +23,7 @@ from __future__ import annotations
 import functools
 import math
 import os
+import threading
 from dataclasses import dataclass, field, replace
 
 import mujoco
@@ -498,7 +499,7 @@ def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResul
     final = np.empty((nb, state_map.width))
     live = list(range(len(packs)))  # models still stepping
     k_out = 0
-    scratch = _Scratch()
+    scratch = _thread_scratch()
     for i0 in range(0, n_steps, chunk):
         n = min(chunk, n_steps - i0)
         t_ctrl = control_time_s(c0, i0, n)
@@ -624,6 +625,25 @@ class _Scratch:
         if buffer is None or buffer.size < size:
             buffer = self._buffers[name] = np.empty(size)
         return buffer[:size].reshape(shape)
+
+
+_SCRATCH = threading.local()
+
+
+def _thread_scratch() -> _Scratch:
+    """This thread's :class:`_Scratch`, kept from ride to ride.
+
+    Why not one per call: a batch's state array is tens of MB (a full-model sweep step of 12
+    rides: about 50 MB), above the 32 MiB from which glibc maps each allocation afresh, and
+    numpy asks for transparent huge pages for large arrays, so every call paid the kernel's
+    zeroing of fresh 2 MiB pages while the rollout copied its first states in (measured: 8 %
+    of a full-model sweep step's samples in ``clear_page_erms`` under ``mj_getState``).
+    ``_run_packs`` does not return views of it, and it never runs re-entrantly in a thread.
+    """
+    scratch = getattr(_SCRATCH, "scratch", None)
+    if scratch is None:
+        scratch = _SCRATCH.scratch = _Scratch()
+    return scratch
 
 
 @functools.lru_cache(maxsize=64)

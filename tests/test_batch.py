@@ -103,6 +103,26 @@ def test_packed_rides_equal_rides_alone(base, mode, drive):
         assert a.liftoff.to_attrs() == b.liftoff.to_attrs()
 
 
+def test_rides_in_concurrent_threads_are_their_own(base):
+    # The ride engine keeps its chunk arrays per thread from ride to ride (sim.ride
+    # _thread_scratch): rides of different sizes in two Python threads at once (rollouts
+    # release the GIL) must not write into each other's arrays.
+    from concurrent.futures import ThreadPoolExecutor
+
+    def rides(n, f):
+        road = HarmonicRoad.from_frequency(f, 8.0, 0.015)
+        return run_rides([RideConfig(base, road, 8.0, 2.0)] * n, nthread=1, vehicles_per_model=n)
+
+    jobs = [(3, 1.79), (1, 2.5), (2, 1.2), (3, 0.8)] * 2
+    alone = [rides(n, f) for n, f in jobs]
+    with ThreadPoolExecutor(2) as pool:
+        together = list(pool.map(lambda job: rides(*job), jobs))
+    for a, b in zip(alone, together, strict=True):
+        for x, y in zip(a, b, strict=True):
+            assert np.array_equal(x.pitch_rad, y.pitch_rad)
+            assert np.array_equal(x.final_state, y.final_state)
+
+
 def test_continued_rides_in_a_pack(base):
     # Sweep continuation through a batch: the final states are the rides' own layout.
     road = HarmonicRoad.from_frequency(1.79, 12.0, 0.015)
