@@ -34,6 +34,12 @@ class Road(ABC):
     def to_attrs(self) -> dict:
         """Plain (JSON-able) description of the road for result metadata."""
 
+    def height_bound_m(self) -> float | None:
+        """An upper bound on |h(s)| [m] over the whole road, or None where none is known
+        without evaluating the road (the ride engine's divergence checks then look at every
+        step against the road itself)."""
+        return None
+
     def wheel_inputs(self, time_s, speed_m_s: float, wheelbase_m: float):
         """Road height and rate under the front and rear wheel at constant speed.
 

@@ -73,6 +73,10 @@ class HarmonicRoad(Road):
         arg = k * (s - self.start_m) + self.phase_rad
         return np.where(s >= self.start_m, self.amplitude_m * k * np.cos(arg), 0.0)
 
+    def height_bound_m(self) -> float:
+        """|h| <= amplitude everywhere (0 before ``start_m``)."""
+        return float(self.amplitude_m)
+
     def to_attrs(self) -> dict:
         return {
             "kind": "harmonic",

@@ -73,6 +73,10 @@ class RampedRoad(Road):
         e, de = self.envelope(distance_m)
         return de * self.road.height_m(distance_m) + e * self.road.slope(distance_m)
 
+    def height_bound_m(self) -> float | None:
+        """The faded road's bound: the envelope lies in [0, 1]."""
+        return self.road.height_bound_m()
+
     def to_attrs(self) -> dict:
         return {"kind": "ramped", "ramp_m": self.ramp_m, "road": self.road.to_attrs()}
 
@@ -115,6 +119,11 @@ class SplicedRoad(Road):
     def slope(self, distance_m):
         s = np.asarray(distance_m, dtype=float)
         return np.where(s < self.at_m, self.before.slope(s), self.after.slope(s))
+
+    def height_bound_m(self) -> float | None:
+        """The larger of the two parts' bounds (None if either has none)."""
+        a, b = self.before.height_bound_m(), self.after.height_bound_m()
+        return None if a is None or b is None else max(a, b)
 
     def to_attrs(self) -> dict:
         return {

@@ -36,6 +36,8 @@ __all__ = [
     "DivergenceCause",
     "RideDivergedError",
     "check_chunk",
+    "chunk_within_limits",
+    "road_limits",
     "quiet_mujoco_log",
 ]
 
@@ -127,6 +129,39 @@ def _diverged(config, step: int, check: str) -> RideDivergedError:
 def _first(mask: np.ndarray) -> int | None:
     hits = np.flatnonzero(mask)
     return int(hits[0]) if hits.size else None
+
+
+def road_limits(configs) -> np.ndarray:
+    """Per ride, the |bounce| [m] and |pitch| [rad] below which :func:`check_chunk` cannot
+    find it out of range, (n, 2): ``MAX_BOUNCE_M - H`` and ``MAX_PITCH_RAD - 2 H / (a + b)``
+    with H the road's :meth:`~porpoise.roads.Road.height_bound_m` (the road under the wheels,
+    (b h1 + a h2)/(a + b) and (h1 - h2)/(a + b), is within H and 2 H/(a + b)); -inf where the
+    road has no bound (such a ride is always checked against its road)."""
+    out = np.full((len(configs), 2), -np.inf)
+    for i, c in enumerate(configs):
+        h = c.road.height_bound_m()
+        if h is not None:
+            out[i] = MAX_BOUNCE_M - h, MAX_PITCH_RAD - 2.0 * h / c.vehicle.wheelbase_m
+    return out
+
+
+def chunk_within_limits(datas, time_s, abs_max, limits, i0: int, n: int, dt: float) -> bool:
+    """True if :func:`check_chunk` would find nothing in a chunk whose states are finite:
+    no MuJoCo warning, the time of every model's rows (``time_s``, (models, n)) advancing
+    step by step, and each ride's largest |bounce| and |pitch| over the chunk (``abs_max``,
+    (rides, 2)) within its :func:`road_limits` (``limits``, (rides, 2)).
+
+    Why: the exact check evaluates every ride's road at every step (as much numpy work as
+    the road controls); this one reads two columns of the states. False only says "look
+    closer": the caller then runs :func:`check_chunk`, which names the ride and step.
+    """
+    for d in datas:
+        if any(d.warning[w].number for w in range(len(d.warning))):
+            return False
+    expected = (i0 + 1 + np.arange(n)) * dt
+    if (np.abs(time_s - expected) > _TIME_RTOL * np.maximum(1.0, expected)).any():
+        return False
+    return bool((abs_max <= limits).all())
 
 
 def check_chunk(configs, datas, state, sensordata, i0: int, n: int, dt: float, qadr) -> None:

@@ -43,7 +43,13 @@ from porpoise.models import (
 from porpoise.roads import Road
 
 from .batch import BatchLayout
-from .divergence import RideDivergedError, check_chunk, quiet_mujoco_log
+from .divergence import (
+    RideDivergedError,
+    check_chunk,
+    chunk_within_limits,
+    quiet_mujoco_log,
+    road_limits,
+)
 from .liftoff import LiftOffCounter, LiftOffStats
 from .road_input import control_time_s, road_input
 from .runtime import mujoco_profiler_off
@@ -416,6 +422,15 @@ def run_rides(
     return _one_by_one(configs, inputs, starts, stops, None, errors)
 
 
+def _columns(batch: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """``batch[:, :, cols]``, as a view where the columns are evenly spaced (one column of
+    each vehicle of a model is: :class:`~porpoise.sim.batch.BatchLayout`), else a copy."""
+    step = int(cols[1] - cols[0]) if cols.size > 1 else 1
+    if step > 0 and np.array_equal(cols, cols[0] + step * np.arange(cols.size)):
+        return batch[:, :, cols[0] : cols[-1] + 1 : step]
+    return batch[:, :, cols]
+
+
 def _gather(batch: np.ndarray, index: np.ndarray, rows: np.ndarray) -> np.ndarray:
     """The rides' own vectors (n_rides, n, width) from the models' (n_models, n, batch_width):
     ``index`` (size, width) maps each vehicle's columns, ``rows`` picks model * size + vehicle."""
@@ -475,6 +490,7 @@ def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResul
     tyre_cols = [sensor_column(m0, f"{s}_tyre_force_n") for s in ("front", "rear")]
     series_cols = [sensor_column(m0, name) for name in ("pitch_rad", "bounce_m")]
     qadr = [m0.joint(j).qposadr[0] for j in ("bounce", "pitch")]
+    limits = road_limits(configs)  # |bounce|, |pitch| that cannot be out of range
     own_out = [c.n_output for c in configs]
     n_out = max(own_out)
     t_out = np.arange(n_out) * (dec * dt)
@@ -532,9 +548,17 @@ def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResul
         going_configs = [inputs[i].config for i in going]  # their roads span the chunk
         checks_cols = state_map.index[:, [0, 1 + qadr[0], 1 + qadr[1]]]
         if np.isfinite(state).all() and np.isfinite(sensordata).all():
-            small = _gather(state, checks_cols, rows)
-            check_chunk(going_configs, datas, small, small[:, :, :0], i0, n, dt,
-                        _CHECK_QADR)  # fmt: skip
+            # Most chunks are shown in range by two columns of the states; the others are
+            # checked against their roads step by step.
+            abs_max = np.stack(
+                [np.abs(_columns(state, state_map.index[:, 1 + a])).max(axis=1) for a in qadr],
+                axis=-1,
+            ).reshape(-1, 2)[rows]  # (rides, 2): largest |bounce|, |pitch| in the chunk
+            time_s = state[:, :, state_map.index[0, 0]]
+            if not chunk_within_limits(datas, time_s, abs_max, limits[going], i0, n, dt):
+                small = _gather(state, checks_cols, rows)
+                check_chunk(going_configs, datas, small, small[:, :, :0], i0, n, dt,
+                            _CHECK_QADR)  # fmt: skip
         else:
             full_state = _gather(state, state_map.index, rows)
             full_sensors = _gather(sensordata, sensor_cols, rows)

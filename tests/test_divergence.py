@@ -157,3 +157,56 @@ def test_questionable_settings_warn(base):
     # The validated defaults of every integrator give none (docs: Euler errs 0.4 % at 1 ms).
     for integrator in Integrator:
         assert setting_warnings(base, 1e-3, integrator, Mode.DRIVE, [1.79], 100.0) == []
+
+
+def test_road_bounds_hold_and_limits_follow_from_them(base):
+    # The ride engine skips the step-by-step road check where |bounce| and |pitch| are
+    # within road_limits: that rests on |h| <= height_bound_m everywhere (sampled here on
+    # 20 000 points a road, where the bound is attained to round-off), and on the road
+    # under the wheels being within H and 2 H/(a + b).
+    from porpoise.roads import RampedRoad, RandomRoad, RoadSpectrum, sweep_continuation
+    from porpoise.sim.divergence import MAX_BOUNCE_M, MAX_PITCH_RAD, road_limits
+
+    harmonic = HarmonicRoad(wavelength_m=3.7, amplitude_m=0.015, phase_rad=0.4)
+    spliced = sweep_continuation(RampedRoad(harmonic, 10.0), 2.1, 30.0, base.wheelbase_m)
+    s = np.linspace(-5.0, 60.0, 20_000)
+    for road in (harmonic, RampedRoad(harmonic, 10.0), spliced):
+        bound = road.height_bound_m()
+        assert bound == 0.015
+        assert np.max(np.abs(road.height_m(s))) <= bound
+        assert np.max(np.abs(road.height_m(s))) > bound * (1 - 1e-6)
+        h, _ = RideConfig(base, road, 8.0, 5.0).wheel_inputs(s / 8.0)
+        assert np.max(np.abs(base.b * h[:, 0] + base.a * h[:, 1])) / base.wheelbase_m <= bound
+        assert np.max(np.abs(h[:, 0] - h[:, 1])) / base.wheelbase_m <= 2 * bound / base.wheelbase_m
+    random = RandomRoad(RoadSpectrum(gd_n0_m3=1.55e-4), length_m=100.0, seed=1)
+    assert random.height_bound_m() is None  # no cheap bound: checked against the road
+    limits = road_limits([RideConfig(base, harmonic, 8.0, 5.0), RideConfig(base, random, 8.0, 5.0)])
+    np.testing.assert_allclose(
+        limits[0], [MAX_BOUNCE_M - 0.015, MAX_PITCH_RAD - 0.03 / base.wheelbase_m], rtol=1e-15
+    )
+    assert np.all(limits[1] == -np.inf)
+
+
+def test_the_quick_range_check_defers_to_the_exact_one(base):
+    # A 1.2 m, 250 m harmonic road at 10 m/s (0.04 Hz): the vehicle rides up and down with
+    # it, beyond the quick limit |bounce| <= 2 - 1.2 m, yet never 2 m off the road under its
+    # wheels, so the exact check (which the quick one defers to) passes it.
+    from porpoise.sim.divergence import chunk_within_limits, road_limits
+
+    config = RideConfig(base, HarmonicRoad(wavelength_m=250.0, amplitude_m=1.2), 10.0, 30.0)
+    r = run_ride(config)
+    limit = road_limits([config])[0]
+    assert np.max(np.abs(r.bounce_m)) > limit[0]
+    # The quick check's own refusals: a warning, a time that does not advance, a ride
+    # beyond its limits; and its pass.
+    limit = road_limits([RideConfig(base, HarmonicRoad(3.7, 0.015), 10.0, 1.0)])[0]
+    n, dt = 4, 1e-3
+    t = (1 + np.arange(n))[None, :] * dt
+    fine = np.array([[0.1, 0.01]])
+    assert chunk_within_limits([], t, fine, limit[None], 0, n, dt)
+    assert not chunk_within_limits([], t, np.array([[limit[0] + 1e-9, 0.0]]), limit[None], 0, n, dt)
+    assert not chunk_within_limits([], t[:, ::-1], fine, limit[None], 0, n, dt)
+    m = mujoco.MjModel.from_xml_string("<mujoco/>")
+    d = mujoco.MjData(m)
+    d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number = 1
+    assert not chunk_within_limits([d], t, fine, limit[None], 0, n, dt)
