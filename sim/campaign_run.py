@@ -295,11 +295,17 @@ def _onset_keys(config: CampaignConfig, store: ResultsStore, finished: set) -> s
 def state_layout(config) -> list[str]:
     """What each entry of a ride's ``final_state`` is, with its unit (MuJoCo's
     mjSTATE_FULLPHYSICS: time, qpos, qvel, act, mocap pos and quat, ...)."""
+    from .road_input import ride_model
+
+    return list(_model_state_layout(ride_model(config)))
+
+
+@functools.lru_cache(maxsize=64)
+def _model_state_layout(m) -> tuple[str, ...]:
+    """:func:`state_layout` of a compiled model (cached: the models are shared, and building
+    a road input to find them cost 3 ms per stored full-model case)."""
     import mujoco
 
-    from .road_input import road_input
-
-    m = road_input(config).model
     unit = {
         int(mujoco.mjtJoint.mjJNT_SLIDE): ("m", "m/s"),
         int(mujoco.mjtJoint.mjJNT_HINGE): ("rad", "rad/s"),
@@ -317,7 +323,7 @@ def state_layout(config) -> list[str]:
             names += [f"mocap_quat {m.body(b).name} {x} [1]" for x in "wxyz"]
     n = mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_FULLPHYSICS)
     names += [f"other {i} [-]" for i in range(len(names), n)]
-    return names[:n]
+    return tuple(names[:n])
 
 
 @dataclass

@@ -111,9 +111,7 @@ class RigInput:
 
     def __init__(self, config):
         self.config = config
-        self.model = _model(
-            config.vehicle, config.timestep_s, config.integrator, Mode.RIG, config.drive
-        )
+        self.model = ride_model(config)
         self._act = [self.model.actuator(f"{s}_tyre").id for s in ("front", "rear")]
 
     def initial_state(self) -> np.ndarray:
@@ -148,7 +146,7 @@ class DriveInput:
     def __init__(self, config):
         v, opts = config.vehicle, config.drive
         self.config = config
-        self.model = _model(v, config.timestep_s, config.integrator, config.mode, opts)
+        self.model = ride_model(config)
         # The Fiala mode always rides the rigid disc with the exact geometry.
         self.disc = opts.wheel_radius or config.mode is Mode.FIALA
         self.exact = opts.horizontal_forces or config.mode is Mode.FIALA
@@ -314,6 +312,12 @@ class FialaInput(DriveInput):
             "wheel_spin_rad_s": spin,
             "rolling_moment_n_m": pair("rolling_moment_n_m"),
         }
+
+
+def ride_model(config) -> mujoco.MjModel:
+    """The compiled one-vehicle model of a ride (``road_input(config).model``, shared and
+    read only), without building its road input."""
+    return _model(config.vehicle, config.timestep_s, config.integrator, config.mode, config.drive)
 
 
 def road_input(config) -> RigInput | DriveInput | FialaInput:

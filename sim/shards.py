@@ -59,17 +59,19 @@ def _canon(value) -> bytes:
 def digest(group: h5py.Group, arrays: dict | None = None) -> str:
     """SHA-256 hex of a case group's series and attributes (module docstring).
 
-    ``arrays``: the series as just written (name -> array), hashed in the dataset's dtype
-    instead of being read back and decompressed (HDF5 stores them losslessly).
+    ``arrays``: the series as just written (name -> array, each written as a dataset in its
+    own dtype, as ``create_dataset(name, data=array)`` does), hashed as they are instead of
+    being opened, read back and decompressed (HDF5 stores them losslessly; a test holds the
+    two digests equal for every dtype a case has).
     """
     h = hashlib.sha256()
     for name in sorted(group):
-        obj = group[name]
-        if not isinstance(obj, h5py.Dataset):
-            continue
         if arrays is not None and name in arrays:
-            a = np.ascontiguousarray(np.asarray(arrays[name], dtype=obj.dtype))
+            a = np.ascontiguousarray(arrays[name])
         else:
+            obj = group[name]
+            if not isinstance(obj, h5py.Dataset):
+                continue
             a = np.ascontiguousarray(obj[()])
         for part in (name.encode(), a.dtype.str.encode(), str(a.shape).encode(), a.tobytes()):
             h.update(len(part).to_bytes(8, "little"))
@@ -86,9 +88,10 @@ def digest(group: h5py.Group, arrays: dict | None = None) -> str:
 def seal(group: h5py.Group, arrays: dict | None = None) -> None:
     """Add ``datasets`` and ``sha256`` to a filled case group (attributes read back from the
     file; series from ``arrays`` if given, else read back)."""
-    group.attrs["datasets"] = json.dumps(
-        sorted(n for n in group if isinstance(group[n], h5py.Dataset))
-    )
+    names = sorted(group)
+    if arrays is None or not all(n in arrays for n in names):  # else each one was written
+        names = [n for n in names if isinstance(group[n], h5py.Dataset)]
+    group.attrs["datasets"] = json.dumps(names)
     group.attrs["sha256"] = digest(group, arrays)
 
 

@@ -244,3 +244,35 @@ def test_results_of_the_old_format_are_adopted(tmp_path, reference):
         again = run_campaign(cfg, ResultsStore(store.out_dir), progress=False)
     assert again.n_run == 0 and len(list(store.case_dir.glob("*.h5"))) == 3
     _same(_series(store.path), expected)
+
+
+def test_a_case_image_is_sealed_as_its_file_reads_back(tmp_path):
+    # case_image hashes the series as written (not re-opened and decompressed) and lists
+    # them without opening each: its checksum and "datasets" must be what verification
+    # computes from the file, for every dtype a case holds (float, bool, int), and a flipped
+    # value must still show.
+    import io
+    import json
+
+    from porpoise.sim.shards import digest, shard_reason
+    from porpoise.sim.store import case_image
+
+    rng = np.random.default_rng(3)
+    series = {
+        "t_s": np.arange(300) * 0.01,
+        "pitch_rad": rng.normal(size=300),
+        "in_contact": rng.random((300, 2)) > 0.1,
+        "counts": np.arange(80, dtype=np.int64),
+        "final_state": rng.normal(size=14),
+    }
+    attrs = {"kind": "harmonic", "speed_m_s": 8.0, "n": 3, "steady": True, "stop": {"rule": None}}
+    image = case_image(attrs, series, {"t_s": "s", "pitch_rad": "rad"}, "tiny")
+    path = tmp_path / "case.h5"
+    path.write_bytes(image)
+    assert shard_reason(path) is None
+    with h5py.File(io.BytesIO(image), "r") as f:
+        g = f["case"]
+        assert json.loads(g.attrs["datasets"]) == sorted(series)
+        assert g.attrs["sha256"] == digest(g) == digest(g, series)
+        flipped = dict(series, in_contact=~series["in_contact"])
+        assert digest(g, flipped) != g.attrs["sha256"]
