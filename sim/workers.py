@@ -110,10 +110,18 @@ class _Worker:
         self.process.start()
         child.close()
         self.items: deque = deque()  # (index, task) sent and not answered, in order
+        self.broken = False  # a send failed: the worker is gone (its sentinel will say so)
 
-    def give(self, item) -> None:
+    def give(self, item) -> bool:
+        """Send a task; False if the worker is already gone (it died under its last task,
+        or idle, between the run's last look and this send): the task was not given."""
+        try:
+            self.conn.send(item[1])
+        except (BrokenPipeError, ConnectionResetError):
+            self.broken = True
+            return False
         self.items.append(item)
-        self.conn.send(item[1])
+        return True
 
     def stop(self, kill: bool) -> None:
         if kill and self.process.is_alive():
@@ -158,12 +166,13 @@ def run_local(fn, queue, on_done, workers: int, report_failure, check_stop=None)
             # tasks (two sweep chains) run on two workers, not one after the other.
             for depth in range(1, _PER_WORKER + 1):
                 for w in pool:
-                    if len(w.items) < depth:
+                    if len(w.items) < depth and not w.broken:
                         item = retry.popleft() if retry else queue.next()
                         if item is None:
                             break
-                        w.give(item)
-            if not any(w.items for w in pool):
+                        if not w.give(item):  # gone: its death is handled below
+                            retry.appendleft(item)
+            if not any(w.items for w in pool) and not any(w.broken for w in pool):
                 break
             if check_stop is not None:
                 check_stop()
@@ -189,7 +198,8 @@ def run_local(fn, queue, on_done, workers: int, report_failure, check_stop=None)
                     retry.extendleft(reversed(unstarted))
                     attempts[culprit[0]] = attempts.get(culprit[0], 0) + 1
                     if attempts[culprit[0]] < MAX_ATTEMPTS:
-                        fresh.give(culprit)  # retried in a fresh worker
+                        if not fresh.give(culprit):  # retried in a fresh worker
+                            retry.appendleft(culprit)
                     else:
                         report_failure(
                             culprit[0],

@@ -60,6 +60,48 @@ def test_dead_worker_case_is_retried_once_then_reported_failed(tmp_path):
         assert len(f["cases"]) == 3
 
 
+def test_a_worker_found_dead_when_given_a_task_is_replaced_and_nothing_blamed(monkeypatch):
+    # The race behind a rare BrokenPipeError that aborted the run: a worker dies (under its
+    # task, or idle) after the run last looked and before it is sent its next task. The
+    # send fails, the task goes back to the queue, the dead worker is replaced when its
+    # death shows, and the task it never received is not counted against it. Made
+    # deterministic here: the first worker is killed as soon as it starts.
+    import operator
+    from collections import deque
+
+    from porpoise.sim import workers
+
+    born = []
+    original = workers._Worker.__init__
+
+    def killed_at_birth(self, ctx, fn):
+        original(self, ctx, fn)
+        born.append(self)
+        if len(born) == 1:
+            self.process.kill()
+            self.process.join()
+
+    monkeypatch.setattr(workers._Worker, "__init__", killed_at_birth)
+
+    class Queue:
+        def __init__(self, tasks):
+            self.tasks = deque(enumerate(tasks))
+
+        def next(self):
+            return self.tasks.popleft() if self.tasks else None
+
+        def add(self, tasks):
+            assert not tasks
+
+    done, failed = {}, []
+    workers.run_local(
+        operator.neg, Queue([1, 2, 3, 4, 5]), lambda i, r: done.__setitem__(i, r) or [],
+        2, lambda i, text: failed.append((i, text)),
+    )  # fmt: skip
+    assert done == {0: -1, 1: -2, 2: -3, 3: -4, 4: -5} and not failed
+    assert born[0].broken and len(born) == 3  # the dead one, its replacement, the other
+
+
 def test_dead_worker_on_the_command_line_is_exit_1_with_the_list(tmp_path):
     # The same through the script: exit 1, "FAILED <label>", the rest stored.
     toml = tmp_path / "tiny.toml"
