@@ -31,6 +31,7 @@ results of another campaign are moved aside (:meth:`ResultsStore.set_aside`), ne
 
 from __future__ import annotations
 
+import functools
 import json
 import shutil
 import time
@@ -87,30 +88,78 @@ class StoreWarning(UserWarning):
 
 
 def write_case_group(group: h5py.Group, attrs: dict, series: dict, units: dict) -> None:
-    """Fill an HDF5 group with a case: scalar/str/JSON attributes and compressed series."""
+    """Fill an HDF5 group with a case: scalar/str/JSON attributes and compressed series.
+
+    What h5py's ``group.attrs[name] = value`` and ``group.create_dataset(name, data=array,
+    compression="gzip", compression_opts=1, shuffle=True, chunks=array.shape)`` store (the
+    same types, filters, chunks and attributes; a test compares the two), through h5py's
+    low-level calls: a full-model case's shard builds in 10 ms instead of 12 (the high-level
+    calls check and convert what a fresh group in a known layout does not need).
+    Series of fewer than 64 values are stored contiguous, uncompressed.
+    """
+    gid = group.id
     for name, value in attrs.items():
         if isinstance(value, dict | list | tuple):
-            group.attrs[name] = json.dumps(value, sort_keys=True)
+            value = json.dumps(value, sort_keys=True)
         elif value is None:
-            group.attrs[name] = "none"
-        else:
-            group.attrs[name] = value
+            value = "none"
+        _new_attr(gid, name, value)
     for name, arr in series.items():
-        arr = np.asarray(arr)
-        kw = {}
-        if arr.size >= 64:
-            # gzip level 1 in one chunk per series: a full-model sweep case (19 series of
-            # 2770 samples) took 15 ms to build against 22 ms at level 4 in h5py's chunks,
-            # for 1 % more bytes (float noise compresses little at any level).
-            kw = {
-                "compression": "gzip",
-                "compression_opts": 1,
-                "shuffle": True,
-                "chunks": arr.shape,
-            }
-        ds = group.create_dataset(name, data=arr, **kw)
+        arr = np.ascontiguousarray(arr)
+        file_type, memory_type = _h5_types(arr.dtype)
+        # gzip level 1 in one chunk per series: a full-model sweep case (19 series of 2770
+        # samples) took 15 ms to build against 22 ms at level 4 in h5py's chunks, for 1 %
+        # more bytes (float noise compresses little at any level).
+        ds = h5py.h5d.create(
+            gid, name.encode(), file_type, h5py.h5s.create_simple(arr.shape),
+            dcpl=_dataset_plist(arr.shape if arr.size >= 64 else None),
+        )  # fmt: skip
+        ds.write(h5py.h5s.ALL, h5py.h5s.ALL, arr, mtype=memory_type)
         if name in units:
-            ds.attrs["units"] = units[name]
+            _new_attr(ds, "units", units[name])
+        ds.close()
+
+
+@functools.lru_cache(maxsize=64)
+def _h5_types(dtype: np.dtype):
+    """(file, memory) HDF5 types of a numpy dtype, as h5py makes them for a new object."""
+    return h5py.h5t.py_create(dtype, logical=True), h5py.h5t.py_create(dtype)
+
+
+@functools.lru_cache(maxsize=64)
+def _dataset_plist(chunks: tuple | None):
+    """A dataset creation property list: untimed (h5py's default), and with ``chunks`` one
+    chunk, byte shuffle and gzip level 1."""
+    dcpl = h5py.h5p.create(h5py.h5p.DATASET_CREATE)
+    dcpl.set_obj_track_times(False)
+    if chunks is not None:
+        dcpl.set_chunk(chunks)
+        dcpl.set_shuffle()
+        dcpl.set_deflate(1)
+    return dcpl
+
+
+def _new_attr(oid, name: str, value) -> None:
+    """A new attribute of the object ``oid`` (h5py's conversion of ``value``: str as a
+    variable-length UTF-8 string, bool as h5py's enum)."""
+    if isinstance(value, str):
+        data = np.array(value, dtype=h5py.string_dtype())
+        file_type, memory_type = _vlen_str_types()
+    else:
+        data = np.asarray(value)
+        if data.dtype.kind not in "biuf":
+            raise TypeError(f"attribute {name} = {value!r}: allowed: str, bool or a number")
+        file_type, memory_type = _h5_types(data.dtype)
+    space = h5py.h5s.create_simple(data.shape)  # () is a scalar
+    attr = h5py.h5a.create(oid, name.encode(), file_type, space)
+    attr.write(data, mtype=memory_type)
+    attr.close()
+
+
+@functools.lru_cache(maxsize=1)
+def _vlen_str_types():
+    dtype = h5py.string_dtype()
+    return h5py.h5t.py_create(dtype, logical=True), h5py.h5t.py_create(dtype)
 
 
 def _shard_image(fill_case, campaign: str | None, arrays=None) -> bytes:

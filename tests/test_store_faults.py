@@ -276,3 +276,65 @@ def test_a_case_image_is_sealed_as_its_file_reads_back(tmp_path):
         assert g.attrs["sha256"] == digest(g) == digest(g, series)
         flipped = dict(series, in_contact=~series["in_contact"])
         assert digest(g, flipped) != g.attrs["sha256"]
+
+
+def test_case_files_hold_what_h5pys_high_level_calls_store(tmp_path):
+    # write_case_group goes through h5py's low-level calls for speed; what it stores must be
+    # what group.attrs[...] = value and create_dataset(...) store: the same values, types
+    # (a str attribute a variable-length UTF-8 string, bool h5py's enum), filters and chunks.
+    import io
+    import json
+
+    from porpoise.sim.store import write_case_group
+
+    rng = np.random.default_rng(5)
+    series = {
+        "t_s": np.arange(500) * 0.01,
+        "road_m": rng.normal(size=(500, 2)),
+        "in_contact": rng.random((500, 2)) > 0.2,
+        "final_state": rng.normal(size=14),
+        "n": np.arange(70, dtype=np.int64),
+    }
+    attrs = {"kind": "harmonic", "speed_m_s": 8.0, "seed": 3, "steady": True}
+    attrs |= {"f": np.float64(1.5), "none": None, "liftoff": {"a": [1, 2]}, "label": "V=8 é"}
+    units = {"t_s": "s", "road_m": "m"}
+
+    def reference(g):
+        for name, value in attrs.items():
+            if isinstance(value, dict):
+                value = json.dumps(value, sort_keys=True)
+            g.attrs[name] = "none" if value is None else value
+        for name, arr in series.items():
+            kw = {}
+            if arr.size >= 64:
+                kw = dict(compression="gzip", compression_opts=1, shuffle=True, chunks=arr.shape)
+            ds = g.create_dataset(name, data=arr, **kw)
+            if name in units:
+                ds.attrs["units"] = units[name]
+
+    def described(fill):
+        buf = io.BytesIO()
+        with h5py.File(buf, "w") as f:
+            fill(f.create_group("case"))
+        out = {}
+        with h5py.File(io.BytesIO(buf.getvalue()), "r") as f:
+            g = f["case"]
+            for obj in [g] + [g[n] for n in g]:
+                for k in obj.attrs:
+                    t = obj.attrs.get_id(k).get_type()
+                    v = obj.attrs[k]
+                    cset = t.get_cset() if isinstance(t, h5py.h5t.TypeStringID) else None
+                    out[obj.name, k] = (repr(v), type(v), type(t), t.get_size(), cset)
+            for n in g:
+                d = g[n]
+                out[n] = (d[()].tobytes(), d.dtype, d.shape, d.chunks, d.compression,
+                          d.compression_opts, d.shuffle, type(d.id.get_type()),
+                          d.id.get_storage_size())  # fmt: skip
+        return out
+
+    ours = described(lambda g: write_case_group(g, attrs, series, units))
+    assert ours == described(reference)
+    assert ours["/case", "label"][4] == h5py.h5t.CSET_UTF8
+    with pytest.raises(TypeError, match="attribute bad"):
+        with h5py.File(tmp_path / "x.h5", "w") as f:
+            write_case_group(f.create_group("case"), {"bad": object()}, {}, {})
