@@ -21,6 +21,7 @@ Workers ignore SIGINT: Ctrl-C reaches the whole process group, and the main proc
 
 from __future__ import annotations
 
+import functools
 import multiprocessing
 import os
 import select
@@ -86,6 +87,15 @@ def _worker_main(conn, fn, parent_pid: int) -> None:
             conn.send(("err", f"{type(exc).__name__} sending the result: {exc}"))
 
 
+def _module_of(fn) -> str:
+    """The module defining ``fn``, through ``functools.partial`` (whose own ``__module__``
+    is "functools": preloading that left every worker to import porpoise, numpy and MuJoCo
+    itself, 1.5 s before its first ride)."""
+    while isinstance(fn, functools.partial):
+        fn = fn.func
+    return fn.__module__
+
+
 def _context(fn):
     """Worker processes forked from a server that has imported ``fn``'s module once.
 
@@ -97,7 +107,7 @@ def _context(fn):
         ctx = multiprocessing.get_context("forkserver")
     except ValueError:  # pragma: no cover - platforms without fork
         return multiprocessing.get_context("spawn")
-    ctx.set_forkserver_preload([fn.__module__])
+    ctx.set_forkserver_preload([_module_of(fn)])
     return ctx
 
 

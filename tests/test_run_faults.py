@@ -267,3 +267,17 @@ def test_scheduler_closed_mid_run_ends_the_run_and_keeps_finished_cases(tmp_path
         assert set(f["cases"]) == stored
     again = run_campaign(cfg, ResultsStore(store.out_dir), workers=1, progress=False)
     assert (again.n_run, again.n_skipped) == (2, 2)
+
+
+def test_the_forkserver_preloads_the_task_functions_module():
+    # The campaign's task is functools.partial(simulate_group, campaign=...): its own
+    # __module__ is "functools", and preloading that made each worker import porpoise,
+    # numpy and MuJoCo itself before its first ride.
+    import functools
+
+    from porpoise.sim import workers
+    from porpoise.sim.campaign_run import simulate_group
+
+    task = functools.partial(functools.partial(simulate_group, campaign="paper"))
+    assert workers._module_of(task) == "porpoise.sim.campaign_run"
+    assert workers._module_of(simulate_group) == "porpoise.sim.campaign_run"
