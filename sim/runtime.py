@@ -24,6 +24,7 @@ import ctypes.util
 import functools
 import glob
 import os
+import threading
 from contextlib import contextmanager
 
 import mujoco
@@ -52,21 +53,35 @@ def _timer_slot() -> ctypes.c_void_p | None:
     return None
 
 
+# Threads inside mujoco_profiler_off, and the callback the first of them found: the
+# callback is process-wide, so it is unset by the first thread in and restored by the last
+# one out (each restoring what it found left it unset when rides ran in two threads at once).
+_PROFILER_LOCK = threading.Lock()
+_profiler_off = {"inside": 0, "saved": None}
+
+
 @contextmanager
 def mujoco_profiler_off():
     """Inside, MuJoCo's profiler timer callback is unset (``mjData.timer`` stays 0); the
-    previous callback is restored on leaving. Nothing happens where the library's symbol
-    cannot be reached (another platform's library name)."""
+    previous callback is restored when the last thread inside leaves (the callback is one
+    per process). Nothing happens where the library's symbol cannot be reached (another
+    platform's library name)."""
     slot = _timer_slot()
     if slot is None:
         yield
         return
-    previous = slot.value
-    slot.value = None
+    with _PROFILER_LOCK:
+        if _profiler_off["inside"] == 0:
+            _profiler_off["saved"] = slot.value
+            slot.value = None
+        _profiler_off["inside"] += 1
     try:
         yield
     finally:
-        slot.value = previous
+        with _PROFILER_LOCK:
+            _profiler_off["inside"] -= 1
+            if _profiler_off["inside"] == 0:
+                slot.value = _profiler_off["saved"]
 
 
 def keep_freed_memory() -> bool:

@@ -43,6 +43,36 @@ def test_rides_leave_the_callers_profiler_on(base):
     assert _step_timer_s(model, mujoco.MjData(model)) > 0.0
 
 
+def test_the_profiler_comes_back_when_rides_overlap_in_threads(base):
+    # The callback is one per process: two threads inside at once (thread B entering while A
+    # is inside and leaving after it) used to restore "unset", which B had found.
+    import threading
+
+    model = build_model(base)
+    a_inside, b_inside, a_left = threading.Event(), threading.Event(), threading.Event()
+
+    def a():
+        with mujoco_profiler_off():
+            a_inside.set()
+            b_inside.wait(5)
+        a_left.set()
+
+    def b():
+        a_inside.wait(5)
+        with mujoco_profiler_off():
+            b_inside.set()
+            a_left.wait(5)
+            assert _step_timer_s(model, mujoco.MjData(model)) == 0.0  # still off for B
+
+    threads = [threading.Thread(target=f) for f in (a, b)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert a_left.is_set() and b_inside.is_set()
+    assert _step_timer_s(model, mujoco.MjData(model)) > 0.0  # on again for the caller
+
+
 def test_keep_freed_memory_reuses_freed_pages():
     # Arrays of 1-16 MB allocated and freed five times over: with glibc's defaults the
     # second round still faults in fresh pages (the mmap threshold adapts block by block);
