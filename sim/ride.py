@@ -546,7 +546,6 @@ def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResul
         # something is not finite (check_chunk then names the ride and the step).
         pick = np.arange((-i0) % dec, n, dec)
         going_configs = [inputs[i].config for i in going]  # their roads span the chunk
-        checks_cols = state_map.index[:, [0, 1 + qadr[0], 1 + qadr[1]]]
         if np.isfinite(state).all() and np.isfinite(sensordata).all():
             # Most chunks are shown in range by two columns of the states; the others are
             # checked against their roads step by step.
@@ -556,6 +555,7 @@ def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResul
             ).reshape(-1, 2)[rows]  # (rides, 2): largest |bounce|, |pitch| in the chunk
             time_s = state[:, :, state_map.index[0, 0]]
             if not chunk_within_limits(datas, time_s, abs_max, limits[going], i0, n, dt):
+                checks_cols = state_map.index[:, [0, 1 + qadr[0], 1 + qadr[1]]]
                 small = _gather(state, checks_cols, rows)
                 check_chunk(going_configs, datas, small, small[:, :, :0], i0, n, dt,
                             _CHECK_QADR)  # fmt: skip
