@@ -103,7 +103,7 @@ def rollout_rate(configs, per_model: int, nthread: int, repeat: int) -> float:
     else:
         models = [
             build_model_batch([configs[j].vehicle for j in p], c0.timestep_s, c0.integrator,
-                              mode=c0.mode, drive=c0.drive)
+                              mode=c0.mode, drive=c0.drive, visual=False)
             for p in packs
         ]  # fmt: skip
     from porpoise.sim.batch import BatchLayout
@@ -185,7 +185,8 @@ def single_ride(name: str, mode, drive, duration: float, repeat: int) -> bool:
                         mode=mode, drive=drive)  # fmt: skip
     run_ride(RideConfig(v, config.road, 12.0, 1.0, mode=mode, drive=drive))  # warm-up
     best = best_of(repeat, lambda: run_ride(config))
-    model = build_model(v, config.timestep_s, config.integrator, mode=mode, drive=drive)
+    model = build_model(v, config.timestep_s, config.integrator, mode=mode, drive=drive,
+                        visual=False)  # fmt: skip
     bare = bare_step_rate(model, min(config.n_steps, 100_000))
     rate = config.n_steps / best
     scaled = best * 150.0 / duration

@@ -179,9 +179,18 @@ def sensor_column(model: mujoco.MjModel, name: str) -> int:
         return int(model.sensor_adr[model.sensor("tyres").id]) + columns.index(name)
 
 
-def element_names(mode: Mode = Mode.RIG, drive: DriveOptions | None = None) -> dict:
-    """Names of every element of the model, by MuJoCo object type, in model order."""
-    drive = drive or DriveOptions()
+def element_names(
+    mode: Mode = Mode.RIG, drive: DriveOptions | None = None, *, visual: bool = True
+) -> dict:
+    """Names of every element of the model, by MuJoCo object type, in model order (with
+    ``visual=False``, no geoms: :func:`build_mjcf`)."""
+    names = _element_names(mode, drive or DriveOptions())
+    if not visual:
+        names["geom"] = ()
+    return names
+
+
+def _element_names(mode: Mode, drive: DriveOptions) -> dict:
     sensors = tuple(s.name for s in SENSORS if mode in s.modes)
     if mode is Mode.FIALA:
         return {
@@ -267,15 +276,20 @@ def _chassis_inertial(vehicle: Vehicle):
     return mass_c, x_c, z_c, j_c
 
 
-def _axle_geoms(side: str, axle, x_m: float, cg_height_m: float, site: bool, p: str = "") -> str:
-    """An axle of the rigid vehicle: its wheel (visual) at the wheel centre, x_m ahead of the
-    CG and wheel_radius_m above the road, optionally a ``<side>_wheel_centre`` site there. The
-    axle is part of the chassis body (the unsprung mass is inside the file's m and J)."""
+def _axle_geoms(
+    side: str, axle, x_m: float, cg_height_m: float, site: bool, p: str = "", visual: bool = True
+) -> str:
+    """An axle of the rigid vehicle: its wheel (visual, with ``visual``) at the wheel centre,
+    x_m ahead of the CG and wheel_radius_m above the road, optionally a
+    ``<side>_wheel_centre`` site there. The axle is part of the chassis body (the unsprung
+    mass is inside the file's m and J)."""
     r = axle.wheel_radius_m
     pos = f"{_num(x_m)} 0 {_num(r - cg_height_m)}"
     centre = ""
     if site:
         centre = f'\n      <site name="{p}{side}_wheel_centre" pos="{pos}" size="0.02"/>'
+    if not visual:
+        return centre
     return f"""
       <geom name="{p}{side}_wheel" type="cylinder" size="{_num(r)} {_num(0.25 * r)}" pos="{pos}"
             zaxis="0 1 0" rgba="0.15 0.15 0.15 1"/>{centre}"""
@@ -289,36 +303,51 @@ def _travel_joint(p: str) -> str:
     return f'\n      <joint name="{p}drive" type="slide" axis="1 0 0"/>'
 
 
-def _chassis_body(v: Vehicle, sites: bool, p: str = "", travel: bool = False) -> str:
+def _chassis_body(
+    v: Vehicle, sites: bool, p: str = "", travel: bool = False, visual: bool = True
+) -> str:
     """The chassis at the centre of gravity with its bounce and pitch joints (after the
     travelling slide with ``travel``): one rigid body of the file's mass m and pitch inertia J
     (axles and all)."""
     h = v.cg_height_m
-    box_len = v.wheelbase_m + v.front.wheel_radius_m + v.rear.wheel_radius_m
-    axles = _axle_geoms("front", v.front, v.a, h, sites, p) + _axle_geoms(
-        "rear", v.rear, -v.b, h, sites, p
+    axles = _axle_geoms("front", v.front, v.a, h, sites, p, visual) + _axle_geoms(
+        "rear", v.rear, -v.b, h, sites, p, visual
     )
+    box = _box(v, p, visual, "      ")
     return f"""
     <body name="{p}chassis" pos="0 0 {_num(h)}">{_travel_joint(p) if travel else ""}
       <joint name="{p}bounce" type="slide" axis="0 0 1"/>
       <joint name="{p}pitch" type="hinge" axis="0 -1 0"/>
-      <inertial pos="0 0 0" mass="{_num(v.m)}" diaginertia="{_num(v.J)} {_num(v.J)} {_num(v.J)}"/>
-      <geom name="{p}chassis_box" type="box" size="{_num(box_len / 2)} 1 0.3"
-            pos="{_num((v.a - v.b) / 2)} 0 0.3" rgba="0.9 0.6 0.1 1"/>{axles}
+      <inertial pos="0 0 0" mass="{_num(v.m)}"
+                diaginertia="{_num(v.J)} {_num(v.J)} {_num(v.J)}"/>{box}{axles}
     </body>"""
 
 
-def _fiala_chassis(v: Vehicle, p: str = "") -> str:
+def _box(v: Vehicle, p: str, visual: bool, indent: str) -> str:
+    """The chassis's box (visual only; nothing without ``visual``)."""
+    if not visual:
+        return ""
+    box_len = v.wheelbase_m + v.front.wheel_radius_m + v.rear.wheel_radius_m
+    return f"""
+{indent}<geom name="{p}chassis_box" type="box" size="{_num(box_len / 2)} 1 0.3"
+{indent}      pos="{_num((v.a - v.b) / 2)} 0 0.3" rgba="0.9 0.6 0.1 1"/>"""
+
+
+def _fiala_chassis(v: Vehicle, p: str = "", visual: bool = True) -> str:
     """The Fiala mode's chassis: spinning wheels on hinges (axis +y: positive = rolling
     forward), each with the unsprung mass and the file's spin inertia, and the tyre plugin."""
     mass_c, x_c, z_c, j_c = _chassis_inertial(v)
     h = v.cg_height_m
-    box_len = v.wheelbase_m + v.front.wheel_radius_m + v.rear.wheel_radius_m
     wheels = []
     for (side, axle, x), (mass, _, _, iyy) in zip(
         (("front", v.front, v.a), ("rear", v.rear, -v.b)), _wheel_parts(v), strict=True
     ):
         r = axle.wheel_radius_m
+        geom = ""
+        if visual:
+            geom = f"""
+          <geom name="{p}{side}_wheel" type="cylinder" size="{_num(r)} {_num(0.25 * r)}"
+                zaxis="0 1 0" rgba="0.15 0.15 0.15 1"/>"""
         # A disc's inertia about a diameter is half that about its axis (roll and yaw are not
         # degrees of freedom here; this only keeps MuJoCo's triangle inequality).
         wheels.append(
@@ -326,20 +355,17 @@ def _fiala_chassis(v: Vehicle, p: str = "") -> str:
         <body name="{p}{side}_wheel" pos="{_num(x)} 0 {_num(r - h)}">
           <joint name="{p}{side}_spin" type="hinge" axis="0 1 0"/>
           <inertial pos="0 0 0" mass="{_num(mass)}"
-                    diaginertia="{_num(iyy / 2)} {_num(iyy)} {_num(iyy / 2)}"/>
-          <geom name="{p}{side}_wheel" type="cylinder" size="{_num(r)} {_num(0.25 * r)}"
-                zaxis="0 1 0" rgba="0.15 0.15 0.15 1"/>
+                    diaginertia="{_num(iyy / 2)} {_num(iyy)} {_num(iyy / 2)}"/>{geom}
           <site name="{p}{side}_wheel_centre" size="0.02"/>
         </body>"""
         )
+    box = _box(v, p, visual, "        ")
     return f"""
       <body name="{p}chassis" pos="0 0 {_num(h)}">{_travel_joint(p)}
         <joint name="{p}bounce" type="slide" axis="0 0 1"/>
         <joint name="{p}pitch" type="hinge" axis="0 -1 0"/>
         <inertial pos="{_num(x_c)} 0 {_num(z_c)}" mass="{_num(mass_c)}"
-                  diaginertia="{_num(j_c)} {_num(j_c)} {_num(j_c)}"/>
-        <geom name="{p}chassis_box" type="box" size="{_num(box_len / 2)} 1 0.3"
-              pos="{_num((v.a - v.b) / 2)} 0 0.3" rgba="0.9 0.6 0.1 1"/>
+                  diaginertia="{_num(j_c)} {_num(j_c)} {_num(j_c)}"/>{box}
         <plugin instance="{p}tyres"/>{"".join(wheels)}
       </body>"""
 
@@ -414,16 +440,20 @@ class _Parts:
     nuserdata: int
 
 
-def _vehicle_parts(v: Vehicle, mode, drive, gravity_m_s2, p: str, userdata_adr: int) -> _Parts:
+def _vehicle_parts(
+    v: Vehicle, mode, drive, gravity_m_s2, p: str, userdata_adr: int, visual: bool
+) -> _Parts:
     loads = static_axle_loads(v, gravity_m_s2)
     sides = (
         ("front", v.front, v.a, loads.front_n, v.k1, v.c1),
         ("rear", v.rear, -v.b, loads.rear_n, v.k2, v.c2),
     )
     if mode is Mode.FIALA:
-        chassis = _fiala_chassis(v, p)
+        chassis = _fiala_chassis(v, p, visual)
     else:
-        chassis = _chassis_body(v, sites=mode is Mode.DRIVE, p=p, travel=mode is Mode.DRIVE)
+        chassis = _chassis_body(
+            v, sites=mode is Mode.DRIVE, p=p, travel=mode is Mode.DRIVE, visual=visual
+        )
     tendons, actuators, bodies, plugin, nuserdata = [], [], [], "", 0
     for side, axle, x, load, k, c in sides:
         if mode is not Mode.RIG:
@@ -490,6 +520,7 @@ def build_mjcf(
     *,
     mode: Mode = Mode.RIG,
     drive: DriveOptions | None = None,
+    visual: bool = True,
 ) -> str:
     """MJCF XML of the vehicle on unilateral tyres.
 
@@ -506,6 +537,11 @@ def build_mjcf(
     drive : DriveOptions, optional
         Switches of the drive and Fiala modes (default all off; must stay default for the
         rig; each mode refuses the other's switches).
+    visual : bool
+        With the geoms that only show the vehicle (road plane, chassis box, wheels; True) or
+        without (what the rides step: MuJoCo places every geom at every stage of a step, 13 %
+        of a batched rig step). Nothing else differs: the geoms have no contacts and no mass
+        (``inertiafromgeom="false"``), so a ride is the same to the bit with or without them.
 
     Returns
     -------
@@ -514,7 +550,7 @@ def build_mjcf(
         with the chassis at x = 0), element names as :func:`element_names`.
     """
     return _assemble(
-        [vehicle], [""], timestep_s, integrator, gravity_m_s2, mode, drive, vehicle.name
+        [vehicle], [""], timestep_s, integrator, gravity_m_s2, mode, drive, vehicle.name, visual
     )
 
 
@@ -526,6 +562,7 @@ def build_mjcf_batch(
     *,
     mode: Mode = Mode.RIG,
     drive: DriveOptions | None = None,
+    visual: bool = True,
 ) -> str:
     """MJCF XML of several independent vehicles in one model (one native step moves them all).
 
@@ -542,15 +579,26 @@ def build_mjcf_batch(
         raise ValueError("vehicles is empty; allowed: one or more porpoise.models.Vehicle")
     prefixes = [batch_prefix(i) for i in range(len(vehicles))]
     name = f"batch_{len(vehicles)}_{vehicles[0].name}"
-    return _assemble(vehicles, prefixes, timestep_s, integrator, gravity_m_s2, mode, drive, name)
+    return _assemble(
+        vehicles, prefixes, timestep_s, integrator, gravity_m_s2, mode, drive, name, visual
+    )
 
 
-def _assemble(vehicles, prefixes, timestep_s, integrator, gravity_m_s2, mode, drive, name) -> str:
+# MuJoCo's passive forces (joint and tendon springs and dampers, gravity compensation, fluid
+# forces, passive plugins) are all off in the modes that have none (rig and drive: the tyres
+# and the servo are actuators). mj_passive then skips its loops: 7 % of a batched rig step.
+# Not in the Fiala mode, whose tyre plugin computes its forces as passive forces.
+_NO_PASSIVE = ' spring="disable" damper="disable"'
+
+
+def _assemble(
+    vehicles, prefixes, timestep_s, integrator, gravity_m_s2, mode, drive, name, visual
+) -> str:
     drive = DriveOptions() if drive is None else drive
     _check_args(timestep_s, integrator, gravity_m_s2, mode, drive)
     parts, userdata = [], 0
     for v, p in zip(vehicles, prefixes, strict=True):
-        parts.append(_vehicle_parts(v, mode, drive, gravity_m_s2, p, userdata))
+        parts.append(_vehicle_parts(v, mode, drive, gravity_m_s2, p, userdata, visual))
         userdata += parts[-1].nuserdata
     extension = size = ""
     if mode is Mode.FIALA:
@@ -561,7 +609,7 @@ def _assemble(vehicles, prefixes, timestep_s, integrator, gravity_m_s2, mode, dr
         extension = f'<extension><plugin plugin="{PLUGIN_NAME}">{instances}</plugin></extension>'
         size = f'<size nuserdata="{userdata}"/>'
     world = "".join(q.world for q in parts)
-    if mode is Mode.RIG:
+    if mode is Mode.RIG and visual:
         v = vehicles[0]
         box_len = v.wheelbase_m + v.front.wheel_radius_m + v.rear.wheel_radius_m
         world = (
@@ -581,7 +629,7 @@ def _assemble(vehicles, prefixes, timestep_s, integrator, gravity_m_s2, mode, dr
   <option timestep="{_num(timestep_s)}" integrator="{integrator.value}"
           gravity="0 0 {_num(-gravity_m_s2)}">
     <!-- No contacts or constraints: the tyres are actuators (a third faster per step). -->
-    <flag contact="disable" constraint="disable"/>
+    <flag contact="disable" constraint="disable"{"" if mode is Mode.FIALA else _NO_PASSIVE}/>
   </option>
   {size}
   {extension}
@@ -610,9 +658,12 @@ def build_model(
     *,
     mode: Mode = Mode.RIG,
     drive: DriveOptions | None = None,
+    visual: bool = True,
 ) -> mujoco.MjModel:
     """Compiled :class:`mujoco.MjModel` of :func:`build_mjcf` (same parameters)."""
-    xml = build_mjcf(vehicle, timestep_s, integrator, gravity_m_s2, mode=mode, drive=drive)
+    xml = build_mjcf(
+        vehicle, timestep_s, integrator, gravity_m_s2, mode=mode, drive=drive, visual=visual
+    )
     return mujoco.MjModel.from_xml_string(xml)
 
 
@@ -624,9 +675,12 @@ def build_model_batch(
     *,
     mode: Mode = Mode.RIG,
     drive: DriveOptions | None = None,
+    visual: bool = True,
 ) -> mujoco.MjModel:
     """Compiled :class:`mujoco.MjModel` of :func:`build_mjcf_batch` (same parameters)."""
-    xml = build_mjcf_batch(vehicles, timestep_s, integrator, gravity_m_s2, mode=mode, drive=drive)
+    xml = build_mjcf_batch(
+        vehicles, timestep_s, integrator, gravity_m_s2, mode=mode, drive=drive, visual=visual
+    )
     return mujoco.MjModel.from_xml_string(xml)
 
 

@@ -678,7 +678,12 @@ def _batch_model_cached(xml: str) -> mujoco.MjModel:
 def _batch_model(vehicles: tuple, config: RideConfig) -> mujoco.MjModel:
     """The compiled model of ``vehicles`` in the mode of ``config`` (cached by its MJCF)."""
     xml = build_mjcf_batch(
-        vehicles, config.timestep_s, config.integrator, mode=config.mode, drive=config.drive
+        vehicles,
+        config.timestep_s,
+        config.integrator,
+        mode=config.mode,
+        drive=config.drive,
+        visual=False,
     )
     return _batch_model_cached(xml)
 

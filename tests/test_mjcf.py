@@ -172,3 +172,62 @@ def test_one_sensor_list_for_every_mode(base, mode):
 def test_rig_refuses_drive_switches(base):
     with pytest.raises(ValueError, match="drive"):
         build_mjcf(base, drive=DriveOptions(wheel_radius=True))
+
+
+_PASSIVE_OFF = mujoco.mjtDisableBit.mjDSBL_SPRING | mujoco.mjtDisableBit.mjDSBL_DAMPER
+
+
+@pytest.mark.parametrize(
+    ("mode", "drive"),
+    [
+        (Mode.RIG, DriveOptions()),
+        (Mode.DRIVE, DriveOptions()),
+        (Mode.DRIVE, DriveOptions(wheel_radius=True, horizontal_forces=True)),
+        (Mode.DRIVE, DriveOptions(drive_at_ground=True)),
+        (Mode.FIALA, DriveOptions()),
+    ],
+)
+def test_rides_step_the_same_without_geoms_and_passive_forces(base, mode, drive):
+    # What the rides step (sim.road_input, sim.ride): no visual geoms and, in the modes
+    # without passive elements, MuJoCo's passive forces off. The shown model (visual, passive
+    # forces on) must ride the same to the bit, on a road where the front tyre lifts off.
+    from porpoise.roads import HarmonicRoad
+    from porpoise.sim import RideConfig
+    from porpoise.sim.road_input import control_time_s, road_input
+
+    config = RideConfig(base, HarmonicRoad.from_frequency(1.79, 12.0, 0.015), 12.0, 2.0,
+                        mode=mode, drive=drive)  # fmt: skip
+    inp = road_input(config)
+    stepped = inp.model
+    shown = build_model(base, mode=mode, drive=drive)
+    assert stepped.ngeom == 0 and shown.ngeom == len(element_names(mode, drive)["geom"]) > 0
+    assert element_names(mode, drive, visual=False)["geom"] == ()
+    passive_off = stepped.opt.disableflags & _PASSIVE_OFF
+    if mode is Mode.FIALA:
+        # The tyre plugin's forces are passive forces: they stay on.
+        assert passive_off == 0
+    else:
+        assert passive_off == _PASSIVE_OFF
+        # Nothing passive to drop: no joint or tendon spring or damper, no gravity
+        # compensation, no plugin.
+        for field in ("jnt_stiffness", "dof_damping", "tendon_stiffness", "tendon_damping",
+                      "body_gravcomp"):  # fmt: skip
+            assert not np.any(getattr(stepped, field)), field
+        assert stepped.nplugin == 0
+        shown.opt.disableflags &= ~_PASSIVE_OFF
+    n = config.n_steps
+    ctrl = inp.controls(control_time_s(config, 0, n))[None]
+    state0 = inp.initial_state()[None]
+    spec = inp.control_spec
+    a = rollout.rollout(stepped, mujoco.MjData(stepped), state0, ctrl, control_spec=spec)
+    b = rollout.rollout(shown, mujoco.MjData(shown), state0, ctrl, control_spec=spec)
+    assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
+    bounce = a[1][0, :, stepped.sensor("bounce_m").adr[0]]
+    assert np.max(np.abs(bounce)) < 0.1
+    if mode is Mode.RIG:  # the road lifts the front tyre off: the unilateral branch is run
+        assert np.min(a[1][0, :, stepped.sensor("front_tyre_force_n").adr[0]]) == 0.0
+    if mode is Mode.FIALA:
+        # ... and switching them off would drop the tyres: the vehicle falls (g t^2 / 2).
+        shown.opt.disableflags |= _PASSIVE_OFF
+        c = rollout.rollout(shown, mujoco.MjData(shown), state0, ctrl, control_spec=spec)
+        assert np.min(c[1][0, :, shown.sensor("bounce_m").adr[0]]) < -1.0
