@@ -119,8 +119,12 @@ def simulate_nonlinear(
     wb = v.wheelbase_m
     t_shift = start_distance_m / speed_m_s
 
+    last = [None, None]  # the road at the last time asked: the events ask at the step's end
+
     def raw_force(t, y):
-        h, r = road.wheel_inputs(np.atleast_1d(t) + t_shift, speed_m_s, wb)
+        if last[0] != t:
+            last[0], last[1] = t, road.wheel_inputs(np.atleast_1d(t) + t_shift, speed_m_s, wb)
+        h, r = last[1]
         length = y[0] + arm * y[1]
         rate = y[2] + arm * y[3]
         return f_static + k * (h[0] - length) + c * (r[0] - rate)

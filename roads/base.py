@@ -34,6 +34,11 @@ class Road(ABC):
     def to_attrs(self) -> dict:
         """Plain (JSON-able) description of the road for result metadata."""
 
+    def height_and_slope(self, distance_m) -> tuple[np.ndarray, np.ndarray]:
+        """(:meth:`height_m`, :meth:`slope`) at ``distance_m``, to the bit; roads whose two
+        share their work (the phase of a sine, a ramp's envelope) compute it once."""
+        return self.height_m(distance_m), self.slope(distance_m)
+
     def height_bound_m(self) -> float | None:
         """An upper bound on |h(s)| [m] over the whole road, or None where none is known
         without evaluating the road (the ride engine's divergence checks then look at every
@@ -62,5 +67,8 @@ class Road(ABC):
         if not speed_m_s > 0.0:
             raise ValueError(f"speed_m_s = {speed_m_s!r} is out of range; allowed: > 0 m/s")
         t = np.asarray(time_s, dtype=float)
-        s = np.stack([speed_m_s * t, speed_m_s * t - wheelbase_m], axis=-1)
-        return self.height_m(s), speed_m_s * self.slope(s)
+        s = np.empty(t.shape + (2,))
+        np.multiply(t, speed_m_s, out=s[..., 0])
+        np.subtract(s[..., 0], wheelbase_m, out=s[..., 1])
+        height, slope = self.height_and_slope(s)
+        return height, speed_m_s * slope

@@ -61,17 +61,26 @@ class HarmonicRoad(Road):
         k = 2.0 * math.pi / self.wavelength_m
         return float((k * (distance_m - self.start_m) + self.phase_rad) % (2.0 * math.pi))
 
-    def height_m(self, distance_m):
+    def _phase(self, distance_m):
         s = np.asarray(distance_m, dtype=float)
         k = 2.0 * np.pi / self.wavelength_m
-        arg = k * (s - self.start_m) + self.phase_rad
+        return s, k, k * (s - self.start_m) + self.phase_rad
+
+    def height_m(self, distance_m):
+        s, _, arg = self._phase(distance_m)
         return np.where(s >= self.start_m, self.amplitude_m * np.sin(arg), 0.0)
 
     def slope(self, distance_m):
-        s = np.asarray(distance_m, dtype=float)
-        k = 2.0 * np.pi / self.wavelength_m
-        arg = k * (s - self.start_m) + self.phase_rad
+        s, k, arg = self._phase(distance_m)
         return np.where(s >= self.start_m, self.amplitude_m * k * np.cos(arg), 0.0)
+
+    def height_and_slope(self, distance_m):
+        s, k, arg = self._phase(distance_m)
+        on = s >= self.start_m
+        return (
+            np.where(on, self.amplitude_m * np.sin(arg), 0.0),
+            np.where(on, self.amplitude_m * k * np.cos(arg), 0.0),
+        )
 
     def height_bound_m(self) -> float:
         """|h| <= amplitude everywhere (0 before ``start_m``)."""

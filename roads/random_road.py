@@ -311,6 +311,10 @@ class RandomRoad(Road):
         """Road slope dh/ds [m/m] at distance(s) s in [0, L] [m], exact derivative of h."""
         return _hermite(self._knots, self.spacing_m, self._on_road(distance_m), 1)
 
+    def height_and_slope(self, distance_m):
+        """Both, with the knots found and read once (the same numbers as each alone)."""
+        return _hermite(self._knots, self.spacing_m, self._on_road(distance_m), (0, 1))
+
     def _on_road(self, distance_m) -> np.ndarray:
         return check_on_road(distance_m, self.length_m, type(self).__name__)
 
@@ -348,13 +352,23 @@ def check_on_road(distance_m, length_m: float, road_name: str) -> np.ndarray:
     return s
 
 
-def _hermite(knots, dx: float, s: np.ndarray, derivative: int) -> np.ndarray:
-    """Quintic Hermite interpolant of (h, h', h'') at knots j dx, or its first derivative."""
+def _hermite(knots, dx: float, s: np.ndarray, derivative):
+    """Quintic Hermite interpolant of (h, h', h'') at knots j dx (``derivative`` 0), or its
+    first derivative (1); with ``(0, 1)`` both, as a tuple."""
     h, d, c = knots
     u = s / dx
     i = np.minimum(np.floor(u).astype(np.intp), h.size - 2)
     t = u - i
     t2 = t * t
+    j = i + 1
+    values = (h[i], h[j], d[i], d[j], c[i], c[j])
+    if isinstance(derivative, tuple):
+        return tuple(_hermite_sum(values, dx, t, t2, k) for k in derivative)
+    return _hermite_sum(values, dx, t, t2, derivative)
+
+
+def _hermite_sum(values, dx: float, t, t2, derivative: int) -> np.ndarray:
+    hi, hj, di, dj, ci, cj = values
     if derivative == 0:
         b0 = 1.0 + t2 * t * (-10.0 + t * (15.0 - 6.0 * t))
         b1 = t + t2 * t * (-6.0 + t * (8.0 - 3.0 * t))
@@ -371,6 +385,5 @@ def _hermite(knots, dx: float, s: np.ndarray, derivative: int) -> np.ndarray:
         b5 = 0.5 * t2 * (3.0 + t * (-8.0 + 5.0 * t))
         b3 = -b0
         scale = 1.0 / dx
-    j = i + 1
-    out = (h[i] * b0 + h[j] * b3) + dx * (d[i] * b1 + d[j] * b4) + dx * dx * (c[i] * b2 + c[j] * b5)
+    out = (hi * b0 + hj * b3) + dx * (di * b1 + dj * b4) + dx * dx * (ci * b2 + cj * b5)
     return out * scale

@@ -60,7 +60,7 @@ class RampedRoad(Road):
     def envelope(self, distance_m) -> tuple[np.ndarray, np.ndarray]:
         """E(s) [1] and dE/ds [1/m] at ``distance_m``."""
         s = np.asarray(distance_m, dtype=float)
-        x = np.clip(s / self.ramp_m, 0.0, 1.0)
+        x = np.minimum(np.maximum(s / self.ramp_m, 0.0), 1.0)  # np.clip, 4x faster on few
         inside = (s > 0.0) & (s < self.ramp_m)
         de = np.where(inside, 0.5 * math.pi / self.ramp_m * np.sin(math.pi * x), 0.0)
         return 0.5 - 0.5 * np.cos(math.pi * x), de
@@ -72,6 +72,11 @@ class RampedRoad(Road):
     def slope(self, distance_m):
         e, de = self.envelope(distance_m)
         return de * self.road.height_m(distance_m) + e * self.road.slope(distance_m)
+
+    def height_and_slope(self, distance_m):
+        e, de = self.envelope(distance_m)
+        h, dh = self.road.height_and_slope(distance_m)
+        return e * h, de * h + e * dh
 
     def height_bound_m(self) -> float | None:
         """The faded road's bound: the envelope lies in [0, 1]."""
@@ -119,6 +124,12 @@ class SplicedRoad(Road):
     def slope(self, distance_m):
         s = np.asarray(distance_m, dtype=float)
         return np.where(s < self.at_m, self.before.slope(s), self.after.slope(s))
+
+    def height_and_slope(self, distance_m):
+        s = np.asarray(distance_m, dtype=float)
+        (h0, d0), (h1, d1) = self.before.height_and_slope(s), self.after.height_and_slope(s)
+        before = s < self.at_m
+        return np.where(before, h0, h1), np.where(before, d0, d1)
 
     def height_bound_m(self) -> float | None:
         """The larger of the two parts' bounds (None if either has none)."""

@@ -430,3 +430,31 @@ def test_measured_missing_file_and_bad_spacing(tmp_path):
         MeasuredRoad(path, spacing_m=-0.01)
     with pytest.raises(ValueError, match="spacing_m"):
         MeasuredRoad(path, spacing_m=2.0)
+
+
+def test_height_and_slope_together_equal_each_alone(tmp_path):
+    # wheel_inputs asks every road for both at once (a sine's phase, a ramp's envelope, a
+    # random road's knots computed once): the numbers must be those of height_m and slope,
+    # to the bit, on every kind of road and on a sweep of them.
+    from porpoise.roads import RampedRoad, SplicedRoad
+
+    sine = HarmonicRoad(0.015, 3.3, phase_rad=0.4, start_m=2.0)
+    path = tmp_path / "p.csv"
+    write_profile_csv(path, 0.05 * np.arange(401), 0.01 * np.sin(0.05 * np.arange(401)))
+    roads = [
+        sine,
+        RampedRoad(sine, 7.5),
+        SplicedRoad(RampedRoad(sine, 7.5), HarmonicRoad(0.01, 2.1), 11.0),
+        RandomRoad.paper(seed=5, length_m=100.0),
+        MeasuredRoad(path),
+    ]
+    s = np.linspace(0.0, 20.0, 2000).reshape(-1, 2)
+    for road in roads:
+        h, dh = road.height_and_slope(s)
+        assert np.array_equal(h, road.height_m(s)), road
+        assert np.array_equal(dh, road.slope(s)), road
+        t = np.linspace(3.0, 4.0, 101)
+        height, rate = road.wheel_inputs(t, 5.0, WHEELBASE_M)
+        both = np.stack([5.0 * t, 5.0 * t - WHEELBASE_M], axis=-1)
+        assert np.array_equal(height, road.height_m(both)), road
+        assert np.array_equal(rate, 5.0 * road.slope(both)), road

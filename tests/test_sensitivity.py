@@ -285,3 +285,46 @@ def test_cached_grid_psd_equals_pitch_psd():
             assert np.array_equal(
                 _grid_psd(veh, road, f, SPEEDS), pitch_psd(veh, road, f[None, :], SPEEDS[:, None])
             )
+
+
+def test_table_keeps_each_vehicles_elasticities_for_later_tables():
+    # A report asks for the table of the same vehicles on the same road again: the kept
+    # elasticities are those computed afresh, a different vehicle, road, grid or bands is not
+    # served from them, and nobody can change what a later table gets.
+    from porpoise.postproc import sensitivity_table
+    from porpoise.postproc.analysis import sensitivity as S
+
+    base, v1 = load_vehicle("base"), load_vehicle("v1")
+    road = RoadSpectrum.paper()
+    speeds = SPEEDS.copy()
+    S._ELASTICITIES.clear()
+    calls = []
+
+    def counting_map(fn, jobs):
+        jobs = list(jobs)
+        calls.append([job[0].name for job in jobs])
+        return map(fn, jobs)
+
+    first = sensitivity_table([base], road, speeds, BANDS, map_fn=counting_map)
+    again = sensitivity_table([v1, base], road, speeds, BANDS, map_fn=counting_map)
+    assert calls == [["base"], ["v1"]]  # only v1 is new
+    assert again.per_vehicle[1] is first.per_vehicle[0]
+    fresh = elasticities(base, road, SPEEDS, BANDS, parameters=first.per_vehicle[0].parameters)
+    assert np.array_equal(first.per_vehicle[0].band_rms, fresh.band_rms)
+    assert np.array_equal(first.peak_psd[0], again.peak_psd[1])
+    # Other inputs are other keys.
+    for args in (
+        ([perturbed(base, P.J, 0.01)], road, speeds, BANDS),
+        ([base], RoadSpectrum(road.gd_omega0_m3, 2.5), speeds, BANDS),
+        ([base], road, speeds[:-1], BANDS),
+        ([base], road, speeds, ThirdOctaveBands.standard(1.0, 5.0)),
+    ):
+        calls.clear()
+        sensitivity_table(*args, map_fn=counting_map)
+        assert len(calls) == 1 and len(calls[0]) == 1, args
+    # Read-only kept arrays; the caller's speed grid stays its own (writeable).
+    with pytest.raises(ValueError, match="read-only"):
+        first.per_vehicle[0].peak_psd[0, 0] = 0.0
+    with pytest.raises(ValueError, match="read-only"):
+        first.per_vehicle[0].base.band_rms_rad[0, 0] = 0.0
+    speeds[0] = 1.0

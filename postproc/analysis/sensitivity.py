@@ -743,6 +743,32 @@ def _elasticities_job(job):
     return elasticities(vehicle, road, speeds, bands, parameters=parameters, log_step=log_step)
 
 
+# A vehicle's elasticities are a function of the job's inputs alone (frozen, hashable): the
+# table keeps them for this process's later tables (every report of the same vehicles on the
+# same road asks again: 23 ms per quantity, 3.3 s of CPU for the bundled vehicles). The
+# arrays are made read-only, so no caller can change what a later one gets.
+_ELASTICITIES: dict = {}
+_ELASTICITIES_SIZE = 64
+
+
+def _job_key(job) -> tuple:
+    vehicle, road, speeds, bands, parameters, log_step = job
+    return (vehicle, road, speeds.tobytes(), bands, parameters, float(log_step))
+
+
+def _frozen(e: Elasticities) -> Elasticities:
+    def freeze(x):
+        if isinstance(x, np.ndarray):
+            x.flags.writeable = False
+        return x
+
+    for value in vars(e).values():
+        freeze(value)
+    for value in vars(e.base).values():
+        freeze(value)
+    return e
+
+
 def sensitivity_table(
     vehicles,
     road: RoadSpectrum,
@@ -767,8 +793,17 @@ def sensitivity_table(
     v = np.asarray(speed_m_s, dtype=float)
     singles = tuple(dict.fromkeys(p for group in TABLE_ROWS for p in group))
     peak, rms, per_vehicle = [], [], []
-    jobs = [(vehicle, road, v, bands, singles, log_step) for vehicle in vehicles]
-    for e in map_fn(_elasticities_job, jobs):
+    grid = v.copy()  # the kept elasticities' own (read-only) grid, not the caller's array
+    jobs = [(vehicle, road, grid, bands, singles, log_step) for vehicle in vehicles]
+    keys = [_job_key(job) for job in jobs]
+    missing = list(dict.fromkeys(k for k in keys if k not in _ELASTICITIES))
+    by_key = {k: job for k, job in zip(keys, jobs, strict=True)}
+    computed = map_fn(_elasticities_job, [by_key[k] for k in missing])
+    for key, e in zip(missing, computed, strict=True):
+        if len(_ELASTICITIES) >= _ELASTICITIES_SIZE:
+            _ELASTICITIES.pop(next(iter(_ELASTICITIES)))
+        _ELASTICITIES[key] = _frozen(e)
+    for e in (_ELASTICITIES[k] for k in keys):
         per_vehicle.append(e)
         peak.append([sum(e.peak_psd[e.row(p)] for p in g) for g in TABLE_ROWS])
         rms.append([sum(e.broadband_rms[e.row(p)] for p in g) for g in TABLE_ROWS])
