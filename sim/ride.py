@@ -522,10 +522,10 @@ def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResul
         rides = sorted({i for k in live for i in packs[k]})
         own = scratch.get("own", (nb, n, ctrl_map.width))  # rows of live rides are written
         for i in rides:
-            own[i] = inputs[i].controls(t_ctrl)
+            inputs[i].controls(t_ctrl, out=own[i])
         ctrl = scratch.get("ctrl", (len(live), n, ctrl_map.batch_width))
         for row_k, k in enumerate(live):
-            ctrl_map.pack(own[packs[k]], out=ctrl[row_k])
+            ctrl_map.pack(_rows(own, packs[k]), out=ctrl[row_k])
         with mujoco_profiler_off():
             state, sensordata = rollout.rollout(
                 [models[k] for k in live], datas[: len(live)], state0[live], ctrl,
@@ -686,6 +686,14 @@ def _batch_model(vehicles: tuple, config: RideConfig) -> mujoco.MjModel:
         visual=False,
     )
     return _batch_model_cached(xml)
+
+
+def _rows(array: np.ndarray, rows: list) -> np.ndarray:
+    """``array[rows]``: a view where the rows are consecutive (a pack mostly is; a copy of a
+    chunk's controls cost 4 % of a full-model sweep step), a copy otherwise."""
+    if rows == list(range(rows[0], rows[0] + len(rows))):
+        return array[rows[0] : rows[0] + len(rows)]
+    return array[rows]
 
 
 def _initial_states(inputs, given) -> np.ndarray:

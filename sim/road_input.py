@@ -65,6 +65,16 @@ def _model(vehicle, timestep_s, integrator, mode, drive) -> mujoco.MjModel:
 _DATAS = threading.local()
 
 
+def _zeroed(out: np.ndarray | None, shape: tuple) -> np.ndarray:
+    """``out`` set to zero (the caller's array, of exactly ``shape``), or new zeros."""
+    if out is None:
+        return np.zeros(shape)
+    if out.shape != shape:
+        raise ValueError(f"out has shape {out.shape}; allowed: {shape}")
+    out[...] = 0.0
+    return out
+
+
 def _fresh_data(model: mujoco.MjModel) -> mujoco.MjData:
     """A data of ``model`` in its reset state: one per model and thread, reused (initial
     states only set and read it)."""
@@ -124,10 +134,11 @@ class RigInput:
         _at_rest_on(self.model, d, (h[0, 0], h[0, 1]), c.vehicle)
         return _state(self.model, d)
 
-    def controls(self, time_s) -> np.ndarray:
-        """Control rows (n, nu): the tyres' ctrl = k x + c dx/dt at ``time_s``."""
+    def controls(self, time_s, out: np.ndarray | None = None) -> np.ndarray:
+        """Control rows (n, nu): the tyres' ctrl = k x + c dx/dt at ``time_s`` (written into
+        ``out`` if given, and returned)."""
         t = np.asarray(time_s, dtype=float)
-        out = np.zeros((t.size, self.model.nu))
+        out = _zeroed(out, (t.size, self.model.nu))
         h, r = self.config.wheel_inputs(t)
         out[:, self._act] = tyre_control(self.model, h, r)
         return out
@@ -171,11 +182,12 @@ class DriveInput:
         """Columns of a control row: ctrl, then mocap pos and quat (2 x 3, 2 x 4)."""
         return self.model.nu + (14 if self.exact else 0)
 
-    def controls(self, time_s) -> np.ndarray:
-        """Per-step rows [ctrl (nu), mocap_pos (2 x 3), mocap_quat (2 x 4)], or [ctrl]."""
+    def controls(self, time_s, out: np.ndarray | None = None) -> np.ndarray:
+        """Per-step rows [ctrl (nu), mocap_pos (2 x 3), mocap_quat (2 x 4)], or [ctrl]
+        (written into ``out`` if given, and returned)."""
         c, model = self.config, self.model
         t = np.asarray(time_s, dtype=float)
-        out = np.zeros((t.size, self._width()))
+        out = _zeroed(out, (t.size, self._width()))
         out[:, model.actuator("drive").id] = c.speed_m_s  # rate of the servo's target
         paths = self.paths(t)
         if not self.exact:
