@@ -23,6 +23,8 @@ import json
 import os
 import re
 import shlex
+import subprocess
+import sys
 import tomllib
 from importlib.metadata import entry_points
 from pathlib import Path
@@ -51,6 +53,7 @@ COVERED = {
     "python scripts/run_campaign.py": ("test_quick_campaign",),
     "pip install -e '.[test]'": (CI,),
     "pytest": (CI,),
+    "pytest -n 0": ("test_pytest_in_one_process",),
     "pip install .": (CI,),
     "porpoise-campaign": (CI, "test_console_scripts_are_the_scripts"),
     "porpoise-ride": (CI, "test_console_scripts_are_the_scripts"),
@@ -322,6 +325,19 @@ def test_pip_commands_name_real_extras():
         if cmd.startswith("pip install"):
             for names in re.findall(r"\.\[([\w,-]+)\]", cmd):
                 assert set(names.split(",")) <= set(extras), cmd
+
+
+def test_pytest_in_one_process():
+    # The README's way to run the tests without pytest-xdist's worker processes, on a few
+    # of them: they run in this one process and pass.
+    r = subprocess.run(
+        [sys.executable, "-m", "pytest", "-n", "0", "-p", "no:cacheprovider",
+         str(ROOT / "tests" / "test_roads.py"), "-k", "harmonic"],
+        capture_output=True, text=True, timeout=300, cwd=ROOT,
+    )  # fmt: skip
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert re.search(r"\b[1-9]\d* passed", r.stdout), r.stdout
+    assert "bringing up nodes" not in r.stdout + r.stderr  # no xdist workers
 
 
 def test_ci_runs_the_install_commands():

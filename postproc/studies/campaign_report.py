@@ -227,18 +227,20 @@ def _sensitivity_table_block(table, quantity: str) -> TableBlock:
     )
 
 
-def _sensitivity(an: CampaignAnalysis, config: CampaignConfig, fig_dir: Path, map_fn=map):
+def _sensitivity_table(vehicles: dict, config: CampaignConfig, map_fn=map):
     """The linear model's parameter elasticities on the campaign's road (issues 5 and 12): the
     campaign's vehicles and every bundled one, on the one speed grid of every sensitivity
     number (:data:`~porpoise.postproc.analysis.SENSITIVITY_SPEEDS_M_S`), not the campaign's
     speeds."""
     if config.postproc.bundled:
-        table = bundled_table(tuple(an.vehicles.values()), _road_spectrum(config), map_fn=map_fn)
-    else:
-        table = sensitivity_table(
-            tuple(an.vehicles.values()), _road_spectrum(config), SENSITIVITY_SPEEDS_M_S,
-            map_fn=map_fn,
-        )  # fmt: skip
+        return bundled_table(tuple(vehicles.values()), _road_spectrum(config), map_fn=map_fn)
+    return sensitivity_table(
+        tuple(vehicles.values()), _road_spectrum(config), SENSITIVITY_SPEEDS_M_S, map_fn=map_fn
+    )
+
+
+def _sensitivity(an: CampaignAnalysis, config: CampaignConfig, fig_dir: Path, table):
+    """The report's sections of the sensitivity ``table`` (:func:`_sensitivity_table`)."""
     csvs = tuple(write_sensitivity_table(table, fig_dir))
     sections = [
         Section(
@@ -465,7 +467,11 @@ def _report(store, config, timings, pool) -> CampaignOutputs:
     steps = config.step_cases()
     fig_dir = store.out_dir / "figures"
     # The folder's lock first, so that its recovery runs before anything reads the rides.
-    with store.locked(), ThreadPoolExecutor(1, thread_name_prefix="results.h5") as bg:
+    with (
+        store.locked(),
+        ThreadPoolExecutor(1, thread_name_prefix="results.h5") as bg,
+        ThreadPoolExecutor(1, thread_name_prefix="sensitivity") as linear_bg,
+    ):
         # The linear study (Figs. 2-5) runs on a worker of the pool while the rest goes on,
         # and every step's rides are read and compared there too (the analysis of the paper
         # campaign's 2520 cases took 23 s in this process, its h5py calls queued behind the
@@ -481,6 +487,10 @@ def _report(store, config, timings, pool) -> CampaignOutputs:
         }
         # With an ablation the main figures show its first step (the rig with lift-off).
         first = next(iter(started.values()))
+        # The linear sensitivity table needs nothing of the rides either: its vehicles go to
+        # the pool from a thread (which only waits for them) while the figures are drawn
+        # here (the --quick report: 1.1 s of it, the pool idle otherwise).
+        table = linear_bg.submit(_sensitivity_table, first.vehicles, config, pool.map)
         # results.h5 (every case of the campaign and of its onset searches, then the derived
         # results of ``first``) is written in a thread from the start: copying the cases
         # needs no analysis, and its write to disk (5 s of the paper campaign's 680 MB) runs
@@ -501,7 +511,7 @@ def _report(store, config, timings, pool) -> CampaignOutputs:
         if config.ablation or config.models:
             ablation, verdict_extra = ablation_section(store, config, fig_dir, started=started)
             sections.append(ablation)
-        sections += _sensitivity(an, config, fig_dir, pool.map)
+        sections += _sensitivity(an, config, fig_dir, table.result())
         summary = _write_summary_csv(store.out_dir / "summary.csv", an)
         sections.insert(0, _paper_figures(an, config, drawn, linear.result()))
         written.result()  # raises what the write raised (a full disk)
