@@ -796,9 +796,8 @@ def sensitivity_table(
     grid = v.copy()  # the kept elasticities' own (read-only) grid, not the caller's array
     jobs = [(vehicle, road, grid, bands, singles, log_step) for vehicle in vehicles]
     keys = [_job_key(job) for job in jobs]
-    missing = list(dict.fromkeys(k for k in keys if k not in _ELASTICITIES))
-    by_key = {k: job for k, job in zip(keys, jobs, strict=True)}
-    computed = map_fn(_elasticities_job, [by_key[k] for k in missing])
+    missing = {k: job for k, job in zip(keys, jobs, strict=True) if k not in _ELASTICITIES}
+    computed = map_fn(_elasticities_job, list(missing.values()))
     for key, e in zip(missing, computed, strict=True):
         if len(_ELASTICITIES) >= _ELASTICITIES_SIZE:
             _ELASTICITIES.pop(next(iter(_ELASTICITIES)))
