@@ -6,7 +6,8 @@
   the output rate, :data:`DATASET_UNITS`) with :class:`LiftOffStats` (step rate);
   :class:`RideDivergedError` for runs that diverge (its :class:`DivergenceCause`);
   :func:`step_check` (-> :class:`StepCheck`) and :func:`setting_warnings` judge the time step
-  against the vehicle before a ride (:class:`SettingWarning`).
+  against the vehicle before a ride (:class:`SettingWarning`); :class:`SteadyStop` ends a
+  harmonic ride at steady state (its :class:`StopRecord` in ``RideResult.stop``).
 - :func:`write_ride`, :func:`read_ride` -> :class:`RideFile`: one ride in HDF5
   (docs/ride_hdf5.md); :func:`code_version`, recorded in every file.
 - :func:`load_campaign` -> :class:`CampaignConfig` (TOML, validated) -> :class:`Case` list,
@@ -84,6 +85,7 @@ from .ride import (
 )
 from .ride_io import RideFile, read_ride, write_ride
 from .runtime import keep_freed_memory
+from .steady_stop import SteadyStop, StopRecord
 from .stepping import SettingWarning, StepCheck, setting_warnings, step_check
 from .store import ResultsStore, StoreWarning
 from .version import code_version
@@ -112,6 +114,8 @@ __all__ = [
     "RideDivergedError",
     "DivergenceCause",
     "SettingWarning",
+    "SteadyStop",
+    "StopRecord",
     "StepCheck",
     "setting_warnings",
     "step_check",

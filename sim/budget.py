@@ -18,7 +18,7 @@ Limits (:data:`LIMITS`, docs/results_hdf5.md), each refused unless forced:
 - one case needs at most 2 GiB (a worker per core must fit on an ordinary machine; the
   issue's ``duration_s = 1e9`` asked for 4.4 TiB);
 - one case takes at most 1 h of wall time, and the whole campaign at most 12 h (a night;
-  the paper's campaign takes about a minute on 2 cores);
+  the paper's campaign takes about three minutes on 2 cores);
 - all workers together with the main process's copy of ``results.h5`` need at most half the
   machine's physical memory.
 
@@ -65,15 +65,19 @@ _STORED_BYTES_PER_SAMPLE = 2 * 15 * 8.0
 # 2.3 us, implicitfast 3.9 us; the drive mode about twice the rig. Plus model compilation and
 # the store's write per case, and 0.11 us per random road sample (20 ms for 180 000).
 _STEP_S = {Integrator.RK4: 9e-6, Integrator.EULER: 3e-6, Integrator.IMPLICITFAST: 5e-6}
-# Cost of a step of the drive and the full (Fiala) mode against the rig's; the Fiala mode
-# measured 2.2x (docs/fiala_mode.md), rounded up. Its rides also search the disc contact.
+# Cost of a step of the drive and the full (Fiala) mode against the rig's, one vehicle per
+# model: the drive mode 1.5-2.25x, the Fiala mode 2.5-2.9x (benchmarks/bench_drive.py),
+# rounded up.
 MODE_STEP_FACTOR = {Mode.RIG: 1.0, Mode.DRIVE: 2.0, Mode.FIALA: 3.0}
 _CASE_OVERHEAD_S = 0.1
 # The rides batched many vehicles per model (porpoise.sim.run_rides, as campaigns run them):
-# wall time per vehicle-step on one core, RK4 at 1 ms, measured by benchmarks/bench_ride.py
-# (rig 0.80 M vehicle-steps/s, Fiala 0.215 M at 16-32 per model), rounded up by ~10 %;
-# other integrators scale as _STEP_S. An estimate for choosing how to run, not a limit.
-_BATCHED_STEP_S = {Mode.RIG: 1.4e-6, Mode.DRIVE: 3e-6, Mode.FIALA: 5.1e-6}
+# wall time per vehicle-step on one core, RK4 at 1 ms, everything around the rollout
+# included: the paper campaign's workers measured 1.66 us (rig) and 6.5 us (Fiala sweeps,
+# 12 vehicles per model; 16 per model bench_ride's 0.254 M vehicle-steps/s on 2 cores), the
+# drive mode 1.5-2.25 times the rig (benchmarks/bench_drive.py); other integrators scale as
+# _STEP_S. An estimate for choosing how to run (in the main process or on workers), not a
+# limit.
+_BATCHED_STEP_S = {Mode.RIG: 1.7e-6, Mode.DRIVE: 3.8e-6, Mode.FIALA: 6.5e-6}
 _ROAD_SAMPLE_S = 2e-7
 
 

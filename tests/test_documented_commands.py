@@ -63,7 +63,8 @@ COVERED = {
     "python scripts/run_campaign.py --quick --out DIR": ("test_quick_campaign",),
     # README: the main command, the tour
     "python scripts/run_campaign.py [--config F] [--out DIR] [--workers N] "
-    "[--scheduler tcp://HOST:PORT] [--quick]": (
+    "[--scheduler tcp://HOST:PORT] [--scheduler-timeout S] [--quick] [--replace] [--force] "
+    "[--no-progress]": (
         "test_quick_campaign",
         "test_ablation_campaign_on_a_dask_cluster",
     ),

@@ -128,6 +128,22 @@ def test_static_equilibrium_no_drift(base):
     np.testing.assert_allclose(sd[:, adr["rear_tyre_force_n"]], loads.rear_n, rtol=1e-12)
 
 
+def _free_frequency_hz(vehicle, integrator, dt, mode_index):
+    """Measured frequency [Hz] of the undamped vehicle released from 1 mm along a linear
+    mode (well inside the static deflection: no lift-off), flat road, 20 s, from the upward
+    zero crossings (linearly interpolated) of its dominant coordinate."""
+    md = modes(vehicle)
+    model = build_model(vehicle, dt, integrator)
+    zs, phi = md.shapes[:, mode_index]
+    shape = md.shapes[:, mode_index] / max(abs(zs + vehicle.a * phi), abs(zs - vehicle.b * phi))
+    sd = _rollout(model, 1e-3 * shape, round(20.0 / dt))
+    coordinate = "pitch_rad" if abs(phi) * vehicle.wheelbase_m > abs(zs) else "bounce_m"
+    z = sd[:, model.sensor(coordinate).adr[0]]
+    up = np.flatnonzero((z[:-1] < 0.0) & (z[1:] >= 0.0))
+    crossing = (up + z[up] / (z[up] - z[up + 1])) * dt
+    return (up.size - 1) / (crossing[-1] - crossing[0])
+
+
 @pytest.mark.parametrize("name", ["base", "v1"])
 def test_free_vibration_frequencies(name):
     v = load_vehicle(name)
@@ -138,24 +154,18 @@ def test_free_vibration_frequencies(name):
     )
     md = modes(undamped)
     dt = DEFAULT_TIMESTEP_S
-    model = build_model(undamped, dt, Integrator.EULER)
-    n = round(20.0 / dt)
     for i in range(2):
-        # Released from 1 mm along mode i (well inside the static deflection: no lift-off).
-        zs, phi = md.shapes[:, i]
-        shape = md.shapes[:, i] / max(abs(zs + v.a * phi), abs(zs - v.b * phi))
-        sd = _rollout(model, 1e-3 * shape, n)
-        coordinate = "pitch_rad" if abs(phi) * v.wheelbase_m > abs(zs) else "bounce_m"
-        z = sd[:, model.sensor(coordinate).adr[0]]
-        up = np.flatnonzero((z[:-1] < 0.0) & (z[1:] >= 0.0))
-        crossing = (up + z[up] / (z[up] - z[up + 1])) * dt  # linear interpolation
-        f_meas = (up.size - 1) / (crossing[-1] - crossing[0])
         omega = 2.0 * math.pi * md.freq_hz[i]
         # Semi-implicit Euler maps omega to (2/dt) asin(omega dt / 2): a relative shift of
-        # (omega dt)^2 / 24 (~2e-6 here); crossings over ~40 periods add < 1e-7.
+        # (omega dt)^2 / 24 (3-10e-6 here); crossings over ~40 periods add < 1e-7.
+        f_euler = _free_frequency_hz(undamped, Integrator.EULER, dt, i)
         f_discrete = 2.0 / dt * math.asin(omega * dt / 2.0) / (2.0 * math.pi)
-        assert f_meas == pytest.approx(f_discrete, rel=1e-6)
-        assert f_meas == pytest.approx(md.freq_hz[i], rel=(omega * dt) ** 2 / 24 + 1e-6)
+        assert f_euler == pytest.approx(f_discrete, rel=1e-6)
+        assert f_euler == pytest.approx(md.freq_hz[i], rel=(omega * dt) ** 2 / 24 + 1e-6)
+        # RK4 (the default) lags by (omega dt)^4 / 120 (0.6-5e-10 here); the crossings
+        # measure to about 1e-10 (measured residuals 1e-11 to 1.2e-10): twice the lag.
+        f_rk4 = _free_frequency_hz(undamped, Integrator.RK4, dt, i)
+        assert f_rk4 == pytest.approx(md.freq_hz[i], rel=2.0 * (omega * dt) ** 4 / 120 + 1e-10)
 
 
 @pytest.mark.parametrize("mode", list(Mode))

@@ -8,8 +8,8 @@ import pytest
 from porpoise.models import load_vehicle, slowest_time_constant_s
 from porpoise.postproc import fit_steady_sine
 from porpoise.roads import HarmonicRoad
-from porpoise.sim import RideConfig, run_rides
-from porpoise.sim.steady_stop import SteadyStop, _fundamental
+from porpoise.sim import RideConfig, SteadyStop, run_rides
+from porpoise.sim.steady_stop import _fundamental
 
 
 @pytest.fixture(scope="module")
