@@ -50,7 +50,12 @@ class LiftOffStats:
 
 class LiftOffCounter:
     """Accumulates :class:`LiftOffStats` of ``n_rides`` rides over chunks of steps (flights
-    may span chunk boundaries), all rides at once."""
+    may span chunk boundaries), all rides at once.
+
+    The forces come tyre-major, (rides, 2, n): every statistic is a reduction over the steps,
+    and numpy reduces a contiguous last axis about twenty times faster than a middle one
+    (the minimum of 576 x 1250 steps x 2 tyres: 0.6 ms against 22 ms, measured). Flights
+    are followed only on the tyres that are off the road at some step of the chunk."""
 
     def __init__(self, start_step, dt: float, n_rides: int = 1):
         # The first step counted: one for all rides, or one per ride.
@@ -67,8 +72,8 @@ class LiftOffCounter:
         self.max_force = np.full(shape, -np.inf)
 
     def add(self, first_step: int, force: np.ndarray, rides=None) -> None:
-        """Count steps ``first_step ...`` of the tyre forces ``force`` (len(rides), n, 2) [N]
-        of the rides ``rides`` (default all; (n, 2) for one ride)."""
+        """Count steps ``first_step ...`` of the tyre forces ``force`` (len(rides), 2, n) [N]
+        (front, rear) of the distinct rides ``rides`` (default all; (2, n) for one ride)."""
         force = np.asarray(force)
         if force.ndim == 2:
             force = force[None]
@@ -80,25 +85,34 @@ class LiftOffCounter:
                 self.add(first_step, force[these], r[these])
             return
         skip = int(skips[0]) if r.size else 0
-        force = force[:, skip:]
-        n = force.shape[1]
+        force = force[:, :, skip:]
+        n = force.shape[2]
         if n == 0 or r.size == 0:
             return
         off = force <= 0.0
+        count = np.count_nonzero(off, axis=2)  # (rides, 2)
         self.n[r] += n
-        self.off[r] += off.sum(axis=1)
-        self.min_force[r] = np.minimum(self.min_force[r], force.min(axis=1))
-        self.max_force[r] = np.maximum(self.max_force[r], force.max(axis=1))
-        prev = np.concatenate([self.was_off[r][:, None], off[:, :-1]], axis=1)
-        self.liftoffs[r] += np.count_nonzero(off & ~prev, axis=1)
-        # Length of the flight at each step: steps since the last step on the road, the
-        # steps before the first one continuing the carried flight.
-        steps = np.arange(n)[None, :, None]
-        last_on = np.maximum.accumulate(np.where(off, -1, steps), axis=1)
-        run = np.where(last_on < 0, steps + 1 + self.run[r][:, None], steps - last_on)
-        self.longest[r] = np.maximum(self.longest[r], run.max(axis=1))
-        self.run[r] = run[:, -1]
-        self.was_off[r] = off[:, -1]
+        self.off[r] += count
+        self.min_force[r] = np.minimum(self.min_force[r], force.min(axis=2))
+        self.max_force[r] = np.maximum(self.max_force[r], force.max(axis=2))
+        # A tyre on the road at every step adds no lift-off, and its flight (if one was
+        # carried in) ended at the first step: its length is already in ``longest``.
+        run_end = np.zeros((r.size, 2), dtype=np.int64)
+        ride, tyre = np.nonzero(count)
+        if ride.size:
+            o = off[ride, tyre]  # (m, n): the tyres that fly in this chunk
+            rr = r[ride]
+            prev = np.concatenate([self.was_off[rr, tyre][:, None], o[:, :-1]], axis=1)
+            self.liftoffs[rr, tyre] += np.count_nonzero(o & ~prev, axis=1)
+            # Length of the flight at each step: steps since the last step on the road, the
+            # steps before the first one continuing the carried flight.
+            steps = np.arange(n)
+            last_on = np.maximum.accumulate(np.where(o, -1, steps), axis=1)
+            run = np.where(last_on < 0, steps + 1 + self.run[rr, tyre][:, None], steps - last_on)
+            self.longest[rr, tyre] = np.maximum(self.longest[rr, tyre], run.max(axis=1))
+            run_end[ride, tyre] = run[:, -1]
+        self.run[r] = run_end
+        self.was_off[r] = off[:, :, -1]
 
     def result(self, start_s: float, ride: int = 0) -> LiftOffStats:
         """The statistics of ride ``ride``."""
