@@ -13,7 +13,9 @@
   :func:`build_model` (``mujoco.MjModel``) for every :class:`Mode`, and
   :func:`build_model_batch`, many independent vehicles in one model (rig or drive, with
   :class:`DriveOptions`): a rigid body on unilateral Kelvin-Voigt tyres in N/m and N s/m;
-  :func:`element_names`, :data:`SENSORS`, :func:`tyre_control`, :func:`tyre_gains`;
+  :func:`element_names`, :data:`SENSORS` (:func:`sensor_columns`; :func:`state_column`
+  for the joint sensors, which the rides read from the state), :func:`tyre_control`,
+  :func:`tyre_gains`;
   :class:`Integrator`, :data:`DEFAULT_TIMESTEP_S`, :data:`DEFAULT_INTEGRATOR`.
 - :mod:`porpoise.models.nonlinear`: an independent scipy reference of the same 2-DOF
   equations with tyres that leave the road, :func:`simulate_nonlinear` ->
@@ -50,6 +52,8 @@ from .mjcf import (
     build_model_batch,
     element_names,
     sensor_column,
+    sensor_columns,
+    state_column,
     tyre_control,
     tyre_gains,
 )
@@ -111,6 +115,8 @@ __all__ = [
     "modes",
     "nonlinear",
     "sensor_column",
+    "sensor_columns",
+    "state_column",
     "simulate_nonlinear",
     "slowest_time_constant_s",
     "static_axle_loads",

@@ -96,6 +96,8 @@ __all__ = [
     "build_model_batch",
     "element_names",
     "sensor_column",
+    "sensor_columns",
+    "state_column",
     "tyre_control",
     "tyre_gains",
 ]
@@ -131,6 +133,17 @@ class Sensor:
     units: str
     modes: tuple = (Mode.RIG, Mode.DRIVE, Mode.FIALA)
 
+    @property
+    def is_joint(self) -> bool:
+        """A copy of a joint's position or velocity (``jointpos``, ``jointvel``): the state
+        holds the same number (:func:`state_column`)."""
+        return self.element in ("jointpos", "jointvel")
+
+    @property
+    def joint(self) -> str:
+        """The joint of a joint sensor (its ``joint="..."`` target)."""
+        return self.target.split('"')[1]
+
 
 _TRAVEL = (Mode.DRIVE, Mode.FIALA)
 _FIALA = (Mode.FIALA,)
@@ -165,6 +178,32 @@ SENSORS = (
 )
 
 
+def state_column(model: mujoco.MjModel, name: str) -> int:
+    """Column of ``model``'s full physics state (``mjSTATE_FULLPHYSICS``: time, qpos, qvel,
+    ...) holding what the joint sensor ``name`` of :data:`SENSORS` records: its joint's qpos
+    (``jointpos``) or qvel (``jointvel``), the same number to the bit. The state of a step's
+    start is what its sensors see (rollout's state row i is the state after step i)."""
+    sensor = next((s for s in SENSORS if s.name == name and s.is_joint), None)
+    if sensor is None:
+        joints = [s.name for s in SENSORS if s.is_joint]
+        raise KeyError(f"{name!r} is not a joint sensor; allowed: {', '.join(joints)}")
+    joint = model.joint(sensor.joint)
+    if sensor.element == "jointpos":
+        return 1 + int(joint.qposadr[0])
+    return 1 + model.nq + int(joint.dofadr[0])
+
+
+def sensor_columns(model: mujoco.MjModel) -> dict[str, int]:
+    """Every :func:`sensor_column` of ``model``: name -> column of its sensordata (looked up
+    once: a name lookup in the compiled model costs tens of microseconds)."""
+    from .tyre import SENSOR_COLUMNS
+
+    out = {model.sensor(i).name: int(model.sensor_adr[i]) for i in range(model.nsensor)}
+    if "tyres" in out:
+        out |= {c: out["tyres"] + j for j, (c, _) in enumerate(SENSOR_COLUMNS)}
+    return out
+
+
 def sensor_column(model: mujoco.MjModel, name: str) -> int:
     """Column of ``model``'s sensordata holding the quantity ``name``: a sensor of
     :data:`SENSORS`, or in the Fiala mode a column of the tyre plugin's sensor."""
@@ -180,13 +219,21 @@ def sensor_column(model: mujoco.MjModel, name: str) -> int:
 
 
 def element_names(
-    mode: Mode = Mode.RIG, drive: DriveOptions | None = None, *, visual: bool = True
+    mode: Mode = Mode.RIG,
+    drive: DriveOptions | None = None,
+    *,
+    visual: bool = True,
+    joint_sensors: bool = True,
 ) -> dict:
     """Names of every element of the model, by MuJoCo object type, in model order (with
-    ``visual=False``, no geoms: :func:`build_mjcf`)."""
+    ``visual=False``, no geoms; with ``joint_sensors=False``, no joint sensors:
+    :func:`build_mjcf`)."""
     names = _element_names(mode, drive or DriveOptions())
     if not visual:
         names["geom"] = ()
+    if not joint_sensors:
+        joint = {s.name for s in SENSORS if s.is_joint}
+        names["sensor"] = tuple(n for n in names["sensor"] if n not in joint)
     return names
 
 
@@ -441,7 +488,14 @@ class _Parts:
 
 
 def _vehicle_parts(
-    v: Vehicle, mode, drive, gravity_m_s2, p: str, userdata_adr: int, visual: bool
+    v: Vehicle,
+    mode,
+    drive,
+    gravity_m_s2,
+    p: str,
+    userdata_adr: int,
+    visual: bool,
+    joint_sensors: bool = True,
 ) -> _Parts:
     loads = static_axle_loads(v, gravity_m_s2)
     sides = (
@@ -502,7 +556,7 @@ def _vehicle_parts(
     sensors = [
         f'<{s.element} name="{p}{s.name}" {_prefixed(s.target, p)}/>'
         for s in SENSORS
-        if mode in s.modes
+        if mode in s.modes and (joint_sensors or not s.is_joint)
     ]
     return _Parts(world, tendons, actuators, sensors, plugin, nuserdata)
 
@@ -521,6 +575,7 @@ def build_mjcf(
     mode: Mode = Mode.RIG,
     drive: DriveOptions | None = None,
     visual: bool = True,
+    joint_sensors: bool = True,
 ) -> str:
     """MJCF XML of the vehicle on unilateral tyres.
 
@@ -542,6 +597,11 @@ def build_mjcf(
         without (what the rides step: MuJoCo places every geom at every stage of a step, 13 %
         of a batched rig step). Nothing else differs: the geoms have no contacts and no mass
         (``inertiafromgeom="false"``), so a ride is the same to the bit with or without them.
+    joint_sensors : bool
+        With the sensors that copy a joint's position or velocity (:attr:`Sensor.is_joint`:
+        bounce, pitch, their rates, travel, wheel spins; True) or without (what the rides
+        step: the state holds the same numbers, :func:`state_column`, and these sensors
+        cost 4-5 % of a batched rig or Fiala step).
 
     Returns
     -------
@@ -550,7 +610,16 @@ def build_mjcf(
         with the chassis at x = 0), element names as :func:`element_names`.
     """
     return _assemble(
-        [vehicle], [""], timestep_s, integrator, gravity_m_s2, mode, drive, vehicle.name, visual
+        [vehicle],
+        [""],
+        timestep_s,
+        integrator,
+        gravity_m_s2,
+        mode,
+        drive,
+        vehicle.name,
+        visual,
+        joint_sensors,
     )
 
 
@@ -563,6 +632,7 @@ def build_mjcf_batch(
     mode: Mode = Mode.RIG,
     drive: DriveOptions | None = None,
     visual: bool = True,
+    joint_sensors: bool = True,
 ) -> str:
     """MJCF XML of several independent vehicles in one model (one native step moves them all).
 
@@ -580,7 +650,16 @@ def build_mjcf_batch(
     prefixes = [batch_prefix(i) for i in range(len(vehicles))]
     name = f"batch_{len(vehicles)}_{vehicles[0].name}"
     return _assemble(
-        vehicles, prefixes, timestep_s, integrator, gravity_m_s2, mode, drive, name, visual
+        vehicles,
+        prefixes,
+        timestep_s,
+        integrator,
+        gravity_m_s2,
+        mode,
+        drive,
+        name,
+        visual,
+        joint_sensors,
     )
 
 
@@ -592,13 +671,24 @@ _NO_PASSIVE = ' spring="disable" damper="disable"'
 
 
 def _assemble(
-    vehicles, prefixes, timestep_s, integrator, gravity_m_s2, mode, drive, name, visual
+    vehicles,
+    prefixes,
+    timestep_s,
+    integrator,
+    gravity_m_s2,
+    mode,
+    drive,
+    name,
+    visual,
+    joint_sensors=True,
 ) -> str:
     drive = DriveOptions() if drive is None else drive
     _check_args(timestep_s, integrator, gravity_m_s2, mode, drive)
     parts, userdata = [], 0
     for v, p in zip(vehicles, prefixes, strict=True):
-        parts.append(_vehicle_parts(v, mode, drive, gravity_m_s2, p, userdata, visual))
+        parts.append(
+            _vehicle_parts(v, mode, drive, gravity_m_s2, p, userdata, visual, joint_sensors)
+        )
         userdata += parts[-1].nuserdata
     extension = size = ""
     if mode is Mode.FIALA:
@@ -659,10 +749,18 @@ def build_model(
     mode: Mode = Mode.RIG,
     drive: DriveOptions | None = None,
     visual: bool = True,
+    joint_sensors: bool = True,
 ) -> mujoco.MjModel:
     """Compiled :class:`mujoco.MjModel` of :func:`build_mjcf` (same parameters)."""
     xml = build_mjcf(
-        vehicle, timestep_s, integrator, gravity_m_s2, mode=mode, drive=drive, visual=visual
+        vehicle,
+        timestep_s,
+        integrator,
+        gravity_m_s2,
+        mode=mode,
+        drive=drive,
+        visual=visual,
+        joint_sensors=joint_sensors,
     )
     return mujoco.MjModel.from_xml_string(xml)
 
@@ -676,10 +774,18 @@ def build_model_batch(
     mode: Mode = Mode.RIG,
     drive: DriveOptions | None = None,
     visual: bool = True,
+    joint_sensors: bool = True,
 ) -> mujoco.MjModel:
     """Compiled :class:`mujoco.MjModel` of :func:`build_mjcf_batch` (same parameters)."""
     xml = build_mjcf_batch(
-        vehicles, timestep_s, integrator, gravity_m_s2, mode=mode, drive=drive, visual=visual
+        vehicles,
+        timestep_s,
+        integrator,
+        gravity_m_s2,
+        mode=mode,
+        drive=drive,
+        visual=visual,
+        joint_sensors=joint_sensors,
     )
     return mujoco.MjModel.from_xml_string(xml)
 

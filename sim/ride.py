@@ -33,12 +33,14 @@ from mujoco import rollout
 from porpoise.models import (
     DEFAULT_INTEGRATOR,
     DEFAULT_TIMESTEP_S,
+    SENSORS,
     DriveOptions,
     Integrator,
     Mode,
     Vehicle,
     build_mjcf_batch,
-    sensor_column,
+    sensor_columns,
+    state_column,
 )
 from porpoise.roads import Road
 
@@ -500,14 +502,17 @@ def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResul
 
     size, models, state_map, ctrl_map, sensor_cols, datas = setup(packs)
     state0 = np.stack([state_map.pack(starts[p]) for p in packs])
-    tyre_cols = [sensor_column(m0, f"{s}_tyre_force_n") for s in ("front", "rear")]
-    series_cols = [sensor_column(m0, name) for name in ("pitch_rad", "bounce_m")]
+    columns, joint_state = _recorded_columns(m0, c0.mode)
+    tyre_cols = [columns[f"{s}_tyre_force_n"] for s in ("front", "rear")]
+    series_cols = [columns[name] for name in ("pitch_rad", "bounce_m")]
     qadr = [m0.joint(j).qposadr[0] for j in ("bounce", "pitch")]
     limits = road_limits(configs)  # |bounce|, |pitch| that cannot be out of range
     own_out = [c.n_output for c in configs]
     n_out = max(own_out)
     t_out = np.arange(n_out) * (dec * dt)
-    recorded = np.empty((nb, n_out, m0.nsensordata))  # the sensors at the output samples
+    nsd = m0.nsensordata
+    # At the output samples: the sensors, then the joint sensors' numbers from the state.
+    recorded = np.empty((nb, n_out, nsd + joint_state.size))
     start_steps = np.array([math.ceil(c.stats_start_s / dt - 1e-9) for c in configs])
     counter = LiftOffCounter(start_steps, dt, nb)
     # Whole output periods per chunk, and a bounded chunk memory for large batches; with
@@ -577,7 +582,14 @@ def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResul
             full_sensors = _gather(sensordata, sensor_cols, rows)
             check_chunk(going_configs, datas, full_state, full_sensors, i0, n, dt,
                         qadr)  # fmt: skip
-        recorded[going, k_out : k_out + pick.size] = _gather(sensordata[:, pick], sensor_cols, rows)
+        at = slice(k_out, k_out + pick.size)
+        recorded[going, at, :nsd] = _gather(sensordata[:, pick], sensor_cols, rows)
+        # What a joint sensor records at step i is the state at its start: row i - 1 of the
+        # chunk's states, or the state the chunk started from.
+        before = state[:, np.maximum(pick - 1, 0)]
+        if pick.size and pick[0] == 0:
+            before[:, 0] = state0[live]
+        recorded[going, at, nsd:] = _gather(before, state_map.index[:, joint_state], rows)
         k_out += pick.size
         # Stopping rules: every check time now recorded, in order.
         stop_rows = {}
@@ -639,7 +651,7 @@ def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResul
             record = StopRecord("duration", duration, np.nan, np.nan, np.nan)
         e = ends[b]
         liftoff = counter.result(start_steps[b] * dt, b)
-        result = _result(inp, recorded[b, :e], t_out[:e], liftoff, final[b], record)
+        result = _result(inp, recorded[b, :e], columns, t_out[:e], liftoff, final[b], record)
         out.append(replace(result, config=configs[b]))
     return out
 
@@ -700,6 +712,7 @@ def _batch_model(vehicles: tuple, config: RideConfig) -> mujoco.MjModel:
         mode=config.mode,
         drive=config.drive,
         visual=False,
+        joint_sensors=False,
     )
     return _batch_model_cached(xml)
 
@@ -736,12 +749,23 @@ def _initial_states(inputs, given) -> np.ndarray:
     return np.array(out)
 
 
-def _result(inp, recorded, t_out, liftoff: LiftOffStats, final_state, stop) -> RideResult:
-    """One ride's series from its recorded sensor rows (n_out, nsensordata)."""
-    m = inp.model
+def _recorded_columns(model: mujoco.MjModel, mode: Mode) -> tuple[dict, np.ndarray]:
+    """What the engine records at each output sample of a ride of the stepped ``model``:
+    its sensordata, then the numbers of the joint sensors it lacks, from the state. Returns
+    name -> column of such a row (every quantity :func:`porpoise.models.sensor_column` names)
+    and the state columns of those joint sensors (:func:`porpoise.models.state_column`)."""
+    columns = sensor_columns(model)
+    joint = [s.name for s in SENSORS if mode in s.modes and s.is_joint and s.name not in columns]
+    columns |= {name: model.nsensordata + j for j, name in enumerate(joint)}
+    return columns, np.array([state_column(model, name) for name in joint], dtype=np.intp)
+
+
+def _result(inp, recorded, columns, t_out, liftoff: LiftOffStats, final_state, stop) -> RideResult:
+    """One ride's series from its recorded rows (n_out, len(columns)): ``columns`` maps each
+    quantity to its column (:func:`_recorded_columns`)."""
 
     def read(name: str) -> np.ndarray:
-        return recorded[:, sensor_column(m, name)].copy()
+        return recorded[:, columns[name]].copy()
 
     force = np.column_stack([read("front_tyre_force_n"), read("rear_tyre_force_n")])
     if inp.config.mode is Mode.RIG:
@@ -753,7 +777,7 @@ def _result(inp, recorded, t_out, liftoff: LiftOffStats, final_state, stop) -> R
         pitch_acc = (v.a * force[:, 0] - v.b * force[:, 1]) / v.J
     else:
         # Global angular acceleration; the pitch axis is -y, so pitch_acc = -angacc_y.
-        pitch_acc = -recorded[:, sensor_column(m, "chassis_angacc_rad_s2") + 1]
+        pitch_acc = -recorded[:, columns["chassis_angacc_rad_s2"] + 1]
     road_m, _ = inp.config.wheel_inputs(t_out)
     return RideResult(
         config=inp.config,

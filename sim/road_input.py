@@ -58,8 +58,17 @@ _FULL = mujoco.mjtState.mjSTATE_FULLPHYSICS
 @functools.lru_cache(maxsize=256)
 def _model(vehicle, timestep_s, integrator, mode, drive) -> mujoco.MjModel:
     """The one-vehicle model, compiled once per vehicle, step, integrator, mode and options
-    (read only: rides never change their model), without the geoms that only show it."""
-    return build_model(vehicle, timestep_s, integrator, mode=mode, drive=drive, visual=False)
+    (read only: rides never change their model), without the geoms that only show it and
+    the joint sensors, whose numbers the rides read from the state (sim.ride)."""
+    return build_model(
+        vehicle,
+        timestep_s,
+        integrator,
+        mode=mode,
+        drive=drive,
+        visual=False,
+        joint_sensors=False,
+    )
 
 
 _DATAS = threading.local()

@@ -19,6 +19,8 @@ from porpoise.models import (
     element_names,
     load_vehicle,
     modes,
+    sensor_columns,
+    state_column,
     static_axle_loads,
     tyre_gains,
 )
@@ -198,9 +200,10 @@ _PASSIVE_OFF = mujoco.mjtDisableBit.mjDSBL_SPRING | mujoco.mjtDisableBit.mjDSBL_
     ],
 )
 def test_rides_step_the_same_without_geoms_and_passive_forces(base, mode, drive):
-    # What the rides step (sim.road_input, sim.ride): no visual geoms and, in the modes
-    # without passive elements, MuJoCo's passive forces off. The shown model (visual, passive
-    # forces on) must ride the same to the bit, on a road where the front tyre lifts off.
+    # What the rides step (sim.road_input, sim.ride): no visual geoms, no joint sensors and,
+    # in the modes without passive elements, MuJoCo's passive forces off. The shown model
+    # (visual, joint sensors, passive forces on) must ride the same to the bit, on a road
+    # where the front tyre lifts off, and record the same numbers.
     from porpoise.roads import HarmonicRoad
     from porpoise.sim import RideConfig
     from porpoise.sim.road_input import control_time_s, road_input
@@ -231,8 +234,23 @@ def test_rides_step_the_same_without_geoms_and_passive_forces(base, mode, drive)
     spec = inp.control_spec
     a = rollout.rollout(stepped, mujoco.MjData(stepped), state0, ctrl, control_spec=spec)
     b = rollout.rollout(shown, mujoco.MjData(shown), state0, ctrl, control_spec=spec)
-    assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
-    bounce = a[1][0, :, stepped.sensor("bounce_m").adr[0]]
+    assert np.array_equal(a[0], b[0])
+    # The stepped model has the shown one's sensors but the joint sensors, whose numbers are
+    # the state at the step's start (state_column): row i - 1 of rollout's states.
+    shown_columns, stepped_columns = sensor_columns(shown), sensor_columns(stepped)
+    joint = [s.name for s in SENSORS if mode in s.modes and s.is_joint]
+    assert set(shown_columns) - set(stepped_columns) == set(joint) and len(joint) >= 4
+    assert element_names(mode, drive, joint_sensors=False)["sensor"] == tuple(
+        stepped.sensor(i).name for i in range(stepped.nsensor)
+    )
+    for name, col in stepped_columns.items():
+        assert np.array_equal(a[1][0, :, col], b[1][0, :, shown_columns[name]]), name
+    before = np.concatenate([state0[:, None], a[0][:, :-1]], axis=1)[0]
+    for name in joint:
+        recorded = b[1][0, :, shown_columns[name]]
+        assert np.array_equal(before[:, state_column(stepped, name)], recorded), name
+        assert np.ptp(recorded) > 0.0, name  # each one moves: the comparison compares
+    bounce = before[:, state_column(stepped, "bounce_m")]
     assert np.max(np.abs(bounce)) < 0.1
     if mode is Mode.RIG:  # the road lifts the front tyre off: the unilateral branch is run
         assert np.min(a[1][0, :, stepped.sensor("front_tyre_force_n").adr[0]]) == 0.0

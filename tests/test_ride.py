@@ -270,3 +270,43 @@ def test_road_input_reads_tyre_gains_from_the_model(base):
     )
     assert np.array_equal(after[:, 1], before[:, 1])
     assert RigInput(RideConfig(base, road, 6.0, 1.0)).model is shared
+
+
+@pytest.mark.parametrize("mode", ["rig", "drive", "fiala"])
+def test_series_are_the_shown_models_sensors(base, mode, monkeypatch):
+    # The engine steps a model without the joint sensors and reads bounce, pitch, rates,
+    # travel and spins from the state at each step's start (porpoise.models.state_column).
+    # Whatever the chunks: every recorded series is, to the bit, the sensor of the model a
+    # user sees (build_model), stepped alone over the whole ride, at the output steps.
+    import mujoco
+    from mujoco import rollout
+
+    from porpoise.models import SENSORS, Mode, build_model, sensor_columns
+    from porpoise.sim.road_input import control_time_s, road_input
+
+    mode = Mode(mode)
+    road = HarmonicRoad.from_frequency(1.79, 12.0, 0.015)
+    config = RideConfig(base, road, 12.0, 3.0, output_rate_hz=200.0, mode=mode)
+    monkeypatch.setattr(ride_module, "CHUNK_STEPS", 777)  # chunks start between samples
+    ride = run_ride(config)
+    shown = build_model(base, mode=mode)
+    inp = road_input(config)
+    ctrl = inp.controls(control_time_s(config, 0, config.n_steps))[None]
+    state0 = inp.initial_state()[None]
+    _, sensordata = rollout.rollout(
+        shown, mujoco.MjData(shown), state0, ctrl, control_spec=inp.control_spec
+    )
+    columns = sensor_columns(shown)
+    picked = sensordata[0, :: config.decimation]
+    assert np.array_equal(ride.bounce_m, picked[:, columns["bounce_m"]])
+    assert np.array_equal(ride.pitch_rad, picked[:, columns["pitch_rad"]])
+    assert np.array_equal(ride.pitch_rate_rad_s, picked[:, columns["pitch_rate_rad_s"]])
+    assert np.ptp(ride.pitch_rad) > 0.01  # it moves
+    if mode is not Mode.RIG:
+        assert np.array_equal(ride.extra["position_m"], picked[:, columns["position_m"]])
+        assert np.array_equal(ride.extra["speed_m_s"], picked[:, columns["speed_m_s"]])
+    if mode is Mode.FIALA:
+        spin = picked[:, [columns["front_spin_rad_s"], columns["rear_spin_rad_s"]]]
+        want = spin - picked[:, columns["pitch_rate_rad_s"]][:, None]
+        assert np.array_equal(ride.extra["wheel_spin_rad_s"], want)
+    assert {s.name for s in SENSORS if mode in s.modes and s.is_joint} <= set(columns)
