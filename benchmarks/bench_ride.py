@@ -101,9 +101,9 @@ def rollout_rate(configs, per_model: int, nthread: int, repeat: int) -> float:
     if per_model == 1:
         models = [inputs[i].model for i in range(nb)]
     else:
-        models = [
+        models = [  # as the rides step them: no visual geoms, no joint sensors
             build_model_batch([configs[j].vehicle for j in p], c0.timestep_s, c0.integrator,
-                              mode=c0.mode, drive=c0.drive, visual=False)
+                              mode=c0.mode, drive=c0.drive, visual=False, joint_sensors=False)
             for p in packs
         ]  # fmt: skip
     from porpoise.sim.batch import BatchLayout
@@ -186,7 +186,7 @@ def single_ride(name: str, mode, drive, duration: float, repeat: int) -> bool:
     run_ride(RideConfig(v, config.road, 12.0, 1.0, mode=mode, drive=drive))  # warm-up
     best = best_of(repeat, lambda: run_ride(config))
     model = build_model(v, config.timestep_s, config.integrator, mode=mode, drive=drive,
-                        visual=False)  # fmt: skip
+                        visual=False, joint_sensors=False)  # fmt: skip
     bare = bare_step_rate(model, min(config.n_steps, 100_000))
     rate = config.n_steps / best
     scaled = best * 150.0 / duration
