@@ -66,18 +66,17 @@ _STORED_BYTES_PER_SAMPLE = 2 * 15 * 8.0
 # the store's write per case, and 0.11 us per random road sample (20 ms for 180 000).
 _STEP_S = {Integrator.RK4: 9e-6, Integrator.EULER: 3e-6, Integrator.IMPLICITFAST: 5e-6}
 # Cost of a step of the drive and the full (Fiala) mode against the rig's, one vehicle per
-# model: the drive mode 1.5-2.25x, the Fiala mode 2.5-2.9x (benchmarks/bench_drive.py),
+# model: the drive mode 1.4-2.25x, the Fiala mode 2.5-2.9x (benchmarks/bench_drive.py),
 # rounded up.
 MODE_STEP_FACTOR = {Mode.RIG: 1.0, Mode.DRIVE: 2.0, Mode.FIALA: 3.0}
 _CASE_OVERHEAD_S = 0.1
 # The rides batched many vehicles per model (porpoise.sim.run_rides, as campaigns run them):
 # wall time per vehicle-step on one core, RK4 at 1 ms, everything around the rollout
-# included: the paper campaign's workers measured 1.66 us (rig) and 6.5 us (Fiala sweeps,
-# 12 vehicles per model; 16 per model bench_ride's 0.254 M vehicle-steps/s on 2 cores), the
-# drive mode 1.5-2.25 times the rig (benchmarks/bench_drive.py); other integrators scale as
-# _STEP_S. An estimate for choosing how to run (in the main process or on workers), not a
-# limit.
-_BATCHED_STEP_S = {Mode.RIG: 1.7e-6, Mode.DRIVE: 3.8e-6, Mode.FIALA: 6.5e-6}
+# included: the paper campaign's workers measured 1.52 us (rig sweeps) and 6.05 us (Fiala
+# sweeps, 12 vehicles per model), the drive mode 1.4-2.25 times the rig
+# (benchmarks/bench_drive.py); rounded up, other integrators scaled as _STEP_S. An estimate
+# for choosing how to run (in the main process or on workers), not a limit.
+_BATCHED_STEP_S = {Mode.RIG: 1.6e-6, Mode.DRIVE: 3.6e-6, Mode.FIALA: 6.1e-6}
 _ROAD_SAMPLE_S = 2e-7
 
 
