@@ -609,18 +609,8 @@ def build_mjcf(
         The model; ``qpos = 0`` is static equilibrium on a flat road at height 0 (travelling modes:
         with the chassis at x = 0), element names as :func:`element_names`.
     """
-    return _assemble(
-        [vehicle],
-        [""],
-        timestep_s,
-        integrator,
-        gravity_m_s2,
-        mode,
-        drive,
-        vehicle.name,
-        visual,
-        joint_sensors,
-    )
+    physics = (timestep_s, integrator, gravity_m_s2, mode, drive)
+    return _assemble([vehicle], [""], *physics, vehicle.name, visual, joint_sensors)
 
 
 def build_mjcf_batch(
@@ -649,18 +639,8 @@ def build_mjcf_batch(
         raise ValueError("vehicles is empty; allowed: one or more porpoise.models.Vehicle")
     prefixes = [batch_prefix(i) for i in range(len(vehicles))]
     name = f"batch_{len(vehicles)}_{vehicles[0].name}"
-    return _assemble(
-        vehicles,
-        prefixes,
-        timestep_s,
-        integrator,
-        gravity_m_s2,
-        mode,
-        drive,
-        name,
-        visual,
-        joint_sensors,
-    )
+    physics = (timestep_s, integrator, gravity_m_s2, mode, drive)
+    return _assemble(vehicles, prefixes, *physics, name, visual, joint_sensors)
 
 
 # MuJoCo's passive forces (joint and tendon springs and dampers, gravity compensation, fluid
@@ -752,16 +732,8 @@ def build_model(
     joint_sensors: bool = True,
 ) -> mujoco.MjModel:
     """Compiled :class:`mujoco.MjModel` of :func:`build_mjcf` (same parameters)."""
-    xml = build_mjcf(
-        vehicle,
-        timestep_s,
-        integrator,
-        gravity_m_s2,
-        mode=mode,
-        drive=drive,
-        visual=visual,
-        joint_sensors=joint_sensors,
-    )
+    options = {"mode": mode, "drive": drive, "visual": visual, "joint_sensors": joint_sensors}
+    xml = build_mjcf(vehicle, timestep_s, integrator, gravity_m_s2, **options)
     return mujoco.MjModel.from_xml_string(xml)
 
 
@@ -777,16 +749,8 @@ def build_model_batch(
     joint_sensors: bool = True,
 ) -> mujoco.MjModel:
     """Compiled :class:`mujoco.MjModel` of :func:`build_mjcf_batch` (same parameters)."""
-    xml = build_mjcf_batch(
-        vehicles,
-        timestep_s,
-        integrator,
-        gravity_m_s2,
-        mode=mode,
-        drive=drive,
-        visual=visual,
-        joint_sensors=joint_sensors,
-    )
+    options = {"mode": mode, "drive": drive, "visual": visual, "joint_sensors": joint_sensors}
+    xml = build_mjcf_batch(vehicles, timestep_s, integrator, gravity_m_s2, **options)
     return mujoco.MjModel.from_xml_string(xml)
 
 
