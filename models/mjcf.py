@@ -206,7 +206,9 @@ def sensor_columns(model: mujoco.MjModel) -> dict[str, int]:
 
 def sensor_column(model: mujoco.MjModel, name: str) -> int:
     """Column of ``model``'s sensordata holding the quantity ``name``: a sensor of
-    :data:`SENSORS`, or in the Fiala mode a column of the tyre plugin's sensor."""
+    :data:`SENSORS`, or in the Fiala mode a column of the tyre plugin's sensor. A model built
+    with ``joint_sensors=False`` (what the rides step) has no joint sensor: KeyError; their
+    numbers are in its state (:func:`state_column`)."""
     from .tyre import SENSOR_COLUMNS
 
     try:

@@ -23,7 +23,7 @@ Limits (:data:`LIMITS`, docs/results_hdf5.md), each refused unless forced:
   machine's physical memory.
 
 The coefficients are measurements on the development machine (2 cores, MuJoCo 4.0.1), each
-rounded up by about 1.5-2x: they are for refusing the absurd, not for scheduling.
+rounded up by about 1.5-3.5x: they are for refusing the absurd, not for scheduling.
 """
 
 from __future__ import annotations
@@ -66,8 +66,9 @@ _STORED_BYTES_PER_SAMPLE = 2 * 15 * 8.0
 # the store's write per case, and 0.11 us per random road sample (20 ms for 180 000).
 _STEP_S = {Integrator.RK4: 9e-6, Integrator.EULER: 3e-6, Integrator.IMPLICITFAST: 5e-6}
 # Cost of a step of the drive and the full (Fiala) mode against the rig's, one vehicle per
-# model: the drive mode 1.4-2.25x, the Fiala mode 2.5-2.9x (benchmarks/bench_drive.py),
-# rounded up.
+# model: the drive mode 1.4-2.25x, the Fiala mode 2.5-2.95x (benchmarks/bench_drive.py);
+# with the rig's 9 us (about 3x its measured step) the products stay above every measured
+# step.
 MODE_STEP_FACTOR = {Mode.RIG: 1.0, Mode.DRIVE: 2.0, Mode.FIALA: 3.0}
 _CASE_OVERHEAD_S = 0.1
 # The rides batched many vehicles per model (porpoise.sim.run_rides, as campaigns run them):

@@ -559,8 +559,9 @@ def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResul
         going = [i for i in rides if not stopped[i]]
         rows = np.array([first[i] for i in going])
         # Only what is used leaves the batch arrays: the time, bounce and pitch of every
-        # step (divergence checks), the tyre forces of every step (lift-off), all sensors at
-        # the output samples, the state where a ride ends. Everything is gathered only if
+        # step (divergence checks), the tyre forces of every step (lift-off), all sensors and
+        # the joint sensors' numbers (from the states) at the output samples, the state where
+        # a ride ends. Everything is gathered only if
         # something is not finite (check_chunk then names the ride and the step).
         pick = np.arange((-i0) % dec, n, dec)
         going_configs = [inputs[i].config for i in going]  # their roads span the chunk
@@ -761,8 +762,9 @@ def _recorded_columns(model: mujoco.MjModel, mode: Mode) -> tuple[dict, np.ndarr
 
 
 def _result(inp, recorded, columns, t_out, liftoff: LiftOffStats, final_state, stop) -> RideResult:
-    """One ride's series from its recorded rows (n_out, len(columns)): ``columns`` maps each
-    quantity to its column (:func:`_recorded_columns`)."""
+    """One ride's series from its recorded rows (n_out, nsensordata + the joint sensors read
+    from the state): ``columns`` maps each quantity to its (first) column
+    (:func:`_recorded_columns`)."""
 
     def read(name: str) -> np.ndarray:
         return recorded[:, columns[name]].copy()
