@@ -209,15 +209,10 @@ def sensor_column(model: mujoco.MjModel, name: str) -> int:
     :data:`SENSORS`, or in the Fiala mode a column of the tyre plugin's sensor. A model built
     with ``joint_sensors=False`` (what the rides step) has no joint sensor: KeyError; their
     numbers are in its state (:func:`state_column`)."""
-    from .tyre import SENSOR_COLUMNS
-
-    try:
-        return int(model.sensor_adr[model.sensor(name).id])
-    except KeyError:
-        columns = [c for c, _ in SENSOR_COLUMNS]
-        if name not in columns:
-            raise
-        return int(model.sensor_adr[model.sensor("tyres").id]) + columns.index(name)
+    columns = sensor_columns(model)
+    if name not in columns:
+        raise KeyError(f"{name!r} is not recorded by this model; allowed: {', '.join(columns)}")
+    return columns[name]
 
 
 def element_names(

@@ -561,8 +561,8 @@ def _run_packs(configs, inputs, starts, packs, nthread, stops) -> list[RideResul
         # Only what is used leaves the batch arrays: the time, bounce and pitch of every
         # step (divergence checks), the tyre forces of every step (lift-off), all sensors and
         # the joint sensors' numbers (from the states) at the output samples, the state where
-        # a ride ends. Everything is gathered only if
-        # something is not finite (check_chunk then names the ride and the step).
+        # a ride ends. Everything is gathered only if something is not finite (check_chunk
+        # then names the ride and the step).
         pick = np.arange((-i0) % dec, n, dec)
         going_configs = [inputs[i].config for i in going]  # their roads span the chunk
         if np.isfinite(state).all() and np.isfinite(sensordata).all():

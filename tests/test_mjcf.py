@@ -19,6 +19,7 @@ from porpoise.models import (
     element_names,
     load_vehicle,
     modes,
+    sensor_column,
     sensor_columns,
     state_column,
     static_axle_loads,
@@ -245,6 +246,9 @@ def test_rides_step_the_same_without_geoms_and_passive_forces(base, mode, drive)
     )
     for name, col in stepped_columns.items():
         assert np.array_equal(a[1][0, :, col], b[1][0, :, shown_columns[name]]), name
+        assert sensor_column(stepped, name) == col
+    with pytest.raises(KeyError, match="'pitch_rad' is not recorded by this model"):
+        sensor_column(stepped, "pitch_rad")
     before = np.concatenate([state0[:, None], a[0][:, :-1]], axis=1)[0]
     for name in joint:
         recorded = b[1][0, :, shown_columns[name]]
