@@ -404,7 +404,8 @@ def test_quick_campaign(quick_campaign):
 
 def _cut_down_ablation(tmp_path: Path) -> Path:
     """campaigns/ablation.toml with its vehicle, steps and amplitude, on two harmonic roads
-    at one speed (one harmonic frequency and short random rides break the report: issue 9)."""
+    at one speed (one harmonic frequency and short random rides break the report: issue 9),
+    its report without the bundled versions."""
     src = ROOT / "campaigns" / "ablation.toml"
     full = tomllib.loads(src.read_text())
     vehicles = [str((src.parent / v).resolve()) for v in full["vehicles"]]
@@ -415,7 +416,11 @@ def _cut_down_ablation(tmp_path: Path) -> Path:
         f'integrator = "{full["integrator"]}"\n'
         f"[harmonic]\namplitude_m = {full['harmonic']['amplitude_m']}\n"
         "frequencies_hz = [1.5, 1.8]\nsettle_s = 2.0\nsteady_s = 4.0\n"
-        "[ablation]\n" + "".join(f"{k} = {json.dumps(v)}\n" for k, v in full["ablation"].items())
+        "[ablation]\n"
+        + "".join(f"{k} = {json.dumps(v)}\n" for k, v in full["ablation"].items())
+        # The campaign's vehicle only in the linear study (the bundled versions' Figs. 4-5 and
+        # sensitivity: tests/test_campaign_report.py).
+        + "[postproc]\nbundled = false\n"
     )
     return path
 
@@ -790,6 +795,10 @@ def test_liftoff_campaign_cut_down(tmp_path, monkeypatch):
         f'name = "liftoff_quick"\nvehicles = {json.dumps(full["vehicles"])}\n'
         "speeds_m_s = [12.0]\n[onset]\n"
         + "".join(f"{k} = {json.dumps(v)}\n" for k, v in onset.items())
+        # The campaign's vehicle only, as the ablation's: a campaign of onset searches only
+        # has no cases to name its vehicles, and its report took them from the cases (the
+        # sensitivity table of no vehicle crashed after the rides).
+        + "[postproc]\nbundled = false\n"
     )
     argv = ["--config", str(path), "--out", str(tmp_path / "out"), "--no-progress"]
     status, stdout = run_main("scripts/run_campaign.py", argv)
@@ -798,3 +807,7 @@ def test_liftoff_campaign_cut_down(tmp_path, monkeypatch):
     assert "rides: 8 run" in stdout
     page = (tmp_path / "out" / "report.html").read_text()
     assert "Onset of lift-off: 2 bisection searches; where an onset was found (2)" in page
+    # The campaign's vehicle in the vehicle table, its Figs. 2-3 and its sensitivity.
+    assert '<td class="l">base</td>' in page and "Base vehicle, Tab. 1" in page
+    assert "Amplitude characteristic |T| against speed and frequency" in page
+    assert "Sensitivity of the pitch ride (base, linear model)" in page

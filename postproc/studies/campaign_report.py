@@ -49,7 +49,7 @@ from ..figures import (
     sim_amplitude_figure,
 )
 from .ablation_section import ablation_section
-from .campaign_store import start_analysis, write_derived
+from .campaign_store import analysed_vehicles, start_analysis, write_derived
 from .html_report import write_report
 from .linear_study import run_linear_study
 from .nonlinear_section import nonlinear_section
@@ -476,13 +476,14 @@ def _report(store, config, timings, pool) -> CampaignOutputs:
         # and every step's rides are read and compared there too (the analysis of the paper
         # campaign's 2520 cases took 23 s in this process, its h5py calls queued behind the
         # thread writing results.h5).
-        # (its vehicles: the main figures', those of the first step's cases)
+        # (its vehicles: the main figures', those of the first step's cases, or the campaign's
+        # where it has none: onset searches only)
         linear = _start_linear_study(
-            {c.vehicle.name: c.vehicle for c in next(iter(steps.values()))}, config,
+            analysed_vehicles(next(iter(steps.values())), config.vehicles), config,
             store.out_dir / "linear_study", pool,
         )  # fmt: skip
         started = {
-            step: start_analysis(store, cases, config.postproc, pool)
+            step: start_analysis(store, cases, config.postproc, pool, config.vehicles)
             for step, cases in steps.items()
         }
         # With an ablation the main figures show its first step (the rig with lift-off).

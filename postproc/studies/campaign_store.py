@@ -104,18 +104,28 @@ class StartedAnalysis:
 _CHUNKS_PER_WORKER = 4
 
 
+def analysed_vehicles(cases: list[Case], vehicles=None) -> dict:
+    """Name -> Vehicle of what an analysis of ``cases`` is of: the cases' own vehicles, in case
+    order, or ``vehicles`` (Vehicle objects) where the cases name none (a campaign of lift-off
+    onset searches only has no cases, but its vehicles)."""
+    named: dict = {}
+    for case in cases:
+        named.setdefault(case.vehicle.name, case.vehicle)
+    return named or {v.name: v for v in (vehicles or ())}
+
+
 def start_analysis(
-    store: ResultsStore, cases: list[Case], spec: PostprocSpec, pool=None
+    store: ResultsStore, cases: list[Case], spec: PostprocSpec, pool=None, vehicles=None
 ) -> StartedAnalysis:
     """Start :func:`analyse_cases`: with a ``pool``
     (:class:`~porpoise.postproc.studies.parallel.PostPool`) of several workers, contiguous
     chunks of the cases are read and compared there, each worker reading the shards itself
     (in its own process: h5py serialises every call of one process, and the report's thread
     writing ``results.h5`` holds it for seconds); otherwise all here, now. The numbers do not
-    depend on where (the same function on the same cases, the tables joined in order)."""
-    vehicles: dict = {}
-    for case in cases:
-        vehicles.setdefault(case.vehicle.name, case.vehicle)
+    depend on where (the same function on the same cases, the tables joined in order).
+
+    ``vehicles``: see :func:`analysed_vehicles`."""
+    vehicles = analysed_vehicles(cases, vehicles)
     if pool is None or pool.workers == 1:  # here, now (PostPool.submit without workers)
         futures = (PostPool(None).submit(_compare, store, cases, spec),)
     else:
