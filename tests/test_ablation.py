@@ -91,6 +91,7 @@ def test_ablation_campaign_end_to_end(tmp_path):
                 "steady_s": 6.0,
             },
             "ablation": {"steps": ["rig", "unsprung_mass", "wheel_radius", "horizontal_forces"]},
+            "postproc": {"bundled": False},  # the bundled versions: the bundled report's test
         }
     )
     store = ResultsStore(tmp_path)

@@ -31,6 +31,9 @@ TWO_STARTS = {
         "start": ["abrupt", "ramp"],
         "ramp_s": 20.0,
     },
+    # The campaign's vehicle only in the linear study: the bundled versions' Figs. 4-5 and
+    # sensitivity are the bundled report's test (tests/test_campaign_report.py).
+    "postproc": {"bundled": False},
 }
 
 

@@ -270,6 +270,7 @@ def test_models_campaign_separates_liftoff_from_the_simplifications(tmp_path):
             "harmonic": {"frequencies_hz": [1.0, 1.8], "settle_s": 3.0, "steady_s": 4.0},
             # 23 s: the shortest record whose 0.5 Hz band the report can analyse.
             "random": {"duration_s": 23.0, "seeds": [1]},
+            "postproc": {"bundled": False},  # the bundled versions: the bundled report's test
         }
     )
     store = ResultsStore(tmp_path / "out")
