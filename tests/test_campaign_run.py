@@ -135,6 +135,7 @@ def test_kill_minus_nine_loses_only_cases_in_flight(tmp_path):
         'name = "kill"\nvehicles = ["base"]\nspeeds_m_s = [3.0, 6.0, 9.0, 12.0]\n'
         "output_rate_hz = 100.0\ntimestep_s = 0.001\n[harmonic]\namplitude_m = 0.015\n"
         "frequencies_hz = [1.0, 1.5, 2.0]\nsettle_s = 3.0\nsteady_s = 4.0\n"
+        "[postproc]\nbundled = false\n"  # the rerun's report: the campaign's vehicle only
     )
     out = tmp_path / "out"
     cmd = [
