@@ -8,6 +8,9 @@ with the file, the key, the value and what is allowed:
   would write outside them);
 - two vehicles of one name (tables, figures and the sensitivity section are per name: they
   would be merged silently);
+- with ``postproc.bundled`` (the report adds the bundled vehicles by name), a campaign
+  vehicle named like a bundled one that is not that vehicle (Figs. 4-5 would draw it as the
+  bundled version, the sensitivity table hold two columns of one name);
 - a time step at which the integrator is unstable for a vehicle on its tyres
   (:func:`porpoise.sim.step_check`: every ride would diverge);
 - a harmonic input at or above the Nyquist frequency of the output rate (the stored series
@@ -41,6 +44,24 @@ def _error(config, text: str):
     from .campaign import CampaignConfigError
 
     return CampaignConfigError(f"{config.source}: {text}")
+
+
+def _check_bundled_names(config) -> None:
+    """With ``postproc.bundled`` the report adds the bundled vehicles to the campaign's, by
+    name: a campaign vehicle named like a bundled one must be that vehicle (else Figs. 4-5
+    would draw it as the bundled version, and the sensitivity table hold two columns of one
+    name)."""
+    from porpoise.models import bundled_vehicle_names, load_vehicle
+
+    bundled = set(bundled_vehicle_names())
+    for v in config.vehicles:
+        if v.name in bundled and v != load_vehicle(v.name):
+            raise _error(
+                config,
+                f"vehicles: {v.source} is named {v.name!r} like the bundled vehicle "
+                f"{v.name} but differs from it; allowed: another name in that file, or "
+                "postproc.bundled = false (no bundled vehicles in the report)",
+            )
 
 
 def _modes(config):
@@ -87,6 +108,8 @@ def check_campaign(config) -> None:
                 "(tables and figures are per name)",
             )
         seen[v.name] = v
+    if config.postproc.bundled:
+        _check_bundled_names(config)
     for v in config.vehicles:
         for mode in _modes(config):
             check = step_check(v, config.timestep_s, config.integrator, mode)

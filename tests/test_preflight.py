@@ -5,6 +5,8 @@ wrote outside out/, merged vehicles, asked for terabytes) is refused at once: on
 naming the key, its value and what is allowed, exit 2, no ride.
 """
 
+import dataclasses
+import re
 import time
 
 import numpy as np
@@ -31,6 +33,12 @@ BASE = {
     "harmonic": {"frequencies_hz": [1.0, 2.0], "steady_s": 4.0},
 }
 BASE_TOML = (ROOT / "models" / "vehicles" / "base.toml").read_text()
+
+
+def _variant(old: str, new: str, name: str) -> str:
+    """base.toml with ``old`` replaced by ``new``, named ``name`` (a changed vehicle named
+    "base" is refused beside the bundled one)."""
+    return BASE_TOML.replace(old, new).replace('name = "base"', f'name = "{name}"')
 
 
 @pytest.fixture
@@ -86,6 +94,7 @@ def test_short_random_ride_is_refused(tmp_path, capsys, no_rides):
 
 
 def test_short_random_ride_is_analysed_at_the_limit(tmp_path):
+    from porpoise.postproc.analysis import verdict
     from porpoise.postproc.studies import analyse_cases
     from porpoise.sim import ResultsStore, run_campaign
 
@@ -96,6 +105,29 @@ def test_short_random_ride_is_analysed_at_the_limit(tmp_path):
     run_campaign(cfg, store, progress=False)
     an = analyse_cases(store, cfg.cases(), cfg.postproc)
     assert np.all(np.isfinite(an.random[0].sim_pitch_rms_rad))
+    # The verdict's note on the record length in each of its forms (it read "only from the
+    # - Hz band up" when no band was long enough, "from the 5 Hz band up" when the 8 Hz one
+    # was not).
+    case = an.random[0]
+    labels = case.bands.labels
+
+    def note(enough):
+        need = np.where(enough, 0.0, 2.0 * case.record_s)
+        changed = dataclasses.replace(
+            an, random=[dataclasses.replace(case, required_record_s=need)]
+        )
+        (text,) = [t for t in verdict(changed) if t.startswith("A record of")]
+        return text
+
+    assert note(case.required_record_s <= case.record_s) == (
+        "A record of 9 s is too short to give the band RMS to ±10 % (at 90 % confidence) in "
+        "any band (0.5-20 Hz), as the paper suspected of its 150 s."
+    )
+    top = np.arange(len(labels)) >= labels.index("10")
+    assert " only from the 10 Hz band up; in the bands 0.5, 0.63, " in note(top)
+    gap = top | (np.array(labels) == "5")
+    assert " only in the bands 5, 10, 12.5, 16, 20 Hz; in 0.5, " in note(gap)
+    assert note(np.ones(len(labels), bool)) == "A record of 9 s gives every band RMS to ±10 %."
 
 
 def test_vehicle_name_that_is_a_path_is_refused(tmp_path, capsys, no_rides):
@@ -108,6 +140,28 @@ def test_vehicle_name_that_is_a_path_is_refused(tmp_path, capsys, no_rides):
         "[harmonic]\nfrequencies_hz = [1.0]\nsteady_s = 4.0\n",
     )
     assert "vehicle name = 'a/b' is not allowed; allowed: a file name" in err
+
+
+def test_vehicle_named_like_a_bundled_one_is_refused_with_the_bundled(tmp_path, capsys, no_rides):
+    # v1 with another k1, still named "v1": the report drew it as the bundled v1 in Fig. 4
+    # and its sensitivity table held two "v1" columns.
+    v1 = (ROOT / "models" / "vehicles" / "v1.toml").read_text()
+    changed = re.sub(r"(?m)^(\s*tyre_stiffness_n_m\s*=\s*)[0-9.e+]+", r"\g<1>1.5e6", v1, count=1)
+    assert changed != v1
+    (tmp_path / "v1mod.toml").write_text(changed)
+    (tmp_path / "v1copy.toml").write_text(v1)
+    campaign = (
+        'name = "v"\nvehicles = ["{}"]\nspeeds_m_s = [4.0]\n'
+        "[harmonic]\nfrequencies_hz = [1.2]\nsteady_s = 4.0\n"
+    )
+    err = _refused(tmp_path, capsys, campaign.format(tmp_path / "v1mod.toml"))
+    assert "v1mod.toml is named 'v1' like the bundled vehicle v1 but differs from it" in err
+    assert "allowed: another name in that file, or postproc.bundled = false" in err
+    # Without the bundled vehicles, or as an exact copy, it is the campaign's own v1.
+    parse_campaign(
+        BASE | {"vehicles": [str(tmp_path / "v1mod.toml")], "postproc": {"bundled": False}}
+    )
+    parse_campaign(BASE | {"vehicles": [str(tmp_path / "v1copy.toml")]})
 
 
 # -- item 8: the campaign name is never a path ----------------------------------------------
@@ -238,7 +292,7 @@ def test_questionable_campaign_settings_warn(tmp_path):
         BASE | {"timestep_s": 0.05, "output_rate_hz": 20.0, "postproc": {"band_hi_hz": 8.0}}
     )
     assert any("steps per period" in w for w in campaign_warnings(coarse))
-    (tmp_path / "k9.toml").write_text(BASE_TOML.replace("1.1e6", "1e9"))
+    (tmp_path / "k9.toml").write_text(_variant("1.1e6", "1e9", "k9"))
     stiff = parse_campaign(BASE | {"vehicles": [str(tmp_path / "k9.toml")]})
     assert any("steps per period" in w for w in campaign_warnings(stiff))
     fast = parse_campaign(
@@ -248,7 +302,7 @@ def test_questionable_campaign_settings_warn(tmp_path):
 
 
 def test_unstable_step_is_refused_before_any_ride(tmp_path):
-    (tmp_path / "c9.toml").write_text(BASE_TOML.replace("11400.0", "1e9"))
+    (tmp_path / "c9.toml").write_text(_variant("11400.0", "1e9", "c9"))
     with pytest.raises(CampaignConfigError, match=r"timestep_s = 0.001 is unstable for vehicle"):
         parse_campaign(BASE | {"vehicles": [str(tmp_path / "c9.toml")]})
     # implicitfast integrates the tyre damping implicitly: allowed (with a warning).
@@ -279,3 +333,49 @@ def test_warning_is_one_line_on_the_command_line(tmp_path, capsys, monkeypatch):
     assert len(warned) == 1 and warned[0].startswith(f"{script._parser().prog}: warning: ")
     assert "17.8 steps per period" in warned[0]
     assert "Traceback" not in err and "warnings.warn" not in err
+
+
+def test_band_range_without_a_band_is_refused(tmp_path, capsys, no_rides):
+    # 0.52-0.6 Hz holds no nominal centre (0.5, 0.63): the harmonic analysis crashed after
+    # the rides (ThirdOctaveBands.standard), the random check before them with a traceback.
+    for table in ("[harmonic]\nfrequencies_hz = [1.5]\nsteady_s = 3.0\n", "[random]\n"):
+        err = _refused(
+            tmp_path,
+            capsys,
+            'name = "b"\nvehicles = ["base"]\nspeeds_m_s = [4.0]\n'
+            f"{table}[postproc]\nband_lo_hz = 0.52\nband_hi_hz = 0.6\n",
+        )
+        assert "postproc.band_lo_hz = 0.52 .. band_hi_hz = 0.6 holds no third-octave" in err
+        assert "allowed: a range holding at least one" in err
+    # One centre is enough: 0.5 Hz.
+    check_postprocessing(
+        parse_campaign(BASE | {"postproc": {"band_lo_hz": 0.45, "band_hi_hz": 0.55}})
+    )
+
+
+def test_welch_segment_coarser_than_the_lowest_band_is_refused(tmp_path, capsys, no_rides):
+    # 0.05 s segments put the Welch lines 20 Hz apart: the PSD map (Fig. 7, 0.2-10 Hz) was
+    # empty and its figure crashed after the rides.
+    err = _refused(
+        tmp_path,
+        capsys,
+        'name = "w"\nvehicles = ["base"]\nspeeds_m_s = [4.0]\n[random]\nduration_s = 25.0\n'
+        "[postproc]\nwelch_segment_s = 0.05\n",
+    )
+    assert "postproc.welch_segment_s = 0.05 puts the random roads' PSD lines 20 Hz apart" in err
+    assert "allowed: postproc.welch_segment_s >= 2 s" in err
+    random = {"random": {"duration_s": 25.0}}
+    for seg_s, band_lo_hz in ((2.0, 0.5), (1.0, 1.0)):  # at the limit: one line per centre
+        check_postprocessing(
+            parse_campaign(
+                BASE | random | {"postproc": {"welch_segment_s": seg_s, "band_lo_hz": band_lo_hz}}
+            )
+        )
+    with pytest.raises(CampaignConfigError, match=r"welch_segment_s >= 1 s"):
+        check_postprocessing(
+            parse_campaign(
+                BASE | random | {"postproc": {"welch_segment_s": 0.9, "band_lo_hz": 1.0}}
+            )
+        )
+    # Harmonic campaigns have no Welch PSD: any segment.
+    check_postprocessing(parse_campaign(BASE | {"postproc": {"welch_segment_s": 0.05}}))

@@ -403,16 +403,26 @@ def verdict_findings(an: CampaignAnalysis) -> list[Finding]:
         # road): context for the two findings above, not a verdict of its own.
         out.append(Finding("note", _same_road_sentence(an)))
         if m.bands_too_short:
-            out.append(
-                Finding(
-                    "note",
-                    f"A record of {m.record_s:.0f} s gives the band RMS to ±10 % (at "
-                    f"{100 * an.confidence:g} % confidence) only from the "
-                    f"{m.bands_long_enough[0] if m.bands_long_enough else '-'} Hz band up; in the "
-                    f"bands {', '.join(m.bands_too_short)} Hz it is too short, as the paper "
-                    "suspected of its 150 s.",
+            labels = an.random[0].bands.labels
+            enough, short = m.bands_long_enough, ", ".join(m.bands_too_short)
+            head = f"A record of {m.record_s:.0f} s"
+            conf = f"(at {100 * an.confidence:g} % confidence)"
+            if not enough:
+                text = (
+                    f"{head} is too short to give the band RMS to ±10 % {conf} in any band "
+                    f"({labels[0]}-{labels[-1]} Hz)"
                 )
-            )
+            elif list(labels[-len(enough) :]) == enough:  # the bands from one up
+                text = (
+                    f"{head} gives the band RMS to ±10 % {conf} only from the {enough[0]} Hz "
+                    f"band up; in the bands {short} Hz it is too short"
+                )
+            else:
+                text = (
+                    f"{head} gives the band RMS to ±10 % {conf} only in the bands "
+                    f"{', '.join(enough)} Hz; in {short} Hz it is too short"
+                )
+            out.append(Finding("note", f"{text}, as the paper suspected of its 150 s."))
         else:
             out.append(
                 Finding("note", f"A record of {m.record_s:.0f} s gives every band RMS to ±10 %.")
