@@ -1283,6 +1283,15 @@ def parse_campaign(data: dict, src: str = "<in memory>") -> CampaignConfig:
     mode, models, drive = _parse_drive(src, data)
     ablation, ablation_drive = _parse_ablation(src, data)
     onset = _parse_onset(src, data["onset"]) if "onset" in data else None
+    if onset is not None and (len(models) > 1 or ablation):
+        what = (
+            f"models = {json.dumps([m.value for m in models])}" if len(models) > 1 else "[ablation]"
+        )
+        raise CampaignConfigError(
+            f"{src}: [onset] with {what}: the onset searches ride one model (they would run on "
+            f"the first only); allowed: [onset] with one mode (a campaign per model), or "
+            f"{what} without [onset]"
+        )
     if out_rate < 2.0 * post.band_hi_hz * 1.25:
         raise CampaignConfigError(
             f"{src}: output_rate_hz = {out_rate!r} cannot resolve the top third-octave band "

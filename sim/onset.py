@@ -52,6 +52,9 @@ class OnsetStatus(enum.Enum):
 class OnsetSpec:
     """The ``[onset]`` table of a campaign: searched frequencies, starts and the bracket.
 
+    The searches ride the campaign's one ``mode``: a campaign with ``models`` or
+    ``[ablation]`` refuses an ``[onset]`` table (a campaign per model instead).
+
     Attributes
     ----------
     frequencies_hz : tuple of float

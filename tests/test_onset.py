@@ -9,7 +9,7 @@ import pytest
 
 from porpoise.models import GRAVITY_M_S2, critical_amplitude_m, load_vehicle
 from porpoise.roads import Start
-from porpoise.sim import ResultsStore, parse_campaign, run_campaign
+from porpoise.sim import CampaignConfigError, ResultsStore, parse_campaign, run_campaign
 from porpoise.sim.campaign_run import _stored_lifted
 from porpoise.sim.onset import OnsetSearch, OnsetSpec, OnsetStatus
 
@@ -111,3 +111,25 @@ def test_simulated_onset_on_the_linear_line(tmp_path):
     assert again.n_run == 0 and again.n_skipped == 10
     assert len(store.consolidated_keys()) == 10
     assert np.isfinite(r.estimate_m)
+
+
+def test_onset_with_several_models_is_refused():
+    # models = ["rig", "fiala"] with [onset] ran the searches on the rig only, silently; the
+    # ablation's ladder the same on its first step.
+    base = {
+        "name": "o",
+        "vehicles": ["base"],
+        "speeds_m_s": [8.0],
+        "onset": {"frequencies_hz": [1.8], "steady_s": 3.0},
+    }
+    with pytest.raises(CampaignConfigError) as refused:
+        parse_campaign(base | {"models": ["rig", "fiala"]})
+    assert str(refused.value) == (
+        '<in memory>: [onset] with models = ["rig", "fiala"]: the onset searches ride one '
+        "model (they would run on the first only); allowed: [onset] with one mode (a campaign "
+        'per model), or models = ["rig", "fiala"] without [onset]'
+    )
+    with pytest.raises(CampaignConfigError, match=r"\[onset\] with \[ablation\]"):
+        parse_campaign(base | {"ablation": {"steps": ["rig", "wheel_radius"]}})
+    fiala = parse_campaign(base | {"mode": "fiala"})  # one model: its searches ride it
+    assert {s.make_case(0.01).mode for s in fiala.onset_searches()} == {fiala.mode}
