@@ -124,3 +124,57 @@ def test_no_preformatted_text_dicts_or_machine_numbers(page, quick_campaign):
     # The sections that were <pre> text are tables now.
     for caption in ("Mean |elasticity|", "The parameters as the paper varied them"):
         assert re.search(r"<caption>" + re.escape(html.escape(caption)), page), caption
+
+
+@pytest.mark.parametrize(
+    ("extra", "row"),
+    [
+        ({}, ("mode", "rig (each tyre driven from below by its road input)")),
+        # A drive-mode campaign showed "touch only" (a Fiala switch), the Fiala one not its
+        # driven axles, a models campaign "rig" alone, an ablation "rig" for every step.
+        (
+            {"mode": "drive", "drive": {"wheel_radius": True}},
+            ("mode", "drive (the vehicle travels over the road): wheel radius"),
+        ),
+        (
+            {"mode": "fiala", "drive": {"driven_axles": "both"}},
+            (
+                "mode",
+                "fiala (the full multibody model, Fiala tyres): driven axles both, Fiala "
+                "normal force",
+            ),
+        ),
+        (
+            {"models": ["rig", "fiala"]},
+            (
+                "models",
+                "rig (each tyre driven from below by its road input); fiala (the full "
+                "multibody model, Fiala tyres): driven axles cg, Fiala normal force",
+            ),
+        ),
+        (
+            {"ablation": {"steps": ["rig", "wheel_radius", "drawbar_pull"], "drawbar_pull_n": 2e4}},
+            (
+                "ablation steps",
+                "rig (rig) → wheel_radius (drive: wheel radius) → drawbar_pull (fiala: driven "
+                "axles both, Fiala normal force, drawbar pull 20 kN at 0.5 m)",
+            ),
+        ),
+    ],
+)
+def test_campaign_table_names_the_models_that_ran(extra, row):
+    from porpoise.postproc.studies.report_tables import campaign_table
+    from porpoise.sim import parse_campaign
+
+    config = parse_campaign(
+        {
+            "name": "m",
+            "vehicles": ["base"],
+            "speeds_m_s": [8.0],
+            "harmonic": {"frequencies_hz": [1.0], "steady_s": 4.0},
+        }
+        | extra
+    )
+    rows = dict(campaign_table(config).rows)
+    assert (row[0], rows[row[0]]) == row
+    assert len({"mode", "models", "ablation steps"} & set(rows)) == 1

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from porpoise.models import coupling_coefficient, modes
+from porpoise.models import DriveOptions, Mode, coupling_coefficient, modes
 from porpoise.sim import CampaignConfig
 
 from ..analysis import AMPLITUDE_RTOL, CampaignAnalysis, OverallMetrics, case_metrics
@@ -91,6 +91,35 @@ def _source(source: str) -> str:
     return source if not p.is_absolute() else "/".join(p.parts[-2:])
 
 
+_MODE_WORDS = {
+    Mode.RIG: "each tyre driven from below by its road input",
+    Mode.DRIVE: "the vehicle travels over the road",
+    Mode.FIALA: "the full multibody model, Fiala tyres",
+}
+
+
+def model_text(mode: Mode, drive: DriveOptions, explain: bool = False) -> str:
+    """A model as the report names it: its mode and the switches that act in it
+    (:class:`~porpoise.models.DriveOptions`: the drive mode's geometry switches, the Fiala
+    mode's driven axles, contact law and drawbar pull); ``explain`` adds what the mode is."""
+    if mode is Mode.DRIVE:
+        keys = ("wheel_radius", "horizontal_forces", "drive_at_ground")
+        parts = [k.replace("_", " ") for k in keys if getattr(drive, k)]
+    elif mode is Mode.FIALA:
+        parts = [
+            f"driven axles {drive.driven_axles.value}",
+            "Fiala normal force" if drive.touch_only else "the rig's tyre law",
+        ]
+        if drive.drawbar_pull_n > 0.0:
+            parts.append(
+                f"drawbar pull {drive.drawbar_pull_n / 1e3:g} kN at {drive.drawbar_height_m:g} m"
+            )
+    else:
+        parts = []
+    name = f"{mode.value} ({_MODE_WORDS[mode]})" if explain else mode.value
+    return f"{name}: {', '.join(parts)}" if parts else name
+
+
 def campaign_table(config: CampaignConfig) -> TableBlock:
     """The campaign's settings, one readable row each (no dicts, no absolute paths)."""
     rows: list[tuple[str, str]] = [
@@ -103,12 +132,13 @@ def campaign_table(config: CampaignConfig) -> TableBlock:
             f"{config.output_rate_hz:g} Hz",
         ),
     ]
-    if config.mode.value == "rig":
-        rows.append(("mode", "rig (each tyre driven from below by its road input)"))
+    steps = config.steps()
+    if config.ablation:
+        pass  # each step's model in the ablation row below
+    elif len(steps) > 1:
+        rows.append(("models", "; ".join(model_text(s.mode, s.drive, True) for s in steps)))
     else:
-        d = config.drive.to_attrs()
-        on = [k.replace("_", " ") for k, v in d.items() if isinstance(v, bool) and v]
-        rows.append(("mode", f"{config.mode.value}; switches on: {', '.join(on) or 'none'}"))
+        rows.append(("mode", model_text(config.mode, config.drive, True)))
     h = config.harmonic
     if h is not None:
         inputs = (
@@ -140,7 +170,12 @@ def campaign_table(config: CampaignConfig) -> TableBlock:
             )
         )
     if config.ablation:
-        rows.append(("ablation steps", " → ".join(config.ablation)))
+        rows.append(
+            (
+                "ablation steps",
+                " → ".join(f"{s.name} ({model_text(s.mode, s.drive)})" for s in steps),
+            )
+        )
     o = config.onset
     if o is not None:
         rows.append(
