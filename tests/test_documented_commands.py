@@ -811,3 +811,10 @@ def test_liftoff_campaign_cut_down(tmp_path, monkeypatch):
     assert '<td class="l">base</td>' in page and "Base vehicle, Tab. 1" in page
     assert "Amplitude characteristic |T| against speed and frequency" in page
     assert "Sensitivity of the pitch ride (base, linear model)" in page
+    # No case to compare: the verdict carries the searches, summary.csv its header alone
+    # (it was empty, the verdict a heading alone), the printed table says why it is empty.
+    verdict = page[page.index('id="verdict"') : page.index('id="vehicles"')]
+    assert "Onset of lift-off: 2 bisection searches" in verdict
+    summary = (tmp_path / "out" / "summary.csv").read_text().splitlines()
+    assert len(summary) == 1 and summary[0].startswith("key,kind,vehicle,speed_m_s,freq_hz")
+    assert "no harmonic or random cases to compare" in stdout

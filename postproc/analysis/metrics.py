@@ -9,7 +9,7 @@ shift per speed, and whether the record length suffices band by band.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -63,6 +63,11 @@ class CaseMetric:
 
     def as_row(self) -> dict:
         return dict(self.__dict__)
+
+    @classmethod
+    def columns(cls) -> list[str]:
+        """The row's column names, in order (``summary.csv``'s header)."""
+        return [f.name for f in fields(cls)]
 
 
 def case_metrics(an: CampaignAnalysis) -> list[CaseMetric]:

@@ -32,6 +32,7 @@ from porpoise.sim import CampaignConfig, ResultsStore, campaign_keys, code_versi
 from ..analysis import (
     SENSITIVITY_SPEEDS_M_S,
     CampaignAnalysis,
+    CaseMetric,
     case_metrics,
     sensitivity_table,
     sensitivity_verdict,
@@ -90,14 +91,13 @@ def _road_spectrum(config: CampaignConfig) -> RoadSpectrum:
 
 
 def _write_summary_csv(path: Path, an: CampaignAnalysis) -> Path:
-    rows = case_metrics(an)
+    """One row per case of ``an`` under the header of :meth:`CaseMetric.columns` (the header
+    alone for a campaign of onset searches only)."""
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)
-        if rows:
-            header = list(rows[0].as_row())
-            w.writerow(header)
-            for r in rows:
-                w.writerow([f"{x:.9g}" if isinstance(x, float) else x for x in r.as_row().values()])
+        w.writerow(CaseMetric.columns())
+        for r in case_metrics(an):
+            w.writerow([f"{x:.9g}" if isinstance(x, float) else x for x in r.as_row().values()])
     return path
 
 
@@ -126,6 +126,8 @@ def format_summary(an: CampaignAnalysis) -> str:
             f"{'':>23s} {'':>11s} "
             f"{f'{int(c.pitch_within_ci.sum())}/{c.n_compared}':>11s}"
         )
+    if len(lines) == 1:  # onset searches only: their table is the report's
+        return "no harmonic or random cases to compare (the onset searches: in the report)"
     return "\n".join(lines)
 
 
@@ -505,13 +507,13 @@ def _report(store, config, timings, pool) -> CampaignOutputs:
         an = first.result()
         drawn = campaign_figures(an, fig_dir)
         sections = []
-        lift = nonlinear_section(store, config, an, fig_dir)
+        lift, verdict_extra = nonlinear_section(store, config, an, fig_dir)
         if lift is not None:
             sections.append(lift)
-        verdict_extra: list[str] = []
         if config.ablation or config.models:
-            ablation, verdict_extra = ablation_section(store, config, fig_dir, started=started)
+            ablation, ladder = ablation_section(store, config, fig_dir, started=started)
             sections.append(ablation)
+            verdict_extra += ladder
         sections += _sensitivity(an, config, fig_dir, table.result())
         summary = _write_summary_csv(store.out_dir / "summary.csv", an)
         sections.insert(0, _paper_figures(an, config, drawn, linear.result()))

@@ -82,10 +82,12 @@ def onset_points(store: ResultsStore, config: CampaignConfig) -> list[OnsetPoint
 
 def nonlinear_section(
     store: ResultsStore, config: CampaignConfig, an: CampaignAnalysis, fig_dir: Path
-) -> Section | None:
+) -> tuple[Section | None, list[str]]:
     """The lift-off section, its figures written into ``fig_dir`` (None if the campaign has
-    neither harmonic rides nor onset searches)."""
+    neither harmonic rides nor onset searches), and the verdict's sentence on the onset
+    searches (none without them)."""
     blocks: list = []
+    verdict: list[str] = []
     h = an.harmonic
     if h is not None and len(h):
         coex, periodic = h.coexisting, h.periodic
@@ -174,13 +176,14 @@ def nonlinear_section(
     points = onset_points(store, config) if config.onset is not None else []
     if points:
         agree, found = onset_agreement(points)
-        blocks.append(
-            Paragraph(
-                f"Onset of lift-off: {len(points)} bisection searches; where an onset was "
-                f"found ({found}), the linear critical amplitude lies within one bisection "
-                f"step of the simulated one in {agree}."
-            )
+        sentence = (
+            f"Onset of lift-off: {len(points)} bisection search"
+            f"{'es' if len(points) != 1 else ''}; where an onset was "
+            f"found ({found}), the linear critical amplitude lies within one bisection "
+            f"step of the simulated one in {agree}."
         )
+        blocks.append(Paragraph(sentence))
+        verdict.append(sentence)
         blocks.append(
             TableBlock(
                 (
@@ -230,5 +233,5 @@ def nonlinear_section(
                 )
             )
     if not blocks:
-        return None
-    return Section("Tyre lift-off as nonlinear dynamics", tuple(blocks))
+        return None, verdict
+    return Section("Tyre lift-off as nonlinear dynamics", tuple(blocks)), verdict
