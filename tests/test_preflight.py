@@ -128,6 +128,23 @@ def test_short_random_ride_is_analysed_at_the_limit(tmp_path):
     gap = top | (np.array(labels) == "5")
     assert " only in the bands 5, 10, 12.5, 16, 20 Hz; in 0.5, " in note(gap)
     assert note(np.ones(len(labels), bool)) == "A record of 9 s gives every band RMS to ±10 %."
+    # Rides named by speed alone while that is unique, with seed and vehicle where several
+    # share a speed (the verdict read "at 2 m/s (0.5 %), 2 m/s (2.5 %)").
+    lifted = dataclasses.replace(case, share_off_ground=np.array([0.2, 0.0]))
+    assert lifted.lifted
+
+    def sentences(rides):
+        return [t for t in verdict(dataclasses.replace(an, random=rides)) if "m/s" in t]
+
+    one = sentences([lifted])
+    assert any(t.startswith("Tyres left the random road at 12 m/s (20.0 %);") for t in one)
+    assert any("At 12 m/s (tyres off the ground >= 5 %" in t for t in one)
+    seeds = sentences([lifted, dataclasses.replace(lifted, seed=7, key="k7")])
+    assert any("road at 12 m/s seed 1 (20.0 %), 12 m/s seed 7 (20.0 %);" in t for t in seeds)
+    assert any("At 12 m/s seed 1, 12 m/s seed 7 (tyres off" in t for t in seeds)
+    assert any("per ride over the bands: 12 m/s seed 1 " in t for t in seeds)
+    two = sentences([lifted, dataclasses.replace(lifted, vehicle="v1", key="k1")])
+    assert any("road at base 12 m/s (20.0 %), v1 12 m/s (20.0 %);" in t for t in two)
 
 
 def test_vehicle_name_that_is_a_path_is_refused(tmp_path, capsys, no_rides):

@@ -393,12 +393,16 @@ def verdict_findings(an: CampaignAnalysis) -> list[Finding]:
             if group:
                 inside = sum(int(np.sum(c.pitch_within_ci)) for c in group)
                 total = sum(c.n_compared for c in group)
-                speeds = sorted({c.speed_m_s for c in group})
+                if _ride_naming(an.random) == (False, False):  # one road per speed
+                    where = ", ".join(f"{v:g}" for v in sorted({c.speed_m_s for c in group}))
+                    where += " m/s"
+                else:
+                    where = ", ".join(_ride_name(c, an.random) for c in _ride_order(group))
                 holds = inside / total >= an.confidence - COVERAGE_SLACK
                 out.append(
                     Finding(
                         "holds" if holds else "fails",
-                        f"At {', '.join(f'{v:g}' for v in speeds)} m/s ({label}): "
+                        f"At {where} ({label}): "
                         f"{inside} of {total} bands ({100 * inside / total:.0f} %) within the "
                         f"interval (expected {100 * an.confidence:g} % if the linear model "
                         "holds).",
@@ -439,8 +443,8 @@ def verdict_findings(an: CampaignAnalysis) -> list[Finding]:
                     "fails",
                     "Tyres left the random road at "
                     + ", ".join(
-                        f"{c.speed_m_s:g} m/s ({100 * np.max(c.share_off_ground):.1f} %)"
-                        for c in lifted
+                        f"{_ride_name(c, an.random)} ({100 * np.max(c.share_off_ground):.1f} %)"
+                        for c in _ride_order(lifted)
                     )
                     + "; there the linear model is not valid.",
                 )
@@ -448,24 +452,46 @@ def verdict_findings(an: CampaignAnalysis) -> list[Finding]:
     return out
 
 
+def _ride_naming(rides) -> tuple[bool, bool]:
+    """Whether a random ride's name needs its vehicle, its seed (several among ``rides``)."""
+    return len({c.vehicle for c in rides}) > 1, len({c.seed for c in rides}) > 1
+
+
+def _ride_name(ride, rides) -> str:
+    """A random ride as the verdict names it: its speed, with its vehicle and seed where
+    ``rides`` hold several ("v1 6 m/s seed 2")."""
+    vehicle, seed = _ride_naming(rides)
+    return (
+        (f"{ride.vehicle} " if vehicle else "")
+        + f"{ride.speed_m_s:g} m/s"
+        + (f" seed {ride.seed}" if seed else "")
+    )
+
+
+def _ride_order(rides) -> list:
+    return sorted(rides, key=lambda c: (c.vehicle, c.speed_m_s, c.seed))
+
+
 def _same_road_sentence(an: CampaignAnalysis) -> str:
-    """The model error alone: simulated over same-road linear band RMS, per speed."""
+    """The model error alone: simulated over same-road linear band RMS, per ride."""
     parts = []
-    for c in sorted(an.random, key=lambda c: (c.vehicle, c.speed_m_s, c.seed)):
+    for c in _ride_order(an.random):
         ratio = c.pitch_ratio_same_road[c.has_road_content]
         if not ratio.size:
             continue
         share = 100 * float(np.max(c.share_off_ground))
+        name = _ride_name(c, an.random)
         parts.append(
-            f"{c.speed_m_s:g} m/s {ratio.min():.2f}-{ratio.max():.2f} ({share:.1f} % off)"
+            f"{name} {ratio.min():.2f}-{ratio.max():.2f} ({share:.1f} % off)"
             if c.lifted
-            else f"{c.speed_m_s:g} m/s within {100 * float(np.max(np.abs(ratio - 1.0))):.2g} %"
+            else f"{name} within {100 * float(np.max(np.abs(ratio - 1.0))):.2g} %"
         )
     clean = [c for c in an.random if not c.lifted]
     head = (
         "Model error alone, the simulated band RMS of pitch over the linear response to the "
-        "very road each ride saw (same window, same estimator: no chance in it), per speed "
-        "over the bands: "
+        "very road each ride saw (same window, same estimator: no chance in it), per "
+        + ("speed" if _ride_naming(an.random) == (False, False) else "ride")
+        + " over the bands: "
     )
     tail = (
         f". Where the tyres stay on it is numerics only (< {100 * AMPLITUDE_RTOL:g} %); where "
