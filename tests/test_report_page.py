@@ -5,6 +5,7 @@ resolve, a verdict split into what holds and what fails, tables instead of prefo
 import html
 import re
 
+import numpy as np
 import pytest
 
 from porpoise.postproc import Finding
@@ -178,3 +179,22 @@ def test_campaign_table_names_the_models_that_ran(extra, row):
     rows = dict(campaign_table(config).rows)
     assert (row[0], rows[row[0]]) == row
     assert len({"mode", "models", "ablation steps"} & set(rows)) == 1
+
+
+def test_campaign_table_names_a_measured_profile(tmp_path):
+    # A measured road was described as a generated one ("ISO 8608 class E ...; seeds 1").
+    from porpoise.postproc.studies.report_tables import campaign_table
+    from porpoise.sim import parse_campaign
+
+    x = np.arange(0.0, 400.0, 0.05)
+    np.savetxt(tmp_path / "road.csv", np.column_stack([x, 0.01 * np.sin(x)]), delimiter=",")
+    base = {"name": "p", "vehicles": ["base"], "speeds_m_s": [4.0]}
+    measured = parse_campaign(
+        base | {"random": {"profile": str(tmp_path / "road.csv"), "duration_s": 25.0}}
+    )
+    row = dict(campaign_table(measured).rows)["random road"]
+    assert row.startswith("the measured profile road.csv, the same at every speed (linear ")
+    assert "seeds" not in row and row.endswith("; 25 s per ride")
+    generated = parse_campaign(base | {"random": {"duration_s": 25.0, "seeds": [1, 2]}})
+    row = dict(campaign_table(generated).rows)["random road"]
+    assert row.startswith("G_d(Ω0) = ") and row.endswith("; seeds 1, 2; 25 s per ride")

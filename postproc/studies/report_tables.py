@@ -160,15 +160,21 @@ def campaign_table(config: CampaignConfig) -> TableBlock:
     r = config.random
     if r is not None:
         sp = r.spectrum
-        rows.append(
-            (
-                "random road",
-                f"G_d(Ω0) = {_sci(sp.gd_omega0_m3)} m³ at 1 rad/m (G_d(n0) = "
-                f"{_sci(sp.gd_n0_m3)} m³ at 0.1 cycles/m, ISO 8608 class "
-                f"{sp.iso_class().name}), w = {sp.waviness:g}; {r.duration_s:g} s per ride; "
-                f"seeds {', '.join(str(s) for s in r.seeds)}",
-            )
+        psd = (
+            f"G_d(Ω0) = {_sci(sp.gd_omega0_m3)} m³ at 1 rad/m (G_d(n0) = "
+            f"{_sci(sp.gd_n0_m3)} m³ at 0.1 cycles/m, ISO 8608 class "
+            f"{sp.iso_class().name}), w = {sp.waviness:g}"
         )
+        if r.profile:  # a measured road: the spectrum is only the ensemble value's reference
+            road = (
+                f"the measured profile {Path(r.profile).name}, the same at every speed "
+                f"(linear ensemble value from {psd})"
+            )
+        else:
+            road = f"{psd}; seeds {', '.join(str(s) for s in r.seeds)}" + (
+                "; one profile per seed at every speed" if r.same_profile else ""
+            )
+        rows.append(("random road", f"{road}; {r.duration_s:g} s per ride"))
     if config.ablation:
         rows.append(
             (
