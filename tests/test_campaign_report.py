@@ -127,7 +127,7 @@ def test_report_with_the_bundled_vehicles(quick_run, tmp_path):
     # on two workers (figures rendered in worker processes): the numbers as on one.
     import shutil
 
-    from porpoise.postproc.studies import report_campaign
+    from porpoise.postproc.studies import TableBlock, report_campaign
     from porpoise.sim import ResultsStore, load_campaign
 
     out, _ = quick_run
@@ -146,6 +146,14 @@ def test_report_with_the_bundled_vehicles(quick_run, tmp_path):
     assert numbers == [2, 3, 4, 5, 6, 7, 8]  # the paper's order
     table = (folder / "figures" / "sensitivity_table.csv").read_text().splitlines()
     assert {r.split(",")[0] for r in table[1:]} == {"base", "v1", "v2", "v3", "v4", "v5"}
+    # The table of |elasticity| holds elasticities only; each vehicle's s is in its caption
+    # (a row of s values sat among them, -0.86 under "base mean").
+    blocks = [b for sec in outputs.sections for b in sec.blocks if isinstance(b, TableBlock)]
+    (block,) = [b for b in blocks if b.caption.startswith("|elasticity| d ln Q / d ln p of the p")]
+    assert [row[0] for row in block.rows] == [
+        r.split(",")[1] for r in table[1:] if r.startswith("base,")
+    ]
+    assert "coupling coefficient s of eq. (7) [1/(m s²)]: base −0.86, v1 " in block.caption
     # The campaign's own outputs do not depend on the vehicles added or the workers.
     for name in ("summary.csv", "figures/fig6_amplitude_base.csv", "figures/liftoff_map_base.csv"):
         assert (folder / name).read_text() == (out / name).read_text(), name

@@ -216,16 +216,21 @@ def _sensitivity_table_block(table, quantity: str) -> TableBlock:
     cols = [Column("parameter", "text")]
     for v in table.vehicles:
         cols += [Column(f"{v} mean", ".2f"), Column(f"{v} max", ".2f")]
-    rows = [("s [1/(m s²)]", *(x for c in table.coupling_s for x in (float(c), None)))]
-    rows += [
+    rows = [
         (p, *(x for i in range(len(table.vehicles)) for x in (mean[i, j], top[i, j])))
         for j, p in enumerate(table.parameters)
     ]
+    # Each vehicle's coupling coefficient is context, not an elasticity: in the caption.
+    coupling = ", ".join(
+        f"{v} {format_number(float(c), '.2f')}"
+        for v, c in zip(table.vehicles, table.coupling_s, strict=True)
+    )
     return TableBlock(
         tuple(cols),
         tuple(rows),
         caption=f"|elasticity| d ln Q / d ln p of the {what}, mean and largest over "
-        f"{lo:g}-{hi:g} m/s every {step:g} m/s.",
+        f"{lo:g}-{hi:g} m/s every {step:g} m/s; the vehicles' coupling coefficient s of eq. "
+        f"(7) [1/(m s²)]: {coupling}.",
     )
 
 
