@@ -16,6 +16,7 @@ from a folder of decoy ``models.py``, ``sim.py`` ... modules.
 
 import contextlib
 import csv
+import html
 import importlib
 import importlib.util
 import io
@@ -810,6 +811,11 @@ def test_liftoff_campaign_cut_down(tmp_path, monkeypatch):
     # The campaign's vehicle in the vehicle table, its Figs. 2-3 and its sensitivity.
     assert '<td class="l">base</td>' in page and "Base vehicle, Tab. 1" in page
     assert "Amplitude characteristic |T| against speed and frequency" in page
+    # No random road in the campaign: Fig. 3 says whose road it is drawn on.
+    assert "Pitch PSD against speed and frequency on the paper's random road G_d" in (
+        html.unescape(page)
+    )
+    assert "(the campaign has none), linear model (base)" in page
     assert "Sensitivity of the pitch ride (base, linear model)" in page
     # No case to compare: the verdict carries the searches, summary.csv its header alone
     # (it was empty, the verdict a heading alone), the printed table says why it is empty.

@@ -137,3 +137,46 @@ def test_one_number_per_paper_figure_in_the_papers_order(quick_campaign):
     assert len(captions) == page.count("data:image/png;base64,")
     # The others are named, not numbered.
     assert sum(c.startswith('<span class="label">Fig. ') for c in captions) == 5
+
+
+@pytest.mark.parametrize(
+    ("vehicles", "bundled", "captions"),
+    [
+        (("base", "v1"), False, ["Version 1 against base (coupling"]),
+        (("base", "v2", "v3", "v5"), False, ["Version 2 against", "Versions 3, 5 against"]),
+        (("base",), True, ["Versions 1-2 against base (coupling", "Versions 3-5 against base"]),
+    ],
+)
+def test_comparison_captions_name_the_versions_drawn(vehicles, bundled, captions, tmp_path):
+    # "Versions 1-2 against base" stood under a Fig. 4 that drew v1 alone.
+    from porpoise.models import load_vehicle
+    from porpoise.postproc.analysis import CampaignAnalysis
+    from porpoise.postproc.studies.campaign_report import _linear_study
+    from porpoise.sim import parse_campaign
+
+    config = parse_campaign(
+        {
+            "name": "c",
+            "vehicles": list(vehicles),
+            "speeds_m_s": [8.0],
+            "harmonic": {"frequencies_hz": [1.0], "steady_s": 4.0},
+            "postproc": {"bundled": bundled},
+        }
+    )
+    an = CampaignAnalysis(vehicles={n: load_vehicle(n) for n in vehicles}, harmonic=None)
+    names = [f"{kind}_{n}.png" for n in vehicles for kind in ("amplitude_map", "pitch_psd_map")]
+    drawn = set(vehicles) | ({"v1", "v2", "v3", "v4", "v5"} if bundled else set())
+    figs = [
+        f"comparison_fig{n}.png"
+        for n, vs in ((4, "v1 v2"), (5, "v3 v4 v5"))
+        if drawn & set(vs.split())
+    ]
+    files = [tmp_path / n for n in names + figs]
+    blocks = _linear_study(an, config, files)
+    got = [b.caption for b in blocks if b.number in (4, 5)]
+    assert len(got) == len(captions)
+    for caption, start in zip(got, captions, strict=True):
+        assert caption.startswith(start), caption
+    # Fig. 3 names the road: the paper's, the campaign having no random road.
+    fig3 = [b.caption for b in blocks if b.number == 3]
+    assert fig3[0].startswith("Pitch PSD against speed and frequency on the paper's random road")

@@ -356,6 +356,10 @@ def _linear_study(an: CampaignAnalysis, config: CampaignConfig, files: list[Path
     spectrum = _road_spectrum(config)
     pngs = {p.name: p for p in files if p.suffix == ".png"}
     road = f"G_d(Ω0) = {format_number(spectrum.gd_omega0_m3, 'sci')} m³, w = {spectrum.waviness:g}"
+    if config.random is None:
+        road = f"the paper's random road {road} (the campaign has none)"
+    else:
+        road = f"the random road {road}"
     figs = []
     for name in an.vehicles:
         figs.append(
@@ -369,21 +373,33 @@ def _linear_study(an: CampaignAnalysis, config: CampaignConfig, files: list[Path
     for name in an.vehicles:
         figs.append(
             FigureBlock(
-                f"Pitch PSD against speed and frequency on the random road {road}, linear "
-                f"model ({name}).",
+                f"Pitch PSD against speed and frequency on {road}, linear model ({name}).",
                 pngs[f"pitch_psd_map_{name}.png"],
                 3,
             )
         )
+    # The versions each comparison draws: those among the study's vehicles.
+    drawn = set(an.vehicles) | (set(bundled_vehicle_names()) if config.postproc.bundled else set())
+
+    def versions(*numbers: int) -> str:
+        have = [n for n in numbers if f"v{n}" in drawn]
+        if not have:  # no such figure (left out below)
+            return ""
+        if len(have) == 1:
+            return f"Version {have[0]}"
+        if have == list(range(have[0], have[-1] + 1)):
+            return f"Versions {have[0]}-{have[-1]}"
+        return "Versions " + ", ".join(str(n) for n in have)
+
     comparisons = (
         (
-            "Versions 1-2 against base (coupling coefficient s, Tab. 2): pitch PSD at each "
-            "one's resonance against speed, and against frequency at one speed.",
+            f"{versions(1, 2)} against base (coupling coefficient s, Tab. 2): pitch PSD at "
+            "each one's resonance against speed, and against frequency at one speed.",
             "comparison_fig4.png",
             4,
         ),
-        ("Versions 3-5 against base (mass, pitch inertia, tyre damping, Tab. 3), as Fig. 4.",
-         "comparison_fig5.png", 5),
+        (f"{versions(3, 4, 5)} against base (mass, pitch inertia, tyre damping, Tab. 3), as "
+         "Fig. 4.", "comparison_fig5.png", 5),
     )  # fmt: skip
     # Without the bundled versions (postproc.bundled = false) only what the campaign holds.
     figs += [FigureBlock(text, pngs[png], n) for text, png, n in comparisons if png in pngs]
