@@ -143,4 +143,30 @@ def campaign_warnings(config) -> list[str]:
             for text in setting_warnings(v, config.timestep_s, config.integrator, mode, freqs):
                 if text not in out:
                     out.append(text)
+    out += _short_settle_warnings(config)
     return [f"{config.source}: {w}" for w in out]
+
+
+def _short_settle_warnings(config) -> list[str]:
+    """A settle time set shorter than a ride's own transient (what ``settle_s = 0`` gives:
+    the rear input's delay (a + b)/V and 7 slowest time constants): the steady window then
+    holds part of the transient, and its fit is off by what is left of it."""
+    from .campaign import _settle_s
+
+    out = []
+    for table, spec in (("harmonic", config.harmonic), ("onset", config.onset)):
+        if spec is None or spec.settle_s <= 0.0:
+            continue
+        need, v, speed = max(
+            (_settle_s(v, speed), v.name, speed)
+            for v in config.vehicles
+            for speed in config.speeds_m_s
+        )
+        if spec.settle_s < need:
+            out.append(
+                f"{table}.settle_s = {spec.settle_s:g} s is shorter than the transient of "
+                f"vehicle {v} at {speed:g} m/s ({need:g} s: the rear input's delay and 7 "
+                f"slowest time constants, what settle_s = 0 gives); its steady fit holds what "
+                "is left of the transient"
+            )
+    return out

@@ -453,6 +453,7 @@ def test_report_of_one_harmonic_frequency():
     "ignore::pytest.PytestUnraisableExceptionWarning",
     "ignore:Port .* is already in use:UserWarning",
 )
+@pytest.mark.filterwarnings("default::porpoise.sim.SettingWarning")  # its short settle time
 def test_ablation_campaign_on_a_dask_cluster(tmp_path, monkeypatch):
     # Two documented commands in one run: the ablation campaign (cut down to 8 rides) and the
     # main command's --config, --out, --workers and --scheduler options.

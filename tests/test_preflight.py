@@ -256,7 +256,7 @@ def test_budget_is_printed_and_forced_runs(tmp_path, monkeypatch, capsys):
     toml = tmp_path / "c.toml"
     toml.write_text(
         'name = "f"\nvehicles = ["base"]\nspeeds_m_s = [8.0]\n[harmonic]\n'
-        "frequencies_hz = [1.5]\nsettle_s = 0.5\nsteady_s = 2.7\n"
+        "frequencies_hz = [1.5]\nsteady_s = 2.7\n"
     )
     argv = ["--config", str(toml), "--out", str(tmp_path / "o"), "--no-progress"]
     with pytest.raises(SystemExit):
@@ -305,6 +305,23 @@ def test_paper_campaign_is_within_budget():
 # -- low: questionable settings warn, and the run goes on -----------------------------------
 def test_questionable_campaign_settings_warn(tmp_path):
     assert campaign_warnings(parse_campaign(BASE)) == []
+    # A settle time shorter than a ride's transient (helper's finding: settle_s = 3 at 4 m/s
+    # gave a 5 % error and "not periodic" without a word); the automatic one, or longer: none.
+    short = {"frequencies_hz": [1.5], "settle_s": 3.0, "steady_s": 4.0}
+    (text,) = campaign_warnings(
+        parse_campaign(BASE | {"speeds_m_s": [4.0, 12.0], "harmonic": short})
+    )
+    assert text == (
+        "<in memory>: harmonic.settle_s = 3 s is shorter than the transient of vehicle base "
+        "at 4 m/s (11.4 s: the rear input's delay and 7 slowest time constants, what "
+        "settle_s = 0 gives); its steady fit holds what is left of the transient"
+    )
+    long = short | {"settle_s": 11.4}
+    assert campaign_warnings(parse_campaign(BASE | {"speeds_m_s": [4.0], "harmonic": long})) == []
+    onset = {"frequencies_hz": [1.8], "settle_s": 1.0, "steady_s": 3.0}
+    no_harmonic = {k: v for k, v in BASE.items() if k != "harmonic"}
+    (text,) = campaign_warnings(parse_campaign(no_harmonic | {"onset": onset}))
+    assert text.startswith("<in memory>: onset.settle_s = 1 s is shorter than the transient")
     coarse = parse_campaign(
         BASE | {"timestep_s": 0.05, "output_rate_hz": 20.0, "postproc": {"band_hi_hz": 8.0}}
     )
@@ -333,7 +350,7 @@ def test_warning_is_one_line_on_the_command_line(tmp_path, capsys, monkeypatch):
     camp = tmp_path / "w.toml"
     camp.write_text(
         'name = "w"\nvehicles = ["base"]\nspeeds_m_s = [8.0]\ntimestep_s = 0.025\n'
-        "output_rate_hz = 40.0\n[harmonic]\nfrequencies_hz = [1.5]\nsettle_s = 0.5\n"
+        "output_rate_hz = 40.0\n[harmonic]\nfrequencies_hz = [1.5]\n"
         "steady_s = 2.7\n[postproc]\nband_hi_hz = 15.0\n"
     )
 
