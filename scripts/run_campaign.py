@@ -316,6 +316,7 @@ def _run(parser, args, config, store, workers, client, n_cases, report_workers) 
         return _fail(parser, _stopped(store, "SIGTERM"), 143)
     except OSError as exc:
         if exc.errno not in DISK_FULL_ERRNOS:
+            _report_failed(parser, store, config)
             raise
         return _fail(
             parser,
@@ -323,6 +324,9 @@ def _run(parser, args, config, store, workers, client, n_cases, report_workers) 
             f"({exc.filename or exc.strerror}): every ride is stored; free space and rerun "
             "the same command: the rides are skipped and the report is written",
         )
+    except Exception:  # a bug in the report: keep what the rides made, then its traceback
+        _report_failed(parser, store, config)
+        raise
     print(format_summary(outputs.analysis))
     print(
         f"rides: {run.n_run} run, {run.n_skipped} skipped, {t_rides:.1f} s; total "
@@ -330,6 +334,19 @@ def _run(parser, args, config, store, workers, client, n_cases, report_workers) 
     )
     print(f"report: {outputs.report}\nsummary: {outputs.summary_csv}\nresults: {store.path}")
     return 0
+
+
+def _report_failed(parser, store: ResultsStore, config) -> None:
+    """After every ride, the report raised what no check foresaw: results.h5 is written
+    without the derived results (what a rerun needs is in the shards either way) and the
+    line says so before the traceback."""
+    _fold(store, config)
+    print(
+        f"{parser.prog}: error: the report failed after every ride was stored; "
+        f"{store.path} holds the rides (without derived results); a rerun skips them. The "
+        "traceback below is a bug: please report it.",
+        file=sys.stderr,
+    )
 
 
 def _fold(store: ResultsStore, config) -> None:

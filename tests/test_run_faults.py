@@ -281,3 +281,38 @@ def test_the_forkserver_preloads_the_task_functions_module():
     task = functools.partial(functools.partial(simulate_group, campaign="paper"))
     assert workers._module_of(task) == "porpoise.sim.campaign_run"
     assert workers._module_of(simulate_group) == "porpoise.sim.campaign_run"
+
+
+@pytest.mark.filterwarnings("default::porpoise.sim.SettingWarning")  # TINY's short settle time
+def test_report_bug_after_the_rides_keeps_results_h5(tmp_path, monkeypatch, capsys):
+    # A report that raises what no check foresaw (injected): main left the shards alone,
+    # without results.h5. Now results.h5 holds every ride, one line says what happened, and
+    # the traceback follows; a rerun skips the rides and writes the report.
+    import json
+
+    from porpoise.scripts import run_campaign as script
+
+    toml = tmp_path / "tiny.toml"
+    toml.write_text(
+        'name = "tiny"\nvehicles = ["base"]\nspeeds_m_s = [8.0]\n[harmonic]\n'
+        "frequencies_hz = [1.5, 2.0]\nsettle_s = 0.5\nsteady_s = 2.7\n"
+        "[postproc]\nbundled = false\n"
+    )
+    out = tmp_path / "o"
+    argv = ["--config", str(toml), "--out", str(out), "--no-progress"]
+
+    def broken(*args, **kwargs):
+        raise ZeroDivisionError("injected")
+
+    with monkeypatch.context() as patched:
+        patched.setattr(script, "report_campaign", broken)
+        with pytest.raises(ZeroDivisionError, match="injected"):
+            script.main(argv)
+    err = capsys.readouterr().err
+    assert "error: the report failed after every ride was stored;" in err
+    assert "a rerun skips them" in err
+    with h5py.File(out / "results.h5", "r") as f:
+        assert len(f["cases"]) == 2 and json.loads(f.attrs["campaign"])["name"] == "tiny"
+    assert script.main(argv) == 0
+    assert "rides: 0 run, 2 skipped" in capsys.readouterr().out
+    assert (out / "report.html").is_file()
