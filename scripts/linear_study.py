@@ -15,6 +15,7 @@ from pathlib import Path
 from porpoise.models import bundled_vehicle_names, load_vehicle
 from porpoise.postproc.studies import StudyGrid, format_table, run_linear_study
 from porpoise.scripts import _cli
+from porpoise.sim import vehicle_set_problem
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -32,6 +33,10 @@ def main(argv: list[str] | None = None) -> int:
     _cli.check_output_dir(parser, "--out", args.out)
     with _cli.refuse_bad_values(parser, "--vehicle"):
         vehicles = [load_vehicle(v) for v in (args.vehicle or bundled_vehicle_names())]
+    # Figs. 4-5 take the bundled versions by name: a vehicle of such a name must be it.
+    problem = vehicle_set_problem(vehicles, bundled=True, sensitivity=False)
+    if problem is not None:
+        parser.error(f"argument --vehicle: {problem}")
     grid = StudyGrid.quick() if args.quick else StudyGrid.full()
     result = run_linear_study(vehicles, args.out, grid)
     for table in result.tables:

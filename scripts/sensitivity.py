@@ -15,6 +15,7 @@ from pathlib import Path
 from porpoise.models import load_vehicle
 from porpoise.postproc.studies import format_simulation, run_sensitivity_study
 from porpoise.scripts import _cli
+from porpoise.sim import vehicle_set_problem
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -31,6 +32,10 @@ def main(argv: list[str] | None = None) -> int:
     _cli.check_output_dir(parser, "--out", args.out)
     with _cli.refuse_bad_values(parser, "--vehicle"):
         vehicle = load_vehicle(args.vehicle)
+    # Its table holds every bundled vehicle beside this one, by name.
+    problem = vehicle_set_problem([vehicle], bundled=True)
+    if problem is not None:
+        parser.error(f"argument --vehicle: {problem}")
     study = run_sensitivity_study(vehicle, args.out, quick=args.quick)
     print(study.ranking.format(), end="\n\n")
     print(study.table.format(), end="\n\n")

@@ -20,7 +20,8 @@
   :class:`StoreFullError` (a full disk), :class:`SchedulerLostError`; :class:`StoreWarning`
   names a case file moved aside.
 - Before the first ride: :func:`check_campaign` (run by every :class:`CampaignConfig`: safe
-  names, distinct vehicles, a stable step, inputs below the output Nyquist frequency),
+  names, a studiable set of vehicles (:func:`vehicle_set_problem`, which the linear and
+  sensitivity scripts run too), a stable step, inputs below the output Nyquist frequency),
   :func:`campaign_warnings` (questionable settings) and :func:`estimate_budget` ->
   :class:`Budget` against :data:`BUDGET_LIMITS` (:class:`BudgetError`).
 - :func:`keep_freed_memory`: an entry point's allocator setting that spares a campaign's
@@ -72,7 +73,7 @@ from .executor import (
 from .folder_lock import FolderBusyError
 from .liftoff import LiftOffStats
 from .onset import OnsetResult, OnsetSpec, OnsetStatus
-from .preflight import campaign_warnings, check_campaign
+from .preflight import campaign_warnings, check_campaign, vehicle_set_problem
 from .ride import (
     COMMON_DATASETS,
     DATASET_UNITS,
@@ -137,6 +138,7 @@ __all__ = [
     "DISK_FULL_ERRNOS",
     "campaign_warnings",
     "check_campaign",
+    "vehicle_set_problem",
     "count_cases",
     "estimate_budget",
     "bundled_campaign_names",

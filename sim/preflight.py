@@ -10,7 +10,10 @@ with the file, the key, the value and what is allowed:
   would be merged silently);
 - with ``postproc.bundled`` (the report adds the bundled vehicles by name), a campaign
   vehicle named like a bundled one that is not that vehicle (Figs. 4-5 would draw it as the
-  bundled version, the sensitivity table hold two columns of one name);
+  bundled version, the sensitivity table hold two columns of one name); a vehicle without
+  any tyre damping (no steady state, no end to the transient) or with a = 0 or b = 0 (the
+  report's sensitivity moves the CG between the axles): :func:`vehicle_set_problem`, which
+  the linear and sensitivity studies' scripts run too;
 - a time step at which the integrator is unstable for a vehicle on its tyres
   (:func:`porpoise.sim.step_check`: every ride would diverge);
 - a harmonic input at or above the Nyquist frequency of the output rate (the stored series
@@ -29,7 +32,7 @@ import re
 
 from .stepping import setting_warnings, step_check
 
-__all__ = ["SAFE_NAME", "campaign_warnings", "check_campaign"]
+__all__ = ["SAFE_NAME", "campaign_warnings", "check_campaign", "vehicle_set_problem"]
 
 #: A name that is one path component on every platform: a letter, digit or underscore, then
 #: letters, digits, "_", "-", "." and spaces, at most 100 in all, not ending in "." or space.
@@ -46,22 +49,56 @@ def _error(config, text: str):
     return CampaignConfigError(f"{config.source}: {text}")
 
 
-def _check_bundled_names(config) -> None:
-    """With ``postproc.bundled`` the report adds the bundled vehicles to the campaign's, by
-    name: a campaign vehicle named like a bundled one must be that vehicle (else Figs. 4-5
-    would draw it as the bundled version, and the sensitivity table hold two columns of one
-    name)."""
+def vehicle_set_problem(
+    vehicles, *, bundled: bool, sensitivity: bool = True, bundled_hint: str = ""
+) -> str | None:
+    """Why a set of vehicles cannot be studied together (one line: the vehicle, the value,
+    what is allowed), or None. What a campaign and the linear and sensitivity studies share:
+
+    - a name that is not a safe file name (figure files are named after it: ``a/b`` would
+      write outside the output folder);
+    - two vehicles of one name (tables, figures and the sensitivity section are per name);
+    - with ``bundled`` (the bundled vehicles are added by name: Figs. 4-5, the sensitivity
+      table), a vehicle named like a bundled one that is not that vehicle;
+    - no tyre damping at all (c1 = c2 = 0): the free vibration never decays, so no ride has
+      a steady state and no transient ends (the automatic settle time is infinite), and the
+      linear gain is infinite at the resonances;
+    - with ``sensitivity`` (the CG moved along the wheelbase), a = 0 or b = 0.
+
+    ``bundled_hint`` ends the bundled-name message (the campaign's other way out).
+    """
     from porpoise.models import bundled_vehicle_names, load_vehicle
 
-    bundled = set(bundled_vehicle_names())
-    for v in config.vehicles:
-        if v.name in bundled and v != load_vehicle(v.name):
-            raise _error(
-                config,
-                f"vehicles: {v.source} is named {v.name!r} like the bundled vehicle "
-                f"{v.name} but differs from it; allowed: another name in that file, or "
-                "postproc.bundled = false (no bundled vehicles in the report)",
+    seen: dict = {}
+    names = set(bundled_vehicle_names()) if bundled else set()
+    for v in vehicles:
+        if not SAFE_NAME.fullmatch(v.name):
+            return f"vehicle name = {v.name!r} is not allowed; allowed: {_SAFE_ALLOWED}"
+        if v.name in seen:
+            same = "the same vehicle listed twice" if seen[v.name] == v else "two vehicles"
+            return (
+                f"{same} named {v.name!r}; allowed: vehicles with distinct names (tables and "
+                "figures are per name)"
             )
+        seen[v.name] = v
+        if v.name in names and v != load_vehicle(v.name):
+            return (
+                f"{v.source} is named {v.name!r} like the bundled vehicle {v.name} but differs "
+                f"from it; allowed: another name in that file{bundled_hint}"
+            )
+        if v.c1 == 0.0 and v.c2 == 0.0:
+            return (
+                f"vehicle {v.name}: front and rear tyre_damping_n_s_m = 0: its free vibration "
+                "never decays, so no ride reaches a steady state and the linear gain is "
+                "infinite at resonance; allowed: damping > 0 on at least one axle"
+            )
+        if sensitivity and not (v.a > 0.0 and v.b > 0.0):
+            return (
+                f"vehicle {v.name}: front.distance_m = {v.a!r}, rear.distance_m = {v.b!r}: "
+                "the sensitivity study moves the CG along the wheelbase and needs it between "
+                "the axles; allowed: both > 0"
+            )
+    return None
 
 
 def _modes(config):
@@ -93,23 +130,13 @@ def check_campaign(config) -> None:
     docstring)."""
     if not isinstance(config.name, str) or not SAFE_NAME.fullmatch(config.name):
         raise _error(config, f"name = {config.name!r} is not allowed; allowed: {_SAFE_ALLOWED}")
-    seen = {}
-    for v in config.vehicles:
-        if not SAFE_NAME.fullmatch(v.name):
-            raise _error(
-                config,
-                f"vehicles: vehicle name = {v.name!r} is not allowed; allowed: {_SAFE_ALLOWED}",
-            )
-        if v.name in seen:
-            same = "the same vehicle listed twice" if seen[v.name] == v else "two vehicles"
-            raise _error(
-                config,
-                f"vehicles: {same} named {v.name!r}; allowed: vehicles with distinct names "
-                "(tables and figures are per name)",
-            )
-        seen[v.name] = v
-    if config.postproc.bundled:
-        _check_bundled_names(config)
+    problem = vehicle_set_problem(
+        config.vehicles,
+        bundled=config.postproc.bundled,
+        bundled_hint=", or postproc.bundled = false (no bundled vehicles in the report)",
+    )
+    if problem is not None:
+        raise _error(config, f"vehicles: {problem}")
     for v in config.vehicles:
         for mode in _modes(config):
             check = step_check(v, config.timestep_s, config.integrator, mode)

@@ -113,6 +113,17 @@ BAD = [
     ("sensitivity", "--vehicle {tmp}/latin1.toml", ["--vehicle", "latin1.toml", "not UTF-8"]),
     ("sensitivity", "--vehicle {tmp}/heavy.toml", ["--vehicle", "body.mass_kg", "-5"]),
     ("sensitivity", "--out {tmp}/file.txt/sub", ["--out", "file.txt", "is a file"]),
+    # A set of vehicles that cannot be studied (a traceback, or a mix-up with a bundled one).
+    ("linear_study", "--vehicle base --vehicle base", ["--vehicle", "listed twice", "'base'"]),
+    ("linear_study", "--vehicle {tmp}/slash.toml", ["--vehicle", "'my/truck' is not allowed"]),
+    ("linear_study", "--vehicle {tmp}/v1mod.toml", ["--vehicle", "named 'v1' like the bundled"]),
+    ("linear_study", "--vehicle {tmp}/undamped.toml", ["--vehicle", "tyre_damping_n_s_m = 0"]),
+    ("sensitivity", "--vehicle {tmp}/slash.toml", ["--vehicle", "'my/truck' is not allowed"]),
+    ("sensitivity", "--vehicle {tmp}/v1mod.toml", ["--vehicle", "named 'v1' like the bundled"]),
+    ("sensitivity", "--vehicle {tmp}/undamped.toml", ["--vehicle", "tyre_damping_n_s_m = 0"]),
+    ("sensitivity", "--vehicle {tmp}/a0.toml", ["--vehicle", "front.distance_m = 0.0", "> 0"]),
+    ("run_campaign", "--config {tmp}/undamped_campaign.toml", ["vehicles: vehicle undamped"]),
+    ("run_campaign", "--config {tmp}/a0_campaign.toml", ["vehicles: vehicle a0", "both > 0"]),
     ("sensitivity", "--out {unwritable}/o", ["--out", "cannot be written"]),
 ]
 
@@ -134,6 +145,20 @@ def _bad_files(tmp: Path) -> None:
     (tmp / "short.csv").write_text("0,0\n10,0.01\n")
     (tmp / "campaign.toml").write_text('name = "c"\nvehicles = ["base"]\n')
     (tmp / "file.txt").write_text("not a folder\n")
+    named = base.replace('name = "base"', 'name = "{}"')
+    (tmp / "slash.toml").write_text(named.format("my/truck"))
+    (tmp / "undamped.toml").write_text(named.format("undamped").replace("11400.0", "0.0"))
+    assert (tmp / "undamped.toml").read_text().count("tyre_damping_n_s_m = 0.0") == 2
+    (tmp / "a0.toml").write_text(
+        named.format("a0").replace("distance_m = 1.475", "distance_m = 0.0")
+    )
+    v1 = (ROOT / "models" / "vehicles" / "v1.toml").read_text()
+    (tmp / "v1mod.toml").write_text(v1.replace("1620547.0", "1500000.0"))
+    for name in ("undamped", "a0"):
+        (tmp / f"{name}_campaign.toml").write_text(
+            f'name = "c"\nvehicles = ["{tmp / name}.toml"]\nspeeds_m_s = [8.0]\n'
+            "[harmonic]\nfrequencies_hz = [1.5]\nsteady_s = 4.0\n"
+        )
 
 
 def _unwritable_folder(tmp: Path) -> Path | None:
