@@ -23,6 +23,7 @@ the output folder (``<name>`` the vehicle's name):
 from __future__ import annotations
 
 import csv
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -196,7 +197,8 @@ def _write_sim(sims, path: Path) -> Path:
             b = s.broadband()
             w.writerow(
                 [s.label, f"{s.speed_m_s:g}", s.relative_change, len(s.seeds), s.duration_s]
-                + [f"{b[k]:.6g}" for k in keys]
+                # One seed has no standard error: blank, not "nan".
+                + ["" if math.isnan(b[k]) else f"{b[k]:.6g}" for k in keys]
                 + [f"{s.max_rms_error:.3g}", f"{s.share_off_ground:.3g}"]
             )
     return path
@@ -207,9 +209,11 @@ def format_simulation(sims) -> str:
     lines = ["Simulation check (broadband pitch RMS, +-10 %, common random numbers):"]
     for s in sims:
         b = s.broadband()
+        error = b["simulated_standard_error"]
+        spread = f"+- {error:.4f} (n = {len(s.seeds)})" if len(s.seeds) > 1 else "(one seed)"
         lines.append(
             f"  {s.label:<6} V = {s.speed_m_s:>4g} m/s: sim {b['simulated']:+.4f} "
-            f"+- {b['simulated_standard_error']:.4f} (n = {len(s.seeds)}), same road "
+            f"{spread}, same road "
             f"{b['same_road']:+.4f} (max |diff| {b['max_sim_minus_same_road']:.1e}), linear "
             f"secant {b['ensemble']:+.4f}, derivative {b['derivative']:+.4f}; "
             f"off ground {s.share_off_ground:.2g}"
