@@ -209,7 +209,19 @@ def test_report_on_one_process_equals_the_pool(quick_run, tmp_path):
     out, _ = quick_run
     folder = tmp_path / "serial"
     shutil.copytree(out, folder, ignore=shutil.ignore_patterns("figures", "linear_study"))
-    report_campaign(ResultsStore(folder), load_campaign("quick"), workers=1)
+    # CSV files an earlier run left beside the figures (a resumed folder whose campaign
+    # changed: a sweep's lift-off maps, more time histories) are not the figures' data.
+    stale = ["liftoff_map_base_up_abrupt.csv", "time_histories_7.csv", "fig6_amplitude_base_x.csv"]
+    for name in stale:
+        (folder / "figures").mkdir(exist_ok=True)
+        (folder / "figures" / name).write_text("stale\n")
+    (folder / "linear_study").mkdir()
+    (folder / "linear_study" / "amplitude_map_base_old.csv").write_text("stale\n")
+    outputs = report_campaign(ResultsStore(folder), load_campaign("quick"), workers=1)
+    page = outputs.report.read_text()
+    for name in [*stale, "amplitude_map_base_old.csv"]:
+        assert name not in page, name
+    assert "fig6_amplitude_base.csv" in page and "time_histories_0.csv" in page
     tables = sorted(p.relative_to(out) for p in [out / "summary.csv", *out.glob("figures/*.csv")])
     assert len(tables) > 5
     for name in tables:

@@ -60,35 +60,37 @@ def ablation_section(
     verdict = models_verdict(ladder) if config.models else []
     csvs = tuple(write_ladder_csv(ladder, fig_dir))
     harmonic_csv = tuple(p for p in csvs if p.name == "ablation_harmonic.csv")
+    random_csv = tuple(p for p in csvs if p.name == "ablation_random.csv")
     figures = []
     for name in analyses[0][1].vehicles:
         if ladder.harmonic is not None:
             figures.append(
-                FigureBlock(
+                FigureBlock.of(
                     f"Ablation: pitch amplitude per step ({name}).",
                     save_figure(
                         ablation_amplitude_figure(ladder, name),
                         fig_dir / f"ablation_amplitude_{name}",
-                    )[0],
+                    ),
                     data=harmonic_csv,
                 )
             )
             figures.append(
-                FigureBlock(
+                FigureBlock.of(
                     f"Ablation: contribution of each step ({name}).",
                     save_figure(
                         ablation_share_figure(ladder, name), fig_dir / f"ablation_share_{name}"
-                    )[0],
+                    ),
                     data=harmonic_csv,
                 )
             )
         if any(r.vehicle == name for r in ladder.random):
             figures.append(
-                FigureBlock(
+                FigureBlock.of(
                     f"Ablation: third-octave RMS per step ({name}).",
                     save_figure(
                         ablation_band_figure(ladder, name), fig_dir / f"ablation_bands_{name}"
-                    )[0],
+                    ),
+                    data=random_csv,
                 )
             )
     blocks: list = [Paragraph("Steps: " + " → ".join(step_label(s) for s in ladder.steps) + ".")]

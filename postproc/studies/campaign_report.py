@@ -199,7 +199,7 @@ def campaign_figures(an: CampaignAnalysis, out_dir) -> dict[str, list[FigureBloc
             ]
     return {
         part: [
-            FigureBlock(caption, save_figure(draw(an, name), out / stem)[0], number)
+            FigureBlock.of(caption, save_figure(draw(an, name), out / stem), number)
             for number, caption, stem, draw in drawn
         ]
         for part, drawn in parts.items()
@@ -307,13 +307,13 @@ def _sensitivity(an: CampaignAnalysis, config: CampaignConfig, fig_dir: Path, ta
                 caption="The parameters as the paper varied them (c1 and c2 together).",
             ),
             *(Paragraph(t) for t in sentences),
-            FigureBlock(
+            FigureBlock.of(
                 f"Sensitivity: elasticities against speed ({name}).",
-                save_figure(elasticities_figure(e), fig_dir / f"sensitivity_{name}")[0],
+                save_figure(elasticities_figure(e), fig_dir / f"sensitivity_{name}"),
             ),
-            FigureBlock(
+            FigureBlock.of(
                 f"Sensitivity: ranking ({name}).",
-                save_figure(ranking_figure(ranking), fig_dir / f"sensitivity_ranking_{name}")[0],
+                save_figure(ranking_figure(ranking), fig_dir / f"sensitivity_ranking_{name}"),
             ),
         ]
         sections.append(
@@ -355,6 +355,17 @@ def _linear_study(an: CampaignAnalysis, config: CampaignConfig, files: list[Path
     (``files``: the linear study's, :func:`_start_linear_study`)."""
     spectrum = _road_spectrum(config)
     pngs = {p.name: p for p in files if p.suffix == ".png"}
+
+    def block(text: str, png: str, number: int) -> FigureBlock:
+        """The figure with the CSV files written with it (not a folder's stale ones)."""
+        stem = Path(png).stem
+        data = tuple(
+            p
+            for p in files
+            if p.suffix == ".csv" and (p.stem == stem or p.stem.startswith(stem + "_"))
+        )
+        return FigureBlock(text, pngs[png], number, data)
+
     road = f"G_d(Ω0) = {format_number(spectrum.gd_omega0_m3, 'sci')} m³, w = {spectrum.waviness:g}"
     if config.random is None:
         road = f"the paper's random road {road} (the campaign has none)"
@@ -363,18 +374,18 @@ def _linear_study(an: CampaignAnalysis, config: CampaignConfig, files: list[Path
     figs = []
     for name in an.vehicles:
         figs.append(
-            FigureBlock(
+            block(
                 f"Amplitude characteristic |T| against speed and frequency, linear model, with "
                 f"the pitch resonance and the wheelbase lines f = nV/(a+b) ({name}).",
-                pngs[f"amplitude_map_{name}.png"],
+                f"amplitude_map_{name}.png",
                 2,
             )
         )
     for name in an.vehicles:
         figs.append(
-            FigureBlock(
+            block(
                 f"Pitch PSD against speed and frequency on {road}, linear model ({name}).",
-                pngs[f"pitch_psd_map_{name}.png"],
+                f"pitch_psd_map_{name}.png",
                 3,
             )
         )
@@ -402,7 +413,7 @@ def _linear_study(an: CampaignAnalysis, config: CampaignConfig, files: list[Path
          "Fig. 4.", "comparison_fig5.png", 5),
     )  # fmt: skip
     # Without the bundled versions (postproc.bundled = false) only what the campaign holds.
-    figs += [FigureBlock(text, pngs[png], n) for text, png, n in comparisons if png in pngs]
+    figs += [block(text, png, n) for text, png, n in comparisons if png in pngs]
     return figs
 
 

@@ -69,7 +69,7 @@ def _img(path: Path) -> str:
 
 def _csv_files(f: FigureBlock) -> list[Path]:
     """The figure's data files: as given, else ``<stem>.csv`` and ``<stem>_<suffix>.csv``."""
-    if f.data:
+    if f.data is not None:
         return list(f.data)
     png = Path(f.path)
     return sorted(

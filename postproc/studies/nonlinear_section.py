@@ -161,16 +161,16 @@ def nonlinear_section(
                 _history(store, an, b, "coexisting pair, lower: " + _describe(h, b)),
             ]
         if rides:
-            png = save_figure(
+            written = save_figure(
                 time_history_figure(rides, "Time histories of selected harmonic rides"),
                 fig_dir / "time_histories",
-            )[0]
+            )
             what = "the worst lifted ride" + (" and a coexisting pair" if pairs else "")
             blocks.append(
-                FigureBlock(
+                FigureBlock.of(
                     f"Time histories of selected rides: {what} (last {_HISTORY_PERIODS} input "
                     "periods; pitch, bounce, tyre forces over their static loads).",
-                    png,
+                    written,
                 )
             )
     points = onset_points(store, config) if config.onset is not None else []
@@ -224,12 +224,12 @@ def nonlinear_section(
                 lo, hi = max(0.5, lo - 2.0), hi + 2.0
             speeds = np.linspace(lo, hi, 60)
             amap = critical_amplitude_map(vehicle, freqs, speeds)
-            png = save_figure(onset_map_figure(amap, mine), fig_dir / f"onset_map_{name}")[0]
+            written = save_figure(onset_map_figure(amap, mine), fig_dir / f"onset_map_{name}")
             blocks.append(
-                FigureBlock(
+                FigureBlock.of(
                     f"Lift-off onset: the linear critical amplitude A_crit and the simulated "
                     f"onset ({name}).",
-                    png,
+                    written,
                 )
             )
     if not blocks:

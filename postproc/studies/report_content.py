@@ -200,14 +200,23 @@ class FigureBlock:
     number : int or None
         The paper's figure number it corresponds to (Figs. 2-8), None for porpoise's own
         figures, which are named, not numbered.
-    data : tuple of Path
-        Its CSV files when they are not named after it (``<stem>.csv``, ``<stem>_*.csv``).
+    data : tuple of Path or None
+        Its CSV files, exactly (:meth:`of`: those written with it); None: the CSV files
+        named after it in its folder (``<stem>.csv``, ``<stem>_*.csv``), stale ones of an
+        earlier run included.
     """
 
     caption: str
     path: Path
     number: int | None = None
-    data: tuple[Path, ...] = ()
+    data: tuple[Path, ...] | None = None
+
+    @classmethod
+    def of(cls, caption: str, files, number: int | None = None, data=()) -> FigureBlock:
+        """The figure :func:`~porpoise.postproc.figures.save_figure` wrote (``files``: its PNG,
+        then its CSV files), with ``data``: further CSV files it shows."""
+        files = [Path(f) for f in files]
+        return cls(caption, files[0], number, tuple(files[1:]) + tuple(Path(d) for d in data))
 
     @property
     def label(self) -> str:
