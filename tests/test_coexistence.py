@@ -136,7 +136,22 @@ def test_stroboscopic_spread_tells_periodic_from_modulated():
     # A beat at 0.1 Hz: the envelope moves by 20 % over the window.
     beating = 0.02 * (1 + 0.2 * np.sin(2 * np.pi * 0.1 * t)) * np.sin(2 * np.pi * f * t)
     half = 0.02 * np.sin(2 * np.pi * f * t) + 0.004 * np.sin(np.pi * f * t)  # sub-harmonic
-    # Linear interpolation of 100 Hz samples at 1.8 Hz: (w dt)^2 / 8 = 1.6e-3 of the amplitude.
-    assert stroboscopic_spread(t, periodic, f, 10.0, 0.02) < 2e-3
+    # The spline between 100 Hz samples errs by (5/384) (w dt)^4 of a sine's amplitude:
+    # 2e-6 at 1.8 Hz, 3.4e-5 of the quarter-amplitude second harmonic: below 2.1e-5 in all
+    # (linear interpolation's (w dt)^2 / 8 was 1.6e-3).
+    assert stroboscopic_spread(t, periodic, f, 10.0, 0.02) < 2.1e-5
     assert stroboscopic_spread(t, beating, f, 10.0, 0.02) > 0.1
     assert stroboscopic_spread(t, half, f, 10.0, 0.02) > 0.1
+
+
+def test_stroboscopic_spread_of_a_fast_sine_is_its_interpolation_error():
+    # 8.3 Hz from 100 Hz samples: linear interpolation erred by (w dt)^2 / 8 = 3.4e-2 of the
+    # amplitude, above PERIODIC_SPREAD (a linear ride was "not periodic"); the spline's bound
+    # (5/384) (w dt)^4 = 9.6e-4 holds, up to 16 Hz the spread stays below PERIODIC_SPREAD.
+    from porpoise.postproc.analysis.branches import PERIODIC_SPREAD
+
+    t = np.arange(0.0, 30.0, 0.01)
+    for f in (8.3, 13.7, 16.0):
+        w_dt = 2 * np.pi * f * 0.01
+        spread = stroboscopic_spread(t, 0.02 * np.sin(2 * np.pi * f * t + 0.3), f, 10.0, 0.02)
+        assert spread < min(5 / 384 * w_dt**4, PERIODIC_SPREAD), f

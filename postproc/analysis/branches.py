@@ -29,6 +29,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 __all__ = [
     "BRANCH_BOUNCE_RTOL",
@@ -43,8 +44,9 @@ __all__ = [
 ]
 
 #: Largest stroboscopic spread (peak-to-peak of once-per-period samples over twice the
-#: first-harmonic amplitude) of a periodic response [1]. Linear interpolation of a 100 Hz
-#: record at 2 Hz errs by (w dt)^2 / 8 = 2e-3 of the amplitude, a numerical floor well below.
+#: first-harmonic amplitude) of a periodic response [1]. The spline between the samples of a
+#: 100 Hz record errs by (5/384) (w dt)^4 of the amplitude: a floor below it up to 13 Hz
+#: (5e-3; (w dt)^4 grows 16-fold per octave: not a test of periodicity above about 15 Hz).
 PERIODIC_SPREAD = 0.01
 BRANCH_PITCH_RTOL = 0.05
 BRANCH_BOUNCE_RTOL = 0.10
@@ -80,7 +82,13 @@ def stroboscopic_spread(t_s, y, freq_hz: float, start_s: float, amplitude: float
     if n < 3 or not amplitude > 0.0:
         return float("nan")
     times = end - np.arange(n)[:, None] * period - np.arange(8)[None, :] * (period / 8)
-    samples = np.interp(times, t, np.asarray(y, dtype=float))
+    # A cubic spline through the record between the samples: it errs on a sine of
+    # amplitude A by at most (5/384) (w dt)^4 A, 4e-5 at 2 Hz and 1e-3 at 8.3 Hz from 100 Hz
+    # samples; linear interpolation's (w dt)^2 / 8 (2e-3 and 3.4e-2) made a ride at 8.3 Hz
+    # "not periodic" by its own error.
+    keep = t >= times.min() - 2.0 * (t[1] - t[0])
+    spline = CubicSpline(t[keep], np.asarray(y, dtype=float)[keep])
+    samples = spline(times)
     return float(np.max(np.ptp(samples, axis=0)) / (2.0 * amplitude))
 
 
