@@ -28,6 +28,7 @@ lowest third-octave band) is checked by :mod:`porpoise.postproc` before the firs
 
 from __future__ import annotations
 
+import math
 import re
 
 from .stepping import setting_warnings, step_check
@@ -171,7 +172,35 @@ def campaign_warnings(config) -> list[str]:
                 if text not in out:
                     out.append(text)
     out += _short_settle_warnings(config)
+    out += _coarse_output_warnings(config)
     return [f"{config.source}: {w}" for w in out]
+
+
+#: Output samples per input period below which a ride's periodicity is not judged reliably:
+#: the once-per-period samples come from a cubic spline through the record, whose error on a
+#: sine is (5/384) (2 pi f / rate)^4 of its amplitude, 0.4 % at 8 samples per period
+#: (postproc.analysis.PERIODIC_SPREAD: 1 %), 6 % at 4.
+SAMPLES_PER_PERIOD_MIN = 8
+
+
+def _coarse_output_warnings(config) -> list[str]:
+    """An input frequency with fewer than :data:`SAMPLES_PER_PERIOD_MIN` output samples per
+    period (the highest one, per key)."""
+    rate = config.output_rate_hz
+    top: dict[str, float] = {}
+    for key, f in _harmonic_inputs_hz(config):
+        top[key] = max(top.get(key, 0.0), f)
+    out = []
+    for key, f in top.items():
+        if f * SAMPLES_PER_PERIOD_MIN > rate:
+            out.append(
+                f"{key} gives an input of {f:.4g} Hz, {rate / f:.3g} output samples per "
+                f"period (output_rate_hz = {rate:g}): the test of periodicity errs by up to "
+                f"{100 * 5 / 384 * (2 * math.pi * f / rate) ** 4:.2g} % of the amplitude "
+                f"there and cannot tell a periodic ride from a modulated one; allowed "
+                f"without this warning: output_rate_hz >= {SAMPLES_PER_PERIOD_MIN * f:.4g}"
+            )
+    return out
 
 
 def _short_settle_warnings(config) -> list[str]:

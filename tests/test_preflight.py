@@ -316,6 +316,19 @@ def test_questionable_campaign_settings_warn(tmp_path):
         "at 4 m/s (11.4 s: the rear input's delay and 7 slowest time constants, what "
         "settle_s = 0 gives); its steady fit holds what is left of the transient"
     )
+    # Fewer than 8 output samples per input period: the periodicity test cannot judge (a
+    # linear ride at 23.3 Hz from 100 Hz samples was called "not periodic").
+    fast = {"frequencies_hz": [1.0, 12.5, 23.3], "steady_s": 4.0}
+    (text,) = campaign_warnings(parse_campaign(BASE | {"harmonic": fast}))
+    assert text.startswith(
+        "<in memory>: harmonic.frequencies_hz gives an input of 23.3 Hz, 4.29 output samples "
+        "per period (output_rate_hz = 100): the test of periodicity errs by up to 6 %"
+    )
+    assert text.endswith("allowed without this warning: output_rate_hz >= 186.4")
+    assert (
+        campaign_warnings(parse_campaign(BASE | {"harmonic": fast | {"frequencies_hz": [12.5]}}))
+        == []
+    )
     long = short | {"settle_s": 11.4}
     assert campaign_warnings(parse_campaign(BASE | {"speeds_m_s": [4.0], "harmonic": long})) == []
     onset = {"frequencies_hz": [1.8], "settle_s": 1.0, "steady_s": 3.0}
