@@ -139,3 +139,22 @@ def test_ablation_campaign_end_to_end(tmp_path):
     assert {"ablation_harmonic.csv", "fig6_amplitude_base_axles.csv"} <= set(tables)
     for name in tables:
         assert (pooled / "figures" / name).read_text() == (tmp_path / "figures" / name).read_text()
+
+
+def test_verdict_sentences_read_for_one_case_and_equal_ends():
+    # "1 cases ... around the pitch and bounce resonances" (at 49 Hz), "0.0 mrad against 0.0
+    # mrad", "1 of 2 rides are", ranges "+3.4 % to +3.4 %", "0.927-0.927".
+    import dataclasses
+
+    from porpoise.postproc.analysis import verdict
+    from porpoise.postproc.analysis.ablation import _pct_range
+
+    an = _analysis([0.000031, 0.0119], [0.4, 0.0])
+    h = dataclasses.replace(an.harmonic, strobe_spread=np.array([0.5, 0.0]))
+    text = " ".join(verdict(dataclasses.replace(an, harmonic=h)))
+    assert "It fails where a tyre leaves the road: 1 case, at 12 m/s and 1.80 Hz. " in text
+    assert "resonances" not in text
+    assert "Largest difference at 12 m/s, 1.80 Hz: 0.0310 mrad against 85.0 mrad linear" in text
+    assert "1 of 2 rides is not periodic" in text
+    assert _pct_range(np.array([1.034, 1.034])) == "+3.4 %"
+    assert _pct_range(np.array([0.98, 1.034])) == "-2.0 % to +3.4 %"

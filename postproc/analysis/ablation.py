@@ -305,7 +305,11 @@ def models_verdict(ladder: AblationLadder) -> list[str]:
             ratio = q[:, j] / q[:, j - 1]
             out.append(
                 f"{after} against {before} on the random road: broadband pitch RMS ratio "
-                f"{ratio.min():.3f}-{ratio.max():.3f} over the speeds."
+                + (
+                    f"{ratio.min():.3f}-{ratio.max():.3f} over the speeds."
+                    if f"{ratio.min():.3f}" != f"{ratio.max():.3f}"
+                    else f"{ratio.min():.3f} at every speed."
+                )
             )
     return out
 
@@ -313,5 +317,5 @@ def models_verdict(ladder: AblationLadder) -> list[str]:
 def _pct_range(ratio: np.ndarray) -> str:
     if ratio.size == 0:
         return "-"
-    lo, hi = 100 * (ratio.min() - 1.0), 100 * (ratio.max() - 1.0)
-    return f"{lo:+.1f} % to {hi:+.1f} %"
+    lo, hi = f"{100 * (ratio.min() - 1.0):+.1f}", f"{100 * (ratio.max() - 1.0):+.1f}"
+    return f"{lo} %" if lo == hi else f"{lo} % to {hi} %"

@@ -329,14 +329,14 @@ def verdict_findings(an: CampaignAnalysis) -> list[Finding]:
             out.append(
                 Finding(
                     "fails",
-                    f"It fails where a tyre leaves the road: {m.n_harmonic_lifted} cases, at "
+                    f"It fails where a tyre leaves the road: {m.n_harmonic_lifted} "
+                    f"{'case' if m.n_harmonic_lifted == 1 else 'cases'}, at "
                     f"{_span(speeds.min(), speeds.max(), 'g')} m/s and "
-                    f"{_span(freqs.min(), freqs.max(), '.2f')} Hz around the pitch and bounce "
-                    "resonances. There the simulated amplitude is "
-                    f"{_span(m.lifted_ratio_min, m.lifted_ratio_max, '.2f')} times the linear "
-                    f"one. Largest difference at {h.speed_m_s[worst]:g} m/s, "
-                    f"{h.freq_hz[worst]:.2f} Hz: {1e3 * h.sim_amplitude_rad[worst]:.1f} mrad "
-                    f"against {1e3 * h.lin_amplitude_rad[worst]:.1f} mrad linear "
+                    f"{_span(freqs.min(), freqs.max(), '.2f')} Hz. There the simulated "
+                    f"amplitude is {_span(m.lifted_ratio_min, m.lifted_ratio_max, '.2f')} "
+                    f"times the linear one. Largest difference at {h.speed_m_s[worst]:g} m/s, "
+                    f"{h.freq_hz[worst]:.2f} Hz: {_sig(1e3 * h.sim_amplitude_rad[worst], 3)} "
+                    f"mrad against {_sig(1e3 * h.lin_amplitude_rad[worst], 3)} mrad linear "
                     f"(ratio {h.amplitude_ratio[worst]:.2f}), with the front tyre off the ground "
                     f"{100 * h.share_off_ground[worst, 0]:.0f} % and the rear "
                     f"{100 * h.share_off_ground[worst, 1]:.0f} % of the time.",
@@ -356,18 +356,25 @@ def verdict_findings(an: CampaignAnalysis) -> list[Finding]:
             n_coex = sum(1 for rows in inputs.values() if h.coexisting[rows[0]])
             out.append(
                 Finding(
-                    "fails" if n_coex else "note",
+                    "fails",
                     f"Where a tyre lifts off the answer need not be unique: at {n_coex} of "
                     f"{len(inputs)} inputs (speed, frequency) two or more steady states coexist "
                     f"({m.n_coexisting} rides), and which one a ride shows depends on how it "
                     "started or from which side a sweep came.",
+                )
+                if n_coex
+                else Finding(
+                    "note",
+                    f"Every start and sweep settled on one steady state at each of the "
+                    f"{len(inputs)} inputs (speed, frequency).",
                 )
             )
         if m.n_not_periodic:
             out.append(
                 Finding(
                     "fails",
-                    f"{m.n_not_periodic} of {m.n_harmonic} rides are not periodic at the input "
+                    f"{m.n_not_periodic} of {m.n_harmonic} rides "
+                    f"{'is' if m.n_not_periodic == 1 else 'are'} not periodic at the input "
                     "frequency; their amplitudes are first-harmonic fits of a modulated motion.",
                 )
             )
@@ -482,7 +489,7 @@ def _same_road_sentence(an: CampaignAnalysis) -> str:
         share = 100 * float(np.max(c.share_off_ground))
         name = _ride_name(c, an.random)
         parts.append(
-            f"{name} {ratio.min():.2f}-{ratio.max():.2f} ({share:.1f} % off)"
+            f"{name} {_span(ratio.min(), ratio.max(), '.2f')} ({share:.1f} % off)"
             if c.lifted
             else f"{name} within {100 * float(np.max(np.abs(ratio - 1.0))):.2g} %"
         )

@@ -121,7 +121,10 @@ def nonlinear_section(
         if spans:
 
             def hz(pairs) -> str:
-                return ", ".join(f"{a:.2f}-{b:.2f}" for a, b in pairs) or "–"
+                text = [
+                    f"{a:.2f}" if f"{a:.2f}" == f"{b:.2f}" else f"{a:.2f}-{b:.2f}" for a, b in pairs
+                ]
+                return ", ".join(text) or "–"
 
             blocks.append(
                 TableBlock(
