@@ -195,7 +195,8 @@ class RideConfig:
             raise ValueError(
                 f"output_rate_hz = {self.output_rate_hz!r} is out of range; allowed: the step "
                 f"rate 1/timestep_s = {step_rate:.6g} Hz divided by a whole number "
-                f"(e.g. {step_rate / max(1, round(ratio)):.6g} Hz)"
+                # to 10 digits: a suggestion rounded to 6 (166.667) fails the 1e-6 test
+                f"(e.g. {step_rate / max(1, round(ratio)):.10g} Hz)"
             )
         steps = self.duration_s / self.timestep_s
         if round(steps) < 1 or abs(steps - round(steps)) > 1e-6:

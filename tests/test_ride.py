@@ -310,3 +310,16 @@ def test_series_are_the_shown_models_sensors(base, mode, monkeypatch):
         want = spin - picked[:, columns["pitch_rate_rad_s"]][:, None]
         assert np.array_equal(ride.extra["wheel_spin_rad_s"], want)
     assert {s.name for s in SENSORS if mode in s.modes and s.is_joint} <= set(columns)
+
+
+def test_suggested_output_rate_is_accepted():
+    # 3 ms steps: 333.33 Hz / 2. The message suggested "166.667 Hz", which its own 1e-6 test
+    # refused; the suggestion now has the digits to pass it.
+    import re
+
+    base = load_vehicle("base")
+    road = HarmonicRoad.from_frequency(1.0, 8.0, 0.001)
+    with pytest.raises(ValueError, match="divided by a whole number") as refused:
+        RideConfig(base, road, 8.0, 3.0, 166.667, timestep_s=0.003)
+    suggested = float(re.search(r"\(e\.g\. ([0-9.]+) Hz\)", str(refused.value)).group(1))
+    assert RideConfig(base, road, 8.0, 3.0, suggested, timestep_s=0.003).output_rate_hz == suggested
