@@ -18,6 +18,7 @@ X2 = X1 exp(-jw (a+b)/V) and T(jw) = PHI/X1 = T_x1 + T_x2 exp(-jw (a+b)/V) (eq. 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -258,14 +259,15 @@ def modes(vehicle: Vehicle) -> Modes:
 
 
 def slowest_time_constant_s(vehicle: Vehicle) -> float:
-    """Longest modal decay time 1/|Re(lambda)| [s] of the damped 2-DOF model (tyres in contact)."""
+    """Longest modal decay time 1/|Re(lambda)| [s] of the damped 2-DOF model (tyres in contact);
+    inf for a vehicle without damping (a mode that never decays)."""
     v = vehicle
     minv = np.diag([1.0 / v.m, 1.0 / v.J])
     a = np.block(
         [[np.zeros((2, 2)), np.eye(2)], [-minv @ stiffness_matrix(v), -minv @ damping_matrix(v)]]
     )
-    decay = -np.real(np.linalg.eigvals(a))
-    return float(1.0 / decay.min())
+    decay = float(np.min(-np.real(np.linalg.eigvals(a))))
+    return 1.0 / decay if decay > 0.0 else math.inf
 
 
 @dataclass(frozen=True)
