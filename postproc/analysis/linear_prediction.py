@@ -301,11 +301,18 @@ class PeakTable:
 
 
 def peak_table(
-    vehicle: Vehicle, speed_m_s, f_lo_hz: float = 0.2, f_hi_hz: float = 10.0
+    vehicle: Vehicle, speed_m_s, f_lo_hz: float = 0.2, f_hi_hz: float | None = None
 ) -> PeakTable:
     """Peak gain and its frequency per speed (grid of 0.005 Hz refined by Brent's method), and
-    the pitch resonance maximised over speed between ``speed_m_s[0]`` and ``speed_m_s[-1]``."""
+    the pitch resonance maximised over speed between ``speed_m_s[0]`` and ``speed_m_s[-1]``.
+
+    ``f_hi_hz`` defaults to 10 Hz or twice the higher undamped mode's frequency, whichever is
+    larger, so that the resonance lies inside the search (a stiff vehicle's 57 Hz pitch mode
+    was reported as a "resonance" at the 10 Hz edge)."""
     v = _check_axis("speed_m_s", np.atleast_1d(speed_m_s))
+    m = modes(vehicle)
+    if f_hi_hz is None:
+        f_hi_hz = max(10.0, 2.0 * float(np.max(m.freq_hz)))
     if not 0.0 < f_lo_hz < f_hi_hz:
         raise ValueError(f"f_lo_hz, f_hi_hz = {f_lo_hz!r}, {f_hi_hz!r}; allowed: 0 < lo < hi")
     f_grid = np.linspace(f_lo_hz, f_hi_hz, int(round((f_hi_hz - f_lo_hz) / 0.005)) + 1)
@@ -322,7 +329,6 @@ def peak_table(
     )
     v_res = float(res.x) if -res.fun >= scan[j] else float(v_scan[j])
     f_res, g_res = _refined_peak(vehicle, v_res, f_grid)
-    m = modes(vehicle)
     return PeakTable(
         vehicle_name=vehicle.name,
         bounce_hz=m.frequency_of("bounce"),
