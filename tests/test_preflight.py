@@ -143,6 +143,14 @@ def test_short_random_ride_is_analysed_at_the_limit(tmp_path):
     assert any("road at 12 m/s seed 1 (20.0 %), 12 m/s seed 7 (20.0 %);" in t for t in seeds)
     assert any("At 12 m/s seed 1, 12 m/s seed 7 (tyres off" in t for t in seeds)
     assert any("per ride over the bands: 12 m/s seed 1 " in t for t in seeds)
+    # A rigid-disc contact (drive with wheel_radius, fiala) filters the road: the ratio to the
+    # same-road linear response is not "numerics only" where the tyres stay on.
+    on = dataclasses.replace(an, random=[dataclasses.replace(case, share_off_ground=np.zeros(2))])
+    (model,) = [t for t in verdict(on) if t.startswith("Model error alone")]
+    assert "it is numerics only (< 0.5 %)" in model
+    disc = dataclasses.replace(on, point_contact=False)
+    (model,) = [t for t in verdict(disc) if t.startswith("Model error alone")]
+    assert "numerics only" not in model and "as rigid discs, which filter" in model
     two = sentences([lifted, dataclasses.replace(lifted, vehicle="v1", key="k1")])
     assert any("road at base 12 m/s (20.0 %), v1 12 m/s (20.0 %);" in t for t in two)
 

@@ -407,12 +407,17 @@ class CampaignAnalysis:
     random : list of RandomCase
     confidence : float
         Confidence level of the band RMS intervals [1].
+    point_contact : bool
+        The rides' tyres met the road at one point each, as the linear model's do (rig; drive
+        without ``wheel_radius``); False for a rigid disc (drive with ``wheel_radius``, the
+        Fiala mode), whose filtering of the road is then part of any difference.
     """
 
     vehicles: dict
     harmonic: HarmonicTable | None
     random: list = field(default_factory=list)
     confidence: float = 0.90
+    point_contact: bool = True
 
     def peak_shift(self) -> list[PeakShift]:
         """Per (vehicle, speed, branch): frequency of the largest simulated and linear

@@ -500,11 +500,18 @@ def _same_road_sentence(an: CampaignAnalysis) -> str:
         + ("speed" if _ride_naming(an.random) == (False, False) else "ride")
         + " over the bands: "
     )
-    tail = (
-        f". Where the tyres stay on it is numerics only (< {100 * AMPLITUDE_RTOL:g} %); where "
-        "they leave the road it is the model's error, which the ensemble comparison above "
-        "mixes with the scatter of one road."
-        if clean
-        else "."
-    )
+    if not clean:
+        tail = "."
+    elif an.point_contact:
+        tail = (
+            f". Where the tyres stay on it is numerics only (< {100 * AMPLITUDE_RTOL:g} %); "
+            "where they leave the road it is the model's error, which the ensemble comparison "
+            "above mixes with the scatter of one road."
+        )
+    else:  # a rigid disc filters the road: not numerics alone even with the tyres on
+        tail = (
+            ". Here the tyres meet the road as rigid discs, which filter its short wavelengths "
+            "where the linear model follows it point by point: where they stay on, that "
+            "filtering and the numerics; where they leave the road, lift-off as well."
+        )
     return head + ", ".join(parts) + tail

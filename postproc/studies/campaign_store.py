@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import h5py
 import numpy as np
 
+from porpoise.models import Mode
 from porpoise.sim import Case, CaseKind, PostprocSpec, ResultsStore
 
 from ..analysis import (
@@ -82,6 +83,7 @@ class StartedAnalysis:
     futures: tuple
     vehicles: dict
     confidence: float
+    point_contact: bool = True
 
     def result(self) -> CampaignAnalysis:
         """The analysis (waits for every chunk; raises what a chunk raised)."""
@@ -96,6 +98,7 @@ class StartedAnalysis:
             harmonic=HarmonicTable.concatenate(rows) if rows else None,
             random=randoms,
             confidence=self.confidence,
+            point_contact=self.point_contact,
         )
 
 
@@ -136,7 +139,10 @@ def start_analysis(
             pool.submit(_compare_chunk, reader, cases[i:j], spec)
             for i, j in zip(bounds[:-1], bounds[1:], strict=True)
         )
-    return StartedAnalysis(futures, vehicles, spec.confidence)
+    point = all(
+        c.mode is Mode.RIG or (c.mode is Mode.DRIVE and not c.drive.wheel_radius) for c in cases
+    )
+    return StartedAnalysis(futures, vehicles, spec.confidence, point)
 
 
 def _compare_chunk(reader, cases, spec):
