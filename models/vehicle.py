@@ -61,7 +61,7 @@ from __future__ import annotations
 
 import math
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 __all__ = [
@@ -249,6 +249,13 @@ class Vehicle:
     def wheelbase_m(self) -> float:
         """Wheelbase a + b [m]."""
         return self.a + self.b
+
+    def with_axles(self, **changes) -> Vehicle:
+        """This vehicle with the same change to both axles (:class:`Axle` field -> value),
+        validated as any vehicle is: ``with_axles(tyre_damping_n_s_m=0.0)``."""
+        return replace(
+            self, front=replace(self.front, **changes), rear=replace(self.rear, **changes)
+        )
 
     def to_dict(self) -> dict:
         """The vehicle as the nested dict of its TOML file (for result metadata)."""

@@ -547,11 +547,7 @@ def _measured_road(path: str):
 
 
 def _without_unsprung(vehicle: Vehicle) -> Vehicle:
-    return replace(
-        vehicle,
-        front=replace(vehicle.front, unsprung_mass_kg=0.0),
-        rear=replace(vehicle.rear, unsprung_mass_kg=0.0),
-    )
+    return vehicle.with_axles(unsprung_mass_kg=0.0)
 
 
 def _same(vehicle: Vehicle) -> Vehicle:

@@ -38,11 +38,7 @@ def base():
 
 
 def _axles(vehicle, **kw):
-    return dataclasses.replace(
-        vehicle,
-        front=dataclasses.replace(vehicle.front, **kw),
-        rear=dataclasses.replace(vehicle.rear, **kw),
-    )
+    return vehicle.with_axles(**kw)
 
 
 def _amp(r, f, settle_s):

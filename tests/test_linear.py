@@ -197,17 +197,12 @@ def test_bad_frequency_refused(freq):
 def test_slowest_time_constant_of_an_undamped_vehicle_is_infinite():
     # c1 = c2 = 0: a mode that never decays. It was 1/0 with numpy's divide-by-zero warning
     # (printed by ride.py).
-    import dataclasses
     import math
 
     from porpoise.models import slowest_time_constant_s
 
     base = load_vehicle("base")
-    undamped = dataclasses.replace(
-        base,
-        front=dataclasses.replace(base.front, tyre_damping_n_s_m=0.0),
-        rear=dataclasses.replace(base.rear, tyre_damping_n_s_m=0.0),
-    )
+    undamped = base.with_axles(tyre_damping_n_s_m=0.0)
     assert slowest_time_constant_s(undamped) == math.inf
     # 1.518 s: 7 of them are the 10.6 s settle time of tests/test_campaign_config.py.
     assert slowest_time_constant_s(base) == pytest.approx(1.518, rel=1e-3)

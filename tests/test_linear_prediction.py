@@ -124,14 +124,8 @@ def test_peak_table_finds_a_resonance_above_10_hz():
     # reported its edge as the "pitch resonance"; it now reaches twice the higher mode. The
     # damped peak sits within the damping's shift of the undamped mode: zeta ~ 2e-3 on such
     # tyres, a shift of order zeta^2 (measured -3.4e-6; 1e-4 allows the grid's refinement).
-    import dataclasses
-
     base = load_vehicle("base")
-    stiff = dataclasses.replace(
-        base,
-        front=dataclasses.replace(base.front, tyre_stiffness_n_m=1.1e9),
-        rear=dataclasses.replace(base.rear, tyre_stiffness_n_m=1.1e9),
-    )
+    stiff = base.with_axles(tyre_stiffness_n_m=1.1e9)
     table = peak_table(stiff, np.arange(1.0, 6.0))
     assert table.pitch_hz == pytest.approx(56.747, rel=1e-4)
     assert table.resonance_hz == pytest.approx(table.pitch_hz, rel=1e-4)

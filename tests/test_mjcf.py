@@ -150,11 +150,7 @@ def _free_frequency_hz(vehicle, integrator, dt, mode_index):
 @pytest.mark.parametrize("name", ["base", "v1"])
 def test_free_vibration_frequencies(name):
     v = load_vehicle(name)
-    undamped = dataclasses.replace(
-        v,
-        front=dataclasses.replace(v.front, tyre_damping_n_s_m=0.0),
-        rear=dataclasses.replace(v.rear, tyre_damping_n_s_m=0.0),
-    )
+    undamped = v.with_axles(tyre_damping_n_s_m=0.0)
     md = modes(undamped)
     dt = DEFAULT_TIMESTEP_S
     for i in range(2):

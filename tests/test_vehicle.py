@@ -92,3 +92,12 @@ def test_zero_wheelbase_refused(tmp_path):
 def test_unknown_vehicle_name_lists_bundled():
     with pytest.raises(VehicleFileError, match="base, v1, v2"):
         load_vehicle("v9")
+
+
+def test_with_axles_changes_both_and_validates():
+    base = load_vehicle("base")
+    stiff = base.with_axles(tyre_stiffness_n_m=2.2e6)
+    assert (stiff.k1, stiff.k2, stiff.c1, stiff.m) == (2.2e6, 2.2e6, base.c1, base.m)
+    assert base.k1 == 1.1e6  # a new vehicle, the old one unchanged
+    with pytest.raises(VehicleFileError, match="tyre_stiffness_n_m = -1.0 is out of range"):
+        base.with_axles(tyre_stiffness_n_m=-1.0)
