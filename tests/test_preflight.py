@@ -139,6 +139,18 @@ def test_short_random_ride_is_analysed_at_the_limit(tmp_path):
     one = sentences([lifted])
     assert any(t.startswith("Tyres left the random road at 12 m/s (20.0 %);") for t in one)
     assert any("At 12 m/s (tyres off the ground >= 5 %" in t for t in one)
+    # A lifted group whose band coverage passes is a note, not "What holds" beside "Tyres
+    # left the random road ... not valid" (it sat under "holds" at 19.8 % off the road).
+    from porpoise.postproc.analysis import verdict_findings
+
+    covered = dataclasses.replace(lifted, pitch_ci_lo=0.0 * case.pitch_ci_lo)
+    covered = dataclasses.replace(covered, pitch_ci_hi=np.full(len(labels), np.inf))
+    kinds = {
+        f.kind
+        for f in verdict_findings(dataclasses.replace(an, random=[covered]))
+        if "(tyres off the ground >= 5 %" in f.text
+    }
+    assert kinds == {"note"}
     seeds = sentences([lifted, dataclasses.replace(lifted, seed=7, key="k7")])
     assert any("road at 12 m/s seed 1 (20.0 %), 12 m/s seed 7 (20.0 %);" in t for t in seeds)
     assert any("At 12 m/s seed 1, 12 m/s seed 7 (tyres off" in t for t in seeds)

@@ -387,14 +387,16 @@ def verdict_findings(an: CampaignAnalysis) -> list[Finding]:
                 f"{m.bands_total} bands, of pitch acceleration in {m.acc_bands_within_ci}.",
             )
         )
-        for label, group in (
+        for label, group, off in (
             (
                 "tyres off the ground < 5 % of the time",
                 [c for c in an.random if np.max(c.share_off_ground) < 0.05],
+                False,
             ),
             (
                 "tyres off the ground >= 5 % of the time",
                 [c for c in an.random if np.max(c.share_off_ground) >= 0.05],
+                True,
             ),
         ):
             if group:
@@ -406,15 +408,21 @@ def verdict_findings(an: CampaignAnalysis) -> list[Finding]:
                 else:
                     where = ", ".join(_ride_name(c, an.random) for c in _ride_order(group))
                 holds = inside / total >= an.confidence - COVERAGE_SLACK
-                out.append(
-                    Finding(
-                        "holds" if holds else "fails",
-                        f"At {where} ({label}): "
-                        f"{inside} of {total} bands ({100 * inside / total:.0f} %) within the "
-                        f"interval (expected {100 * an.confidence:g} % if the linear model "
-                        "holds).",
-                    )
+                text = (
+                    f"At {where} ({label}): {inside} of {total} bands "
+                    f"({100 * inside / total:.0f} %) within the interval (expected "
+                    f"{100 * an.confidence:g} % if the linear model holds)"
                 )
+                if holds and off:  # lift-off is a model error the intervals do not resolve
+                    out.append(
+                        Finding(
+                            "note",
+                            f"{text}: the scatter of one road hides what the lift-off changes "
+                            "(the model error alone, below, shows it).",
+                        )
+                    )
+                else:
+                    out.append(Finding("holds" if holds else "fails", f"{text}."))
         # Both at once (numerics where the tyres stay on, model error where they leave the
         # road): context for the two findings above, not a verdict of its own.
         out.append(Finding("note", _same_road_sentence(an)))
