@@ -4,7 +4,8 @@ File format (:func:`read_profile_csv`)
 --------------------------------------
 One point a line, two columns: distance s [m], height h [m], separated by a comma or by
 whitespace. Blank lines and lines starting with ``#`` are skipped; the first other line may
-be a header (it is one if none of its values is a number). Distances must increase strictly; every
+be a header (it is one if none of its values is a number and one holds a letter: ``0;0`` is a
+bad line 1, not a header). Distances must increase strictly; every
 value must be a finite number; at least 2 points. Anything else raises
 :class:`RoadFileError` naming the file, the line and the value.
 
@@ -77,7 +78,11 @@ def read_profile_csv(path) -> tuple[np.ndarray, np.ndarray, str]:
             continue
         cells = [c.strip() for c in line.split(",")] if "," in line else line.split()
         values = _numbers(cells)
-        if not seen_candidate and all(_number(c) is None for c in cells):
+        if (
+            not seen_candidate
+            and all(_number(c) is None for c in cells)
+            and any(ch.isalpha() for ch in line)
+        ):
             seen_candidate = True  # a header line, e.g. "distance_m,height_m"
             continue
         seen_candidate = True

@@ -413,6 +413,8 @@ def test_measured_nonuniform_is_resampled(tmp_path):
         ("0,0\n1,\n", r":2: value '' is not a number"),
         ("distance,height\n0,0\n", r"1 point\(s\)"),
         ("", r"0 point\(s\)"),
+        # A bad first line without a letter is not a header (the error named line 2).
+        ("0;0\n1,0\n2,0\n", r":1: expected 2 values \(distance \[m\], height \[m\]\), got 1"),
     ],
 )
 def test_measured_bad_files(tmp_path, text, match):
