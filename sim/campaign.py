@@ -1081,9 +1081,10 @@ def _parse_random(src: str, t: dict) -> RandomSpec:
         src, "random.waviness", t.get("waviness", 2.0), lo=0.0, lo_open=True, allowed="> 0"
     )
     if "iso_class" in t:
-        if t["iso_class"] not in [c.name for c in IsoClass]:
-            raise _err(src, "random.iso_class", t["iso_class"], "one of A, B, C, D, E, F, G, H")
-        spectrum = RoadSpectrum(IsoClass[t["iso_class"]].gd_n0_m3, waviness)
+        given = t["iso_class"]  # either case, as RandomRoad.from_iso takes it
+        if not isinstance(given, str) or given.upper() not in [c.name for c in IsoClass]:
+            raise _err(src, "random.iso_class", given, "one of A, B, C, D, E, F, G, H")
+        spectrum = RoadSpectrum(IsoClass[given.upper()].gd_n0_m3, waviness)
     elif "gd_n0_m3" in t:
         spectrum = RoadSpectrum(
             _num(src, "random.gd_n0_m3", t["gd_n0_m3"], lo=0.0, lo_open=True, allowed="> 0 m^3"),

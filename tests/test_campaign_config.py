@@ -217,3 +217,15 @@ def test_random_amplitudes_key_reaches_the_road():
     cfg = parse_campaign(GOOD | {"random": GOOD["random"] | {"amplitudes": "random_phase"}})
     case = [c for c in cfg.cases() if c.kind is CaseKind.RANDOM][0]
     assert case.road().amplitudes.value == "random_phase"
+
+
+def test_iso_class_in_either_case():
+    # "h" was refused while RandomRoad.from_iso("h") takes it; both cases give class H.
+    from porpoise.roads import IsoClass
+
+    base = {"name": "i", "vehicles": ["base"], "speeds_m_s": [4.0]}
+    for given in ("H", "h"):
+        cfg = parse_campaign(base | {"random": {"iso_class": given, "duration_s": 30.0}})
+        assert cfg.random.spectrum.gd_n0_m3 == IsoClass.H.gd_n0_m3
+    with pytest.raises(CampaignConfigError, match=r"random.iso_class = 3"):
+        parse_campaign(base | {"random": {"iso_class": 3}})
