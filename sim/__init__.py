@@ -72,7 +72,7 @@ from .executor import (
 )
 from .folder_lock import FolderBusyError
 from .liftoff import LiftOffStats
-from .onset import OnsetResult, OnsetSpec, OnsetStatus
+from .onset import ONSET_BRACKET, OnsetResult, OnsetSpec, OnsetStatus
 from .preflight import campaign_warnings, check_campaign, vehicle_set_problem
 from .ride import (
     COMMON_DATASETS,
@@ -105,6 +105,7 @@ __all__ = [
     "CaseKind",
     "HarmonicSpec",
     "LiftOffStats",
+    "ONSET_BRACKET",
     "OnsetResult",
     "OnsetSpec",
     "OnsetStatus",

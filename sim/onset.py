@@ -24,13 +24,20 @@ from dataclasses import dataclass, field
 
 from porpoise.models import Vehicle, critical_amplitude_m
 
-# The first bracket is [A_crit / 1.5, 1.4 A_crit], asymmetric so that A_crit itself is not a
-# point of the geometric bisection grid (where a force just touches zero, the lift-off count
-# is a knife edge); each end on the wrong side moves by a factor of 2. Tight, to spare rides
-# of wild flight far above the onset.
-_BRACKET = (1.5, 1.4)
+#: The first bracket is [A_crit / 1.5, 1.4 A_crit], asymmetric so that A_crit itself is not a
+#: point of the geometric bisection grid (where a force just touches zero, the lift-off count
+#: is a knife edge); each end on the wrong side moves by a factor of 2. Tight, to spare rides
+#: of wild flight far above the onset.
+ONSET_BRACKET = (1.5, 1.4)
 
-__all__ = ["LIFTED_SHARE", "OnsetResult", "OnsetSearch", "OnsetSpec", "OnsetStatus"]
+__all__ = [
+    "LIFTED_SHARE",
+    "ONSET_BRACKET",
+    "OnsetResult",
+    "OnsetSearch",
+    "OnsetSpec",
+    "OnsetStatus",
+]
 
 #: A ride counts as lifted when a tyre was off the ground for more than this share of the
 #: steady window (one step in 10^4 is numerical noise at a contact-threshold crossing).
@@ -133,8 +140,8 @@ class OnsetSearch:
         s = self.spec
         self.linear_m = float(critical_amplitude_m(self.vehicle, self.freq_hz, self.speed_m_s))
         guess = min(max(self.linear_m, s.amplitude_min_m), s.amplitude_max_m)
-        self.lo_m = max(s.amplitude_min_m, guess / _BRACKET[0])
-        self.hi_m = min(s.amplitude_max_m, max(guess * _BRACKET[1], self.lo_m * 2.0))
+        self.lo_m = max(s.amplitude_min_m, guess / ONSET_BRACKET[0])
+        self.hi_m = min(s.amplitude_max_m, max(guess * ONSET_BRACKET[1], self.lo_m * 2.0))
 
     def _next_amplitude(self) -> float | None:
         """The amplitude to ride next, or None when the search is over."""

@@ -100,6 +100,10 @@ def test_ablation_campaign_end_to_end(tmp_path):
     out = report_campaign(store, cfg)
     page = out.report.read_text()
     assert "Assumption ablation" in page
+    # One start, no sweeps: coexistence not looked for (it read "0 of 8 rides sit on one of
+    # several coexisting steady states", as if tested); the verdict names the first model.
+    assert "Coexisting steady states are not looked for: every input is ridden one way" in page
+    assert "findings are of the campaign&#x27;s first model, rig (rig)" in page
     # At the pitch resonance nearly all of the difference from the linear model is lift-off
     # (the rig step); the unsprung mass changes nothing (it is part of m and J).
     share_rig = re.search(r"1\.79 Hz: .*? of that difference (-?\d+) % from lift-off", page)

@@ -276,6 +276,13 @@ def test_models_campaign_separates_liftoff_from_the_simplifications(tmp_path):
     assert "full multibody model against lift-off (rig)" in page
     assert "lift-off (rig) against linear model" in page
     assert "Models on the same roads" in page
+    # The verdict's findings are the rig's (the first model): the page says so.
+    import html
+
+    assert (
+        "The harmonic and random findings are of the campaign's first model, rig (rig); what "
+        "the others change is in the section 'Models on the same roads' and below."
+    ) in html.unescape(page)
     with h5py.File(store.path) as f:
         modes = {json.loads(g.attrs["ride"])["mode"] for g in f["cases"].values()}
     assert modes == {"RIG", "FIALA"}

@@ -94,7 +94,7 @@ def test_short_random_ride_is_refused(tmp_path, capsys, no_rides):
 
 
 def test_short_random_ride_is_analysed_at_the_limit(tmp_path):
-    from porpoise.postproc.analysis import verdict
+    from porpoise.postproc.analysis import verdict, verdict_findings
     from porpoise.postproc.studies import analyse_cases
     from porpoise.sim import ResultsStore, run_campaign
 
@@ -137,11 +137,24 @@ def test_short_random_ride_is_analysed_at_the_limit(tmp_path):
         return [t for t in verdict(dataclasses.replace(an, random=rides)) if "m/s" in t]
 
     one = sentences([lifted])
-    assert any(t.startswith("Tyres left the random road at 12 m/s (20.0 %);") for t in one)
+    assert any(
+        t.startswith("Tyres left the random road for >= 5 % of the time at 12 m/s (front 20.0 %);")
+        for t in one
+    )
+    # Off the road briefly (0.7 %): a note, not "not valid" beside a group that holds.
+    brief = dataclasses.replace(case, share_off_ground=np.array([0.001, 0.007]))
+    notes = [
+        f
+        for f in verdict_findings(dataclasses.replace(an, random=[brief]))
+        if f.text.startswith("Tyres left the random road")
+    ]
+    assert [f.kind for f in notes] == ["note"]
+    assert notes[0].text.startswith(
+        "Tyres left the random road briefly (< 5 % of the time) at 12 m/s (front 0.1 %, rear 0.7 %)"
+    )
     assert any("At 12 m/s (tyres off the ground >= 5 %" in t for t in one)
     # A lifted group whose band coverage passes is a note, not "What holds" beside "Tyres
     # left the random road ... not valid" (it sat under "holds" at 19.8 % off the road).
-    from porpoise.postproc.analysis import verdict_findings
 
     covered = dataclasses.replace(lifted, pitch_ci_lo=0.0 * case.pitch_ci_lo)
     covered = dataclasses.replace(covered, pitch_ci_hi=np.full(len(labels), np.inf))
@@ -152,7 +165,7 @@ def test_short_random_ride_is_analysed_at_the_limit(tmp_path):
     }
     assert kinds == {"note"}
     seeds = sentences([lifted, dataclasses.replace(lifted, seed=7, key="k7")])
-    assert any("road at 12 m/s seed 1 (20.0 %), 12 m/s seed 7 (20.0 %);" in t for t in seeds)
+    assert any("at 12 m/s seed 1 (front 20.0 %), 12 m/s seed 7 (front 20.0 %);" in t for t in seeds)
     assert any("At 12 m/s seed 1, 12 m/s seed 7 (tyres off" in t for t in seeds)
     assert any("per ride over the bands: 12 m/s seed 1 " in t for t in seeds)
     # A rigid-disc contact (drive with wheel_radius, fiala) filters the road: the ratio to the
@@ -164,7 +177,7 @@ def test_short_random_ride_is_analysed_at_the_limit(tmp_path):
     (model,) = [t for t in verdict(disc) if t.startswith("Model error alone")]
     assert "numerics only" not in model and "as rigid discs, which filter" in model
     two = sentences([lifted, dataclasses.replace(lifted, vehicle="v1", key="k1")])
-    assert any("road at base 12 m/s (20.0 %), v1 12 m/s (20.0 %);" in t for t in two)
+    assert any("at base 12 m/s (front 20.0 %), v1 12 m/s (front 20.0 %);" in t for t in two)
 
 
 def test_vehicle_name_that_is_a_path_is_refused(tmp_path, capsys, no_rides):

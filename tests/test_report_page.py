@@ -198,3 +198,16 @@ def test_campaign_table_names_a_measured_profile(tmp_path):
     generated = parse_campaign(base | {"random": {"duration_s": 25.0, "seeds": [1, 2]}})
     row = dict(campaign_table(generated).rows)["random road"]
     assert row.startswith("G_d(Ω0) = ") and row.endswith("; seeds 1, 2; 25 s per ride")
+
+
+def test_campaign_table_states_the_onset_bisection():
+    # It read "amplitude 1-50 mm in 6 bisection steps": six halvings of 1-50 mm are not
+    # the 1.2 % intervals the searches end with (they halve [A_crit / 1.5, 1.4 A_crit]).
+    from porpoise.postproc.studies.report_tables import campaign_table
+    from porpoise.sim import load_campaign
+
+    row = dict(campaign_table(load_campaign("liftoff")).rows)["lift-off onset searches"]
+    assert "the bracket [A_crit / 1.5, 1.4 A_crit] around the linear critical amplitude " in row
+    assert (
+        "halved 6 times (a final interval 1.2 % wide), within the amplitude limits 1-50 mm" in row
+    )

@@ -287,7 +287,8 @@ def models_verdict(ladder: AblationLadder) -> list[str]:
             ratio = h.amplitude_rad[:, j] / h.amplitude_rad[:, j - 1]
             steady = ~(h.lifted[:, j] | h.lifted[:, j - 1])
             lifted = ~steady
-            i = int(np.argmax(np.abs(ratio - 1.0)))
+            # The largest change in mrad (the largest ratio sat at a 0.03 mrad amplitude).
+            i = int(np.argmax(np.abs(h.amplitude_rad[:, j] - h.amplitude_rad[:, j - 1])))
             text = (
                 f"{after} against {before}: harmonic pitch amplitudes differ by "
                 f"{_pct_range(ratio[steady])} where both keep their tyres on the road"
@@ -295,8 +296,8 @@ def models_verdict(ladder: AblationLadder) -> list[str]:
             if lifted.any():
                 text += f" and by {_pct_range(ratio[lifted])} where a tyre lifts off"
             out.append(
-                text + f"; most at {h.speed_m_s[i]:g} m/s, {h.freq_hz[i]:.2f} Hz "
-                f"({1e3 * h.amplitude_rad[i, j - 1]:.1f} -> {1e3 * h.amplitude_rad[i, j]:.1f} "
+                text + f"; the largest change at {h.speed_m_s[i]:g} m/s, {h.freq_hz[i]:.2f} Hz "
+                f"({1e3 * h.amplitude_rad[i, j - 1]:.3g} -> {1e3 * h.amplitude_rad[i, j]:.3g} "
                 f"mrad). Lift-off in {int(h.lifted[:, j - 1].sum())} -> "
                 f"{int(h.lifted[:, j].sum())} of {len(ratio)} rides."
             )

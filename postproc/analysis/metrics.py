@@ -338,8 +338,8 @@ def verdict_findings(an: CampaignAnalysis) -> list[Finding]:
                     f"{h.freq_hz[worst]:.2f} Hz: {_sig(1e3 * h.sim_amplitude_rad[worst], 3)} "
                     f"mrad against {_sig(1e3 * h.lin_amplitude_rad[worst], 3)} mrad linear "
                     f"(ratio {h.amplitude_ratio[worst]:.2f}), with the front tyre off the ground "
-                    f"{100 * h.share_off_ground[worst, 0]:.0f} % and the rear "
-                    f"{100 * h.share_off_ground[worst, 1]:.0f} % of the time.",
+                    f"{_sig(100 * h.share_off_ground[worst, 0])} % and the rear "
+                    f"{_sig(100 * h.share_off_ground[worst, 1])} % of the time.",
                 )
             )
         onset = np.max(h.lin_force_ratio, axis=1) >= 1.0
@@ -451,17 +451,37 @@ def verdict_findings(an: CampaignAnalysis) -> list[Finding]:
             out.append(
                 Finding("note", f"A record of {m.record_s:.0f} s gives every band RMS to ±10 %.")
             )
-        lifted = [c for c in an.random if c.lifted]
-        if lifted:
+
+        # The same 5 % line as the groups above: a ride off the road longer fails the linear
+        # model; a briefer lift-off is a note beside the group that holds.
+        def off(c) -> str:
+            front, rear = (100 * float(x) for x in c.share_off_ground)
+            tyres = (
+                f"front {front:.1f} %, rear {rear:.1f} %"
+                if front and rear
+                else (f"front {front:.1f} %" if front else f"rear {rear:.1f} %")
+            )
+            return f"{_ride_name(c, an.random)} ({tyres})"
+
+        long_off = [c for c in an.random if c.lifted and np.max(c.share_off_ground) >= 0.05]
+        brief = [c for c in an.random if c.lifted and np.max(c.share_off_ground) < 0.05]
+        if long_off:
             out.append(
                 Finding(
                     "fails",
-                    "Tyres left the random road at "
-                    + ", ".join(
-                        f"{_ride_name(c, an.random)} ({100 * np.max(c.share_off_ground):.1f} %)"
-                        for c in _ride_order(lifted)
-                    )
+                    "Tyres left the random road for >= 5 % of the time at "
+                    + ", ".join(off(c) for c in _ride_order(long_off))
                     + "; there the linear model is not valid.",
+                )
+            )
+        if brief:
+            out.append(
+                Finding(
+                    "note",
+                    "Tyres left the random road briefly (< 5 % of the time) at "
+                    + ", ".join(off(c) for c in _ride_order(brief))
+                    + ": the linear model holds there only approximately (the model error "
+                    "alone, above, measures how far).",
                 )
             )
     return out

@@ -57,7 +57,7 @@ from .nonlinear_section import nonlinear_section
 from .parallel import post_pool
 from .preflight import check_postprocessing
 from .report_content import Column, FigureBlock, Paragraph, Section, TableBlock, format_number
-from .report_tables import peak_shift_table, random_blocks
+from .report_tables import model_text, peak_shift_table, random_blocks
 from .sensitivity_study import bundled_table, paper_verdict_parts, write_sensitivity_table
 
 __all__ = ["CampaignOutputs", "campaign_figures", "format_summary", "report_campaign"]
@@ -545,7 +545,15 @@ def _report(store, config, timings, pool) -> CampaignOutputs:
         if config.ablation or config.models:
             ablation, ladder = ablation_section(store, config, fig_dir, started=started)
             sections.append(ablation)
-            verdict_extra += ladder
+            step = config.steps()[0]
+            verdict_extra += [
+                f"The harmonic and random findings are of the campaign's first model, "
+                f"{step.name or step.mode.value} ({model_text(step.mode, step.drive)}); what the "
+                "others change is in the section "
+                + ("'Assumption ablation'" if config.ablation else "'Models on the same roads'")
+                + (" and below." if ladder else "."),
+                *ladder,
+            ]
         sections += _sensitivity(an, config, fig_dir, table.result())
         summary = _write_summary_csv(store.out_dir / "summary.csv", an)
         sections.insert(0, _paper_figures(an, config, drawn, linear.result()))

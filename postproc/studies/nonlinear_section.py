@@ -91,6 +91,8 @@ def nonlinear_section(
     h = an.harmonic
     if h is not None and len(h):
         coex, periodic = h.coexisting, h.periodic
+        # Coexistence is seen only where an input is ridden more than one way.
+        tested = any(len(rows) > 1 for rows in h.input_groups().values())
         blocks.append(
             Paragraph(
                 f"{int(coex.sum())} of {len(h)} harmonic rides sit on one of several "
@@ -99,6 +101,10 @@ def nonlinear_section(
                 f"%, bounce by > {100 * BRANCH_BOUNCE_RTOL:g} %, a tyre's time off the road by "
                 f"> {100 * BRANCH_SHARE_ATOL:g} points, or a tyre lifting in one and not the "
                 "other)."
+                if tested
+                else "Coexisting steady states are not looked for: every input is ridden one "
+                'way only (one start, no sweeps; harmonic.start = ["abrupt", "ramp"] or '
+                "a sweep rides each input from two sides)."
             )
         )
         blocks.append(

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from porpoise.models import DriveOptions, Mode, coupling_coefficient, modes
-from porpoise.sim import CampaignConfig
+from porpoise.sim import ONSET_BRACKET, CampaignConfig
 
 from ..analysis import AMPLITUDE_RTOL, CampaignAnalysis, OverallMetrics, case_metrics
 from .report_content import Cell, Column, Paragraph, TableBlock, format_number
@@ -184,13 +184,16 @@ def campaign_table(config: CampaignConfig) -> TableBlock:
         )
     o = config.onset
     if o is not None:
+        down, up = ONSET_BRACKET
+        width = (down * up) ** (2.0**-o.steps) - 1.0  # the bracket's ratio, halved in ln
         rows.append(
             (
                 "lift-off onset searches",
                 f"{_values(o.frequencies_hz, 'Hz')}; starts "
-                f"{', '.join(s.value for s in o.starts)}; amplitude "
-                f"{1e3 * o.amplitude_min_m:g}-{1e3 * o.amplitude_max_m:g} mm in {o.steps} "
-                "bisection steps",
+                f"{', '.join(s.value for s in o.starts)}; the bracket [A_crit / {down:g}, "
+                f"{up:g} A_crit] around the linear critical amplitude halved {o.steps} times "
+                f"(a final interval {100 * width:.2g} % wide), within the amplitude limits "
+                f"{1e3 * o.amplitude_min_m:g}-{1e3 * o.amplitude_max_m:g} mm",
             )
         )
     p = config.postproc
