@@ -463,27 +463,25 @@ def verdict_findings(an: CampaignAnalysis) -> list[Finding]:
             )
             return f"{_ride_name(c, an.random)} ({tyres})"
 
-        long_off = [c for c in an.random if c.lifted and np.max(c.share_off_ground) >= 0.05]
-        brief = [c for c in an.random if c.lifted and np.max(c.share_off_ground) < 0.05]
-        if long_off:
-            out.append(
-                Finding(
-                    "fails",
-                    "Tyres left the random road for >= 5 % of the time at "
-                    + ", ".join(off(c) for c in _ride_order(long_off))
-                    + "; there the linear model is not valid.",
-                )
-            )
-        if brief:
-            out.append(
-                Finding(
-                    "note",
-                    "Tyres left the random road briefly (< 5 % of the time) at "
-                    + ", ".join(off(c) for c in _ride_order(brief))
-                    + ": the linear model holds there only approximately (the model error "
-                    "alone, above, measures how far).",
-                )
-            )
+        lifted = [c for c in an.random if c.lifted]
+        for kind, rides, head, tail in (
+            (
+                "fails",
+                [c for c in lifted if np.max(c.share_off_ground) >= 0.05],
+                "for >= 5 % of the time",
+                "; there the linear model is not valid.",
+            ),
+            (
+                "note",
+                [c for c in lifted if np.max(c.share_off_ground) < 0.05],
+                "briefly (< 5 % of the time)",
+                ": the linear model holds there only approximately (the model error alone, "
+                "above, measures how far).",
+            ),
+        ):
+            if rides:
+                where = ", ".join(off(c) for c in _ride_order(rides))
+                out.append(Finding(kind, f"Tyres left the random road {head} at {where}{tail}"))
     return out
 
 
