@@ -574,6 +574,16 @@ class Step:
     drive: DriveOptions
     vehicle: object = _same
 
+    @property
+    def vehicle_note(self) -> str:
+        """What the step changes in the vehicle, in words ("" for nothing)."""
+        return _VEHICLE_NOTES.get(self.vehicle, "")
+
+
+_VEHICLE_NOTES = {
+    _without_unsprung: "no unsprung masses",
+    ideal_wheels: "the drive mode's wheels: light spins, 10x slip stiffness, no rolling resistance",
+}
 
 #: The assumption ladder of the ablation, each step relaxing one more of the paper's
 #: simplifications: (mode, DriveOptions, vehicle transform); the Fiala steps take their

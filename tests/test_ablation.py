@@ -162,3 +162,26 @@ def test_verdict_sentences_read_for_one_case_and_equal_ends():
     assert "1 of 2 rides is not periodic" in text
     assert _pct_range(np.array([1.034, 1.034])) == "+3.4 %"
     assert _pct_range(np.array([0.98, 1.034])) == "-2.0 % to +3.4 %"
+
+
+def test_ladder_sentences_never_minus_zero_and_random_steps_in_mrad():
+    import dataclasses
+
+    from porpoise.postproc.analysis.ablation import AblationLadder, RandomLadder, ladder_sentences
+
+    # A step that moves the amplitude by +0.01 mrad of a -57 mrad total: "-0 %" before.
+    steps = [
+        ("rig", _analysis([0.031], [0.4])),
+        ("unsprung_mass", _analysis([0.03101], [0.4])),
+    ]
+    (text,) = ladder_sentences(build_ladder(steps))
+    assert "0 % from unsprung mass" in text and "-0 %" not in text
+    # A random case whose net change is small: each step's change in mrad, then its share.
+    names = ("linear", "rig", "fiala")
+    rms = np.array([[0.010, 0.0], [0.0125, 0.0], [0.0105, 0.0]])  # one band carries it all
+    row = RandomLadder(names, "base", 10.0, 1, ("1", "2"), rms, rms, np.zeros((3, 2)))
+    ladder = dataclasses.replace(build_ladder(steps), steps=names, harmonic=None, random=[row])
+    assert isinstance(ladder, AblationLadder)
+    (text,) = ladder_sentences(ladder)
+    assert "+2.50 mrad (500 %) from lift-off (rig)" in text
+    assert "-2.00 mrad (-400 %) from" in text

@@ -157,8 +157,9 @@ def test_no_preformatted_text_dicts_or_machine_numbers(page, quick_campaign):
             {"ablation": {"steps": ["rig", "wheel_radius", "drawbar_pull"], "drawbar_pull_n": 2e4}},
             (
                 "ablation steps",
-                "rig (rig) → wheel_radius (drive: wheel radius) → drawbar_pull (fiala: driven "
-                "axles both, Fiala normal force, drawbar pull 20 kN at 0.5 m)",
+                "rig (rig; no unsprung masses) → wheel_radius (drive: wheel radius) → "
+                "drawbar_pull (fiala: driven axles both, Fiala normal force, drawbar pull 20 "
+                "kN at 0.5 m)",
             ),
         ),
     ],
@@ -211,3 +212,23 @@ def test_campaign_table_states_the_onset_bisection():
     assert (
         "halved 6 times (a final interval 1.2 % wide), within the amplitude limits 1-50 mm" in row
     )
+
+
+def test_metrics_per_case_show_periodicity(page):
+    # The verdict counts rides that are not periodic; the per-case table had no such column
+    # (only "steady", a different test: the ablation page's 23 against 12 "no").
+    assert "<th class=l>steady</th><th class=l>periodic</th>" in page
+
+
+def test_ablation_steps_of_one_model_are_told_apart():
+    # touch_only and rolling_wheels read alike ("fiala: driven axles cg, Fiala normal force"):
+    # they differ in the wheels, which the row now says.
+    from porpoise.postproc.studies.report_tables import campaign_table
+    from porpoise.sim import load_campaign
+
+    row = dict(campaign_table(load_campaign("ablation")).rows)["ablation steps"]
+    assert (
+        "touch_only (fiala: driven axles cg, Fiala normal force; the drive mode's wheels: light "
+        "spins, 10x slip stiffness, no rolling resistance) → rolling_wheels (fiala: driven axles "
+        "cg, Fiala normal force) → "
+    ) in row

@@ -250,7 +250,7 @@ def ladder_sentences(ladder: AblationLadder, top: int = 3) -> list[str]:
             if not np.isfinite(h.share[i]).all():
                 continue
             parts = ", ".join(
-                f"{100 * s:.0f} % from {step_label(name)}"
+                f"{round(100 * s)} % from {step_label(name)}"  # round: never "-0 %"
                 for name, s in zip(ladder.steps[1:], h.share[i], strict=True)
             )
             out.append(
@@ -263,9 +263,11 @@ def ladder_sentences(ladder: AblationLadder, top: int = 3) -> list[str]:
         s = r.broadband_share()
         q = r.broadband_pitch_rms_rad()
         if np.isfinite(s).all():
+            # Each step's change in mrad first: shares of a small net change run to hundreds
+            # of per cent either way ("453 % from lift-off, -353 % from the full model").
             parts = ", ".join(
-                f"{100 * x:.0f} % from {step_label(name)}"
-                for name, x in zip(ladder.steps[1:], s, strict=True)
+                f"{1e3 * dq:+.2f} mrad ({round(100 * x)} %) from {step_label(name)}"
+                for name, dq, x in zip(ladder.steps[1:], np.diff(q), s, strict=True)
             )
             out.append(
                 f"{r.vehicle} at {r.speed_m_s:g} m/s on the random road (seed {r.seed}): "

@@ -179,7 +179,11 @@ def campaign_table(config: CampaignConfig) -> TableBlock:
         rows.append(
             (
                 "ablation steps",
-                " → ".join(f"{s.name} ({model_text(s.mode, s.drive)})" for s in steps),
+                " → ".join(
+                    f"{s.name} ({model_text(s.mode, s.drive)}"
+                    + (f"; {s.vehicle_note})" if s.vehicle_note else ")")
+                    for s in steps
+                ),
             )
         )
     o = config.onset
@@ -393,6 +397,7 @@ def case_table(an: CampaignAnalysis) -> TableBlock:
             C("min force / static, front", ".2f"),
             C("rear", ".2f"),
             C("steady", "text"),
+            C("periodic", "text"),
         ),
         tuple(
             (
@@ -412,12 +417,14 @@ def case_table(an: CampaignAnalysis) -> TableBlock:
                 r.min_force_ratio_front,
                 r.min_force_ratio_rear,
                 "yes" if r.steady else "no",
+                ("yes" if r.periodic else "no") if r.kind == "harmonic" else "–",
             )
             for r in rows
         ),
         caption="Rows shaded: a tyre left the road, so the linear model is not valid there. "
         "Ratio: simulated over linear pitch amplitude (harmonic) or broadband 0.5-20 Hz pitch "
-        "RMS (random).",
+        "RMS (random). Steady: the sine fit converged; periodic: the response repeats with the "
+        "input period (the verdict's count of rides that are not).",
         row_marks=tuple("lift" if r.lifted else "" for r in rows),
         collapsed=f"show all {len(rows)} cases",
     )
