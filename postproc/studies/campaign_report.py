@@ -358,13 +358,7 @@ def _linear_study(an: CampaignAnalysis, config: CampaignConfig, files: list[Path
 
     def block(text: str, png: str, number: int) -> FigureBlock:
         """The figure with the CSV files written with it (not a folder's stale ones)."""
-        stem = Path(png).stem
-        data = tuple(
-            p
-            for p in files
-            if p.suffix == ".csv" and (p.stem == stem or p.stem.startswith(stem + "_"))
-        )
-        return FigureBlock(text, pngs[png], number, data)
+        return FigureBlock(text, pngs[png], number, FigureBlock.named_after(png, files))
 
     road = f"G_d(Ω0) = {format_number(spectrum.gd_omega0_m3, 'sci')} m³, w = {spectrum.waviness:g}"
     if config.random is None:

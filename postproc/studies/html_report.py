@@ -72,11 +72,7 @@ def _csv_files(f: FigureBlock) -> list[Path]:
     if f.data is not None:
         return list(f.data)
     png = Path(f.path)
-    return sorted(
-        p
-        for p in png.parent.glob(png.stem + "*.csv")
-        if p.name == png.stem + ".csv" or p.name.startswith(png.stem + "_")
-    )
+    return list(FigureBlock.named_after(png, png.parent.glob(png.stem + "*.csv")))
 
 
 def _cell(value, fmt: str, left: bool) -> str:

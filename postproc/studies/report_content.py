@@ -211,6 +211,21 @@ class FigureBlock:
     number: int | None = None
     data: tuple[Path, ...] | None = None
 
+    @staticmethod
+    def named_after(png, paths) -> tuple[Path, ...]:
+        """The CSV files among ``paths`` named after the PNG ``png`` (``<stem>.csv``,
+        ``<stem>_<suffix>.csv``: what :func:`~porpoise.postproc.figures.save_figure` writes
+        beside it), sorted."""
+        stem = Path(png).stem
+        return tuple(
+            sorted(
+                Path(p)
+                for p in paths
+                if Path(p).suffix == ".csv"
+                and (Path(p).stem == stem or Path(p).stem.startswith(stem + "_"))
+            )
+        )
+
     @classmethod
     def of(cls, caption: str, files, number: int | None = None, data=()) -> FigureBlock:
         """The figure :func:`~porpoise.postproc.figures.save_figure` wrote (``files``: its PNG,
