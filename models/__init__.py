@@ -8,7 +8,9 @@
   (of :func:`stiffness_matrix`; :func:`damping_matrix` beside it),
   :func:`static_axle_loads`, the coupling coefficient :func:`coupling_coefficient` (eq. 7),
   :func:`slowest_time_constant_s`, :func:`wheelbase_zero_frequencies_hz`, the lift-off
-  onset :func:`dynamic_force_ratio` and :func:`critical_amplitude_m` A_crit(f, V).
+  onset :func:`dynamic_force_ratio` and :func:`critical_amplitude_m` A_crit(f, V);
+  :func:`exact_geometry_transmittance`, the same model with the drive and Fiala modes' contact
+  geometry (tyre forces at the wheel centres along the road normal).
 - :mod:`porpoise.models.mjcf`: the MuJoCo vehicle, :func:`build_mjcf` (MJCF text) and
   :func:`build_model` (``mujoco.MjModel``) for every :class:`Mode`, and
   :func:`build_model_batch`, many independent vehicles in one model (rig or drive, with
@@ -34,6 +36,7 @@ from .linear import (
     critical_amplitude_m,
     damping_matrix,
     dynamic_force_ratio,
+    exact_geometry_transmittance,
     modes,
     slowest_time_constant_s,
     static_axle_loads,
@@ -109,6 +112,7 @@ __all__ = [
     "critical_amplitude_m",
     "dynamic_force_ratio",
     "element_names",
+    "exact_geometry_transmittance",
     "linear",
     "load_vehicle",
     "mjcf",

@@ -35,6 +35,7 @@ __all__ = [
     "slowest_time_constant_s",
     "stiffness_matrix",
     "damping_matrix",
+    "exact_geometry_transmittance",
     "static_axle_loads",
     "static_limit",
     "transmittance",
@@ -133,6 +134,67 @@ def transmittance(vehicle: Vehicle, freq_hz, speed_m_s):
     out *= tf["pitch_x2"]
     out += tf["pitch_x1"]
     return out[()]  # a numpy scalar for scalar inputs, as numpy ufuncs give
+
+
+def exact_geometry_transmittance(
+    vehicle: Vehicle,
+    freq_hz: float,
+    speed_m_s: float,
+    *,
+    input_gains: tuple[float, float] = (1.0, 1.0),
+    slope_moment: bool = True,
+) -> complex:
+    """phi / x1 [rad/m] of the 2-DOF model linearised with the exact contact geometry.
+
+    The drive mode's ``horizontal_forces`` and the Fiala mode: each tyre force acts at its
+    wheel centre, R_i above the road, along the road normal. To first order in the motion
+    this adds to eqs. (1)-(2):
+
+    - lever arms of the pitched body: the wheel centres move forward by (h - R_i) phi (h the
+      centre of gravity's height), so the static loads F_i add a moment
+      F1 (h - R1) phi + F2 (h - R2) phi: the pitch stiffness loses m g (h - R) for equal radii;
+    - ``slope_moment`` (a disc's force along the road normal, tilted by the road slope h_i' at
+      its contact): a longitudinal -F_i h_i' at h - R_i below the centre of gravity, the pitch
+      moment -(h - R_i) F_i h_i', with h_i' = (j w / V) x_i on a harmonic road. (A point
+      follower's force stays vertical: ``slope_moment = False``.)
+
+    ``input_gains`` (g1, g2): each wheel's effective road over the road at this frequency, a
+    rigid disc's first harmonic on a sine (:func:`porpoise.roads.harmonic_disc_gain`); the
+    rear one's input is the front's delayed by (a + b) / V as in eq. (5). With h = R_i, no
+    slope moment and unit gains this is :func:`transmittance`. Checked against the drive mode's
+    rides (tests/test_drive.py): within 0.05 % on a 1 mm road.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+    freq_hz : float
+        Input frequency [Hz], > 0.
+    speed_m_s : float
+        Speed [m/s], > 0.
+    input_gains : (float, float)
+        g1, g2 [1].
+    slope_moment : bool
+    """
+    loads = static_axle_loads(vehicle)
+    h = vehicle.cg_height_m
+    arm1 = loads.front_n * (h - vehicle.front.wheel_radius_m)
+    arm2 = loads.rear_n * (h - vehicle.rear.wheel_radius_m)
+    w = 2.0 * math.pi * float(_check_freq(freq_hz))
+    v = float(_check_speed(speed_m_s))
+    k1, k2 = vehicle.k1 + 1j * w * vehicle.c1, vehicle.k2 + 1j * w * vehicle.c2
+    a, b = vehicle.a, vehicle.b
+    g1, g2 = (float(g) for g in input_gains)
+    d = np.array(
+        [
+            [-w * w * vehicle.m + k1 + k2, a * k1 - b * k2],
+            [a * k1 - b * k2, -w * w * vehicle.J + a * a * k1 + b * b * k2 - arm1 - arm2],
+        ]
+    )
+    e = complex(np.exp(-1j * w * vehicle.wheelbase_m / v))
+    rhs = np.array([k1 * g1 + k2 * g2 * e, a * k1 * g1 - b * k2 * g2 * e], dtype=complex)
+    if slope_moment:
+        rhs[1] -= 1j * w / v * (arm1 * g1 + arm2 * g2 * e)
+    return complex(np.linalg.solve(d, rhs)[1])
 
 
 def bounce_transmittance(vehicle: Vehicle, freq_hz, speed_m_s):

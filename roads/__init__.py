@@ -10,7 +10,8 @@
   :func:`band_variance_m2` the variance of a spectrum over a band, :func:`ride_length_m`
   the road a ride of duration T at speed V needs.
 - :func:`disc_envelope`, :func:`wheel_path` -> :class:`WheelPath`, :class:`WheelContact`: the
-  geometric filtering of a road by a rigid wheel and where it touches (drive mode).
+  geometric filtering of a road by a rigid wheel and where it touches (drive mode);
+  :func:`harmonic_disc_gain`: what that filtering leaves of a sine at its own wavelength.
 - How a ride meets its road: :class:`Start` and :func:`started_road`, :class:`RampedRoad`
   (faded in over a half-cosine ramp), :class:`SplicedRoad` and :func:`sweep_continuation`
   (a phase-continuous frequency sweep).
@@ -19,7 +20,7 @@
 """
 
 from .base import Road
-from .envelope import WheelContact, WheelPath, disc_envelope, wheel_path
+from .envelope import WheelContact, WheelPath, disc_envelope, harmonic_disc_gain, wheel_path
 from .harmonic import DEFAULT_AMPLITUDE_M, HarmonicRoad
 from .iso8608 import PAPER_GD0_M3, IsoClass, RoadSpectrum
 from .profile import MeasuredRoad, RoadFileError, read_profile_csv, write_profile_csv
@@ -52,6 +53,7 @@ __all__ = [
     "WheelPath",
     "band_variance_m2",
     "disc_envelope",
+    "harmonic_disc_gain",
     "read_profile_csv",
     "ride_length_m",
     "started_road",

@@ -14,7 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["WheelContact", "WheelPath", "disc_envelope", "wheel_path"]
+from .harmonic import HarmonicRoad
+
+__all__ = ["WheelContact", "WheelPath", "disc_envelope", "harmonic_disc_gain", "wheel_path"]
 
 
 def disc_envelope(height_m, spacing_m: float, radius_m: float) -> np.ndarray:
@@ -107,6 +109,57 @@ def wheel_path(road, distance_m, radius_m: float, spacing_m: float = 0.005) -> W
     """
     s = np.asarray(distance_m, dtype=float)
     return WheelContact(road, radius_m, float(s.min()), float(s.max()), spacing_m).at(s)
+
+
+#: Centre positions per wavelength at which :func:`harmonic_disc_gain` samples the envelope.
+_GAIN_SAMPLES = 512
+
+
+def harmonic_disc_gain(amplitude_m: float, wavelength_m: float, radius_m: float) -> float:
+    """First harmonic of a rigid disc's effective road on a sine, over the sine's amplitude.
+
+    A disc of radius R on h(s) = A sin(2 pi s / lambda) has the effective road c(s) - R
+    (:class:`WheelContact`): periodic with the road's wavelength, symmetric about each crest
+    and trough, so its first harmonic is g A sin(2 pi s / lambda) with a real g (no phase
+    shift), plus a mean lift and higher harmonics. A linear vehicle on such discs answers at the
+    input frequency as to a road of amplitude g A: its amplitude at that frequency is g |T| A.
+    g -> 1 for lambda >> R (the disc follows the road); g < 1 once the disc cannot reach the
+    troughs, which it first bridges at lambda = 2 pi sqrt(A R) (curvature A (2 pi / lambda)^2
+    = 1 / R); for lambda << sqrt(A R) it rests on the crests and g -> lambda^2 / (8 R A) x
+    (a constant of order 1), 0 in the limit.
+
+    Parameters
+    ----------
+    amplitude_m : float
+        A [m], >= 0 (0 gives 1: a flat road has nothing to filter).
+    wavelength_m : float
+        lambda [m], > 0.
+    radius_m : float
+        R [m], >= 0 (0, a point follower, gives 1).
+
+    Returns
+    -------
+    float
+        g [1], in (0, 1] up to the discretisation: the envelope sampled at 512 centre
+        positions per wavelength on a search grid of lambda / 1024 (its error: below 1e-6 of A,
+        tests/test_roads.py).
+    """
+    for name, value, lo in (("amplitude_m", amplitude_m, 0.0), ("radius_m", radius_m, 0.0)):
+        if not (math.isfinite(value) and value >= lo):
+            raise ValueError(f"{name} = {value!r} is out of range; allowed: >= 0 m")
+    if not (math.isfinite(wavelength_m) and wavelength_m > 0.0):
+        raise ValueError(f"wavelength_m = {wavelength_m!r} is out of range; allowed: > 0 m")
+    if radius_m == 0.0 or amplitude_m == 0.0:
+        return 1.0
+    lam = float(wavelength_m)
+    # The sine from whole wavelengths before the disc's reach, so no flat run-in is in it.
+    start = -lam * math.ceil(radius_m / lam + 2.0)
+    road = HarmonicRoad(lam, float(amplitude_m), start_m=start)
+    s = np.arange(_GAIN_SAMPLES) * (lam / _GAIN_SAMPLES)
+    surface = WheelContact(road, radius_m, 0.0, lam, lam / 1024).at(s).surface_m
+    # sin coefficient of one whole period (the cosine one vanishes by symmetry).
+    b1 = 2.0 * float(np.mean(surface * np.sin(2.0 * np.pi * s / lam)))
+    return b1 / float(amplitude_m)
 
 
 class WheelContact:

@@ -1,5 +1,7 @@
 """The ablation ladder: contributions add up to the total difference; the campaign end to end."""
 
+import csv
+import html
 import json
 import re
 import shutil
@@ -115,6 +117,26 @@ def test_ablation_campaign_end_to_end(tmp_path):
     change = {row[0]: row[1] for row in largest.rows}
     assert change["unsprung mass"] < 1e-6
     assert '<td class="l">unsprung mass</td>' in page
+    # Each geometry step against the linear model with its contact geometry: the horizontal
+    # forces' change at 12 m/s, 1 Hz (tyres on) is predicted by exact_geometry_transmittance
+    # to first order in the slope: measured 0.60 % -> 0.014 % (the ablation campaign's 54
+    # rides: 2.4 % -> 0.058 % in the median).
+    text = html.unescape(page)
+    said = re.search(
+        r"In this step the tyre forces act at the wheel centres along the road normal .*? the "
+        r"median ([\d.]+) % instead of ([\d.]+) %",
+        text,
+    )
+    assert said, "no geometry sentence for the horizontal forces step"
+    after, before = (float(x) for x in said.groups())
+    assert before > 0.3 and after < before / 10, (before, after)
+    assert "In this step rigid discs filter the road" in text
+    # The ladder's CSV: each ride's sweep and start, each step's geometry ratio (1: the rig).
+    with open(tmp_path / "figures" / "ablation_harmonic.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    assert {(r["branch"], r["start"]) for r in rows} == {("single", "abrupt")}
+    assert all(float(r["geometry_ratio_rig"]) == 1.0 for r in rows)
+    assert all(0.99 < float(r["geometry_ratio_wheel_radius"]) <= 1.0 for r in rows)
     # Every switch is recorded with each result.
     with h5py.File(store.path, "r") as f:
         steps = set()

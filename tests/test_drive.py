@@ -1,5 +1,6 @@
 """Drive mode: against the rig mode, closed forms of exact kinematics, a brute-force disc."""
 
+import dataclasses
 import math
 
 import mujoco
@@ -14,9 +15,10 @@ from porpoise.models import (
     element_names,
     load_vehicle,
 )
-from porpoise.models.linear import static_axle_loads, transmittance
+from porpoise.models.linear import exact_geometry_transmittance, static_axle_loads, transmittance
 from porpoise.postproc import fit_steady_sine
-from porpoise.roads import HarmonicRoad, RandomRoad
+from porpoise.postproc.analysis import geometry_ratio
+from porpoise.roads import HarmonicRoad, RandomRoad, harmonic_disc_gain
 from porpoise.roads.envelope import disc_envelope, wheel_path
 from porpoise.sim import RideConfig, run_rides
 
@@ -56,40 +58,16 @@ def test_point_contact_drive_matches_rig(name):
     assert drv == pytest.approx(rig, rel=1e-12)
 
 
-def _exact_pitch_amplitude(v, f, speed, slope_moment):
-    """|phi| / A of the 2-DOF model with exact lever arms: the tyre forces act at the wheel
-    centres, which move forward by (h - R) phi, so the pitch stiffness loses
-    F1 (h - R1) + F2 (h - R2) (= m g (h - R)); with a disc on a slope the force tilts by the
-    slope h' at the contact, a longitudinal -F h' at (h - R) below the centre of gravity: the
-    pitch moment -(h - R) F h'."""
-    loads = static_axle_loads(v)
-    h = v.cg_height_m
-    arm = np.array(
-        [loads.front_n * (h - v.front.wheel_radius_m), loads.rear_n * (h - v.rear.wheel_radius_m)]
-    )
-    w = 2 * math.pi * f
-    k1, k2 = v.k1 + 1j * w * v.c1, v.k2 + 1j * w * v.c2
-    a, b = v.a, v.b
-    d = np.array(
-        [
-            [-w * w * v.m + k1 + k2, a * k1 - b * k2],
-            [a * k1 - b * k2, -w * w * v.J + a * a * k1 + b * b * k2 - arm.sum()],
-        ]
-    )
-    e = np.exp(-1j * w * (a + b) / speed)
-    rhs = np.array([k1 + k2 * e, a * k1 - b * k2 * e], dtype=complex)
-    if slope_moment:
-        rhs[1] -= 1j * w / speed * (arm[0] + arm[1] * e)
-    return abs(np.linalg.solve(d, rhs)[1])
-
-
 @pytest.mark.parametrize("wheel_radius", [False, True])
 def test_horizontal_forces_match_exact_kinematics(wheel_radius):
     v = load_vehicle("base")
     opts = DriveOptions(wheel_radius=wheel_radius, horizontal_forces=True)
     got = _rides(v, opts)
     for (f, speed), a in zip(CASES, got, strict=True):
-        exact = _exact_pitch_amplitude(v, f, speed, wheel_radius)
+        # The 2-DOF model with exact lever arms (exact_geometry_transmittance: the forces at
+        # the wheel centres, which move forward by (h - R) phi; on a disc's slope tilted along
+        # the road normal, a longitudinal -F h' at h - R below the centre of gravity).
+        exact = abs(exact_geometry_transmittance(v, f, speed, slope_moment=wheel_radius))
         # Measured <= 0.05 % (second-order terms of the 1 mm input); the effect against the
         # rig's |T| is 0.5-3.4 % at these points, so the check tells the two apart.
         assert a == pytest.approx(AMPLITUDE_M * exact, rel=2e-3), (f, speed)
@@ -127,6 +105,89 @@ def test_disc_envelope_closed_forms():
     inner = slice(600, 1400)
     expected = ramp[inner] + 0.5 * (math.sqrt(1 + 0.1**2) - 1)
     assert np.max(np.abs(env[inner] - expected)) < 1e-5
+
+
+def test_exact_geometry_without_lever_arms_is_the_transmittance():
+    # With the centre of gravity at the wheel centres' height the lever arms (h - R) vanish,
+    # and with them the slope moment: eq. (5) exactly, up to round-off of the 2x2 solve.
+    v = load_vehicle("base")
+    flat = dataclasses.replace(v, cg_height_m=0.8)
+    for f, speed in CASES:
+        for slope in (False, True):
+            got = exact_geometry_transmittance(flat, f, speed, slope_moment=slope)
+            assert got == pytest.approx(complex(transmittance(v, f, speed)), rel=1e-12)
+    # Unit gains on both wheels are the road itself; gains scale each wheel's input alone.
+    g = exact_geometry_transmittance(v, 1.8, 7.0, input_gains=(0.5, 0.5))
+    assert g == pytest.approx(0.5 * exact_geometry_transmittance(v, 1.8, 7.0), rel=1e-12)
+
+
+def _offset_curve_gain(amp, lam, r, n=1 << 16):
+    """First harmonic of a disc's centre path over a sine it never bridges (curvature below
+    1 / R), from the offset curve in parametric form: x = t - R h' / q, c = h + R / q,
+    q = sqrt(1 + h'^2), integrated over one period (spectrally exact for periodic data)."""
+    k = 2 * math.pi / lam
+    t = np.arange(n) * lam / n
+    hp, hpp = amp * k * np.cos(k * t), -amp * k * k * np.sin(k * t)
+    q = np.sqrt(1 + hp * hp)
+    x, c = t - r * hp / q, amp * np.sin(k * t) + r / q - r
+    dxdt = 1 - r * hpp / q**3
+    return 2 / lam * np.sum(c * np.sin(k * x) * dxdt) * (lam / n) / amp
+
+
+def test_harmonic_disc_gain_against_closed_forms():
+    amp, r = 0.015, 0.8
+    # No bridging above lambda = 2 pi sqrt(A R) = 0.69 m: the offset curve is the envelope.
+    # Measured 2e-12: the contact refined by a parabola on the exact road and the envelope's
+    # 512 samples per period (a smooth periodic function: the sum is spectrally accurate).
+    for lam in (1.0, 2.0, 10.0):
+        assert harmonic_disc_gain(amp, lam, r) == pytest.approx(
+            _offset_curve_gain(amp, lam, r), abs=1e-8
+        )
+    # Bridged: the definition, max over |u| <= R of h(s + u) + sqrt(R^2 - u^2), brute force at
+    # the gain's own 512 centre positions on a grid of 0.1 mm (its error: f'' du^2 / 8 with
+    # f'' <= A k^2 + 1/R, 2e-8 m = 1.3e-6 A at 0.2 m; the envelope's 1.4e-7 m, 1e-5 A).
+    du = 1e-4
+    u = np.arange(-0.4, 0.4 + du / 2, du)
+    lift = np.sqrt(r * r - u * u) - r
+    for lam in (0.2, 0.36):
+        s = np.arange(512) * lam / 512
+        ref = np.array([np.max(amp * np.sin(2 * np.pi * (si + u) / lam) + lift) for si in s])
+        b1 = 2 * np.mean(ref * np.sin(2 * np.pi * s / lam)) / amp
+        assert harmonic_disc_gain(amp, lam, r) == pytest.approx(b1, abs=2e-5)
+        assert b1 < 0.5  # the disc keeps 16 % and 43 % of these sines: a real filter
+    # Limits: a point follower and a flat road keep everything; a disc on a short sine rests
+    # on its crests, whose first harmonic tends to 0.
+    assert harmonic_disc_gain(amp, 0.3, 0.0) == 1.0 and harmonic_disc_gain(0.0, 0.3, r) == 1.0
+    assert harmonic_disc_gain(amp, 0.05, r) < 0.02
+    for kw, field in (
+        (dict(amplitude_m=-1e-3), "amplitude_m"),
+        (dict(wavelength_m=0.0), "wavelength_m"),
+        (dict(radius_m=math.nan), "radius_m"),
+    ):
+        args = dict(amplitude_m=amp, wavelength_m=1.0, radius_m=r) | kw
+        with pytest.raises(ValueError, match=field):
+            harmonic_disc_gain(**args)
+
+
+def test_disc_filter_predicts_the_drive_modes_rides():
+    # The drive mode with wheel_radius (vertical forces) is the rig on the disc's effective
+    # road: at the input frequency the linear model on that road's first harmonic,
+    # geometry_ratio x |T| A, is its steady amplitude. 15 mm sines the discs bridge (0.4-0.8
+    # m), both tyres on: the filter takes 8-50 % off |T| A; measured within 0.07-0.13 % (the
+    # rig's own 1 ms RK4 error, 0.06 %, and the envelope's higher harmonics in 8 s of fit).
+    v, amp = load_vehicle("base"), 0.015
+    cases = [(2.5, 1.0), (1.3, 1.0), (4.0, 2.0)]
+    configs = [
+        RideConfig(v, HarmonicRoad.from_frequency(f, speed, amp), speed, DURATION_S, 100.0,
+                   mode=Mode.DRIVE, drive=DriveOptions(wheel_radius=True))
+        for f, speed in cases
+    ]  # fmt: skip
+    for r, (f, speed) in zip(run_rides(configs), cases, strict=True):
+        assert not r.liftoff.share_off_ground.any()
+        ratio = geometry_ratio(v, f, speed, amp, disc=True)
+        assert ratio < 0.93
+        got = fit_steady_sine(r.t_s, r.pitch_rad, f, SETTLE_S, convergence_rtol=0.05).amplitude
+        assert got == pytest.approx(ratio * abs(transmittance(v, f, speed)) * amp, rel=2.5e-3)
 
 
 @pytest.mark.parametrize(

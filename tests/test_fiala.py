@@ -6,13 +6,15 @@ and against an independent multibody engine's lift-off case; and for robustness 
 1 s flight)."""
 
 import dataclasses
+import html
 import json
 import math
+import re
 
 import h5py
 import numpy as np
 import pytest
-from test_drive import CASES, _exact_pitch_amplitude
+from test_drive import CASES
 
 from porpoise.models import (
     DrivenAxles,
@@ -20,6 +22,7 @@ from porpoise.models import (
     Mode,
     build_model,
     element_names,
+    exact_geometry_transmittance,
     load_vehicle,
     slowest_time_constant_s,
     static_axle_loads,
@@ -101,7 +104,7 @@ def test_small_amplitude_against_the_closed_form(base, f, speed):
         RideConfig(ideal_wheels(base), HarmonicRoad.from_frequency(f, speed, 1e-3), speed,
                    16.0, 100.0, mode=Mode.FIALA)
     )  # fmt: skip
-    exact = _exact_pitch_amplitude(base, f, speed, True) * 1e-3
+    exact = abs(exact_geometry_transmittance(base, f, speed)) * 1e-3
     assert _amp(r, f, 8.0) == pytest.approx(exact, rel=1e-3)
 
 
@@ -124,7 +127,7 @@ def test_spin_inertia_leaves_the_pitch_inertia(base, f, speed):
     )  # fmt: skip
     j_eff = dataclasses.replace(v, pitch_inertia_kg_m2=v.J - dj)
     assert _amp(r, f, 12.0) == pytest.approx(
-        _exact_pitch_amplitude(j_eff, f, speed, True) * 1e-3, rel=5e-4
+        abs(exact_geometry_transmittance(j_eff, f, speed)) * 1e-3, rel=5e-4
     )
 
 
@@ -275,10 +278,20 @@ def test_models_campaign_separates_liftoff_from_the_simplifications(tmp_path):
     page = out.report.read_text()
     assert "full multibody model against lift-off (rig)" in page
     assert "lift-off (rig) against linear model" in page
+    # The full model's contact geometry is told apart from what else it adds (its discs and
+    # forces along the road normal, predicted by the linear model with that geometry).
+    said = re.search(
+        r"In this model rigid discs filter the road .*? and the tyre forces act at the wheel "
+        r"centres .*? the median ([\d.]+) % instead of ([\d.]+) %",
+        html.unescape(page),
+    )
+    assert said, "no geometry sentence for the full model"
+    # At 12 m/s, 1 Hz (tyres on): measured 0.74 % -> 0.16 %; the rest is the rolling wheels'
+    # slip and the drive torque (the ablation splits it).
+    after, before = (float(x) for x in said.groups())
+    assert before > 0.3 and after < before / 3, (before, after)
     assert "Models on the same roads" in page
     # The verdict's findings are the rig's (the first model): the page says so.
-    import html
-
     assert (
         "The harmonic and random findings are of the campaign's first model, rig (rig); what "
         "the others change is in the section 'Models on the same roads' and below."

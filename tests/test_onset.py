@@ -133,3 +133,31 @@ def test_onset_with_several_models_is_refused():
         parse_campaign(base | {"ablation": {"steps": ["rig", "wheel_radius"]}})
     fiala = parse_campaign(base | {"mode": "fiala"})  # one model: its searches ride it
     assert {s.make_case(0.01).mode for s in fiala.onset_searches()} == {fiala.mode}
+
+
+def test_onset_sentence_names_the_starts_that_differ():
+    # The lift-off campaign's pattern: ramped starts on A_crit, abrupt ones lifting earlier at
+    # 1.5 Hz (the start's transient). The verdict said "in 21 of 24" and no more.
+    from porpoise.postproc.analysis import OnsetPoint, onset_sentence
+
+    a = 0.042
+    points = [
+        OnsetPoint("base", 4.0, 1.5, "abrupt", "found", 0.0312, 0.0315, a),
+        OnsetPoint("base", 4.0, 1.8, "abrupt", "found", 0.99 * a, 1.002 * a, a),
+        OnsetPoint("base", 4.0, 1.5, "ramp", "found", 0.993 * a, 1.002 * a, a),
+        OnsetPoint("base", 4.0, 2.4, "ramp", "below_range", 0.0, 0.001, a),
+    ]
+    text = onset_sentence(points)
+    assert text.startswith("Onset of lift-off: 4 bisection searches; where an onset was found (3)")
+    assert "lies within one bisection step of the simulated one in 2." in text
+    # sqrt(31.2 x 31.5) / 42 = 0.75; 0.996; 0.997.
+    assert (
+        "abrupt starts 1 of 2 (simulated onset 0.75-1.00 times A_crit; differs at 1.50 Hz: 0.75)"
+        in text
+    )
+    assert "ramp starts 1 of 1 (simulated onset 1.00 times A_crit)" in text
+    assert text.endswith(
+        "1 found no onset in the searched amplitudes (1 lifted already at the smallest)."
+    )
+    # One start, all agreeing: the short sentence alone.
+    assert onset_sentence(points[2:3]).endswith("simulated one in 1.")

@@ -28,6 +28,8 @@ The linear model's predictions (:mod:`~postproc.analysis.linear_prediction`)
 - :func:`predict_band_rms` -> :class:`BandPrediction`; :func:`amplitude_map`,
   :func:`pitch_psd_map` -> :class:`FrequencySpeedMap`; :func:`peak_table` ->
   :class:`PeakTable`.
+- :func:`geometry_ratio` -- what a model's contact geometry (rigid discs filtering a sine
+  road, tyre forces along the road normal) changes of the linear amplitude.
 - :func:`wheelbase_residual`, :func:`wheelbase_zeros_are_exact` -- are the lines
   f = nV/(a+b) zeros of |T| or only a filter (:data:`WHEELBASE_ZERO_RESIDUAL`)?
 - :func:`same_road_response` -> :class:`SameRoadResponse` -- the linear pitch response to the
@@ -44,7 +46,7 @@ Cross-validation of a campaign (:mod:`~postproc.analysis.cross_validation`, ``me
   stacks them); :func:`compare_random` -> :class:`RandomCase`; both take a
   :class:`LiftOffRecord` of the ride.
 - :class:`CampaignAnalysis` -- the campaign's cases together; :meth:`~CampaignAnalysis.peak_shift`
-  -> :class:`PeakShift`.
+  -> :class:`PeakShift`; :func:`branch_label` names a ride's sweep or start in tables.
 - :func:`case_metrics` -> :class:`CaseMetric` (the rows of ``summary.csv``),
   :func:`overall_metrics` -> :class:`OverallMetrics`, :func:`verdict`;
   :func:`verdict_findings` -> :class:`Finding` (each sentence marked "holds", "fails" or
@@ -61,12 +63,14 @@ Nonlinear steady states (:mod:`~postproc.analysis.branches`)
 Lift-off onset (:mod:`~postproc.analysis.onset`)
 ================================================
 - :func:`critical_amplitude_map` -> :class:`FrequencySpeedMap` of A_crit(f, V);
-  :class:`OnsetPoint` (a bisection search's result), :func:`onset_agreement`.
+  :class:`OnsetPoint` (a bisection search's result), :func:`onset_agreement`,
+  :func:`onset_sentence` (the verdict's, per start).
 
 Assumption ablation (:mod:`~postproc.analysis.ablation`)
 ========================================================
 - :func:`build_ladder` -> :class:`AblationLadder` (:class:`HarmonicLadder`,
-  :class:`RandomLadder`); :func:`ladder_sentences`, :func:`models_verdict`;
+  :class:`RandomLadder`); :func:`ladder_sentences`, :func:`models_verdict`,
+  :func:`geometry_sentences`;
   :func:`step_label`, :data:`STEP_LABELS`.
 
 Sensitivity (:mod:`~postproc.analysis.sensitivity`)
@@ -87,6 +91,7 @@ from .ablation import (
     HarmonicLadder,
     RandomLadder,
     build_ladder,
+    geometry_sentences,
     ladder_sentences,
     models_verdict,
     step_label,
@@ -116,6 +121,7 @@ from .cross_validation import (
     LiftOffRecord,
     PeakShift,
     RandomCase,
+    branch_label,
     compare_harmonic,
     compare_random,
 )
@@ -125,6 +131,7 @@ from .linear_prediction import (
     FrequencySpeedMap,
     PeakTable,
     amplitude_map,
+    geometry_ratio,
     peak_table,
     pitch_acceleration_psd,
     pitch_psd,
@@ -143,7 +150,7 @@ from .metrics import (
     verdict,
     verdict_findings,
 )
-from .onset import OnsetPoint, critical_amplitude_map, onset_agreement
+from .onset import OnsetPoint, critical_amplitude_map, onset_agreement, onset_sentence
 from .ride_summary import RideSummary, summarize_ride
 from .same_road import SameRoadResponse, same_road_response
 from .sensitivity import (
@@ -222,6 +229,7 @@ __all__ = [
     "band_rms_from_function",
     "band_rms_from_psd",
     "band_rms_from_signal",
+    "branch_label",
     "build_ladder",
     "case_metrics",
     "central_elasticity",
@@ -233,9 +241,12 @@ __all__ = [
     "critical_amplitude_map",
     "elasticities",
     "fit_steady_sine",
+    "geometry_sentences",
+    "geometry_ratio",
     "ladder_sentences",
     "models_verdict",
     "onset_agreement",
+    "onset_sentence",
     "overall_metrics",
     "peak_table",
     "perturbed",

@@ -27,6 +27,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .cross_validation import CampaignAnalysis
+from .linear_prediction import geometry_ratio
+from .metrics import _sig
 
 __all__ = [
     "STEP_LABELS",
@@ -34,6 +36,7 @@ __all__ = [
     "HarmonicLadder",
     "RandomLadder",
     "build_ladder",
+    "geometry_sentences",
     "ladder_sentences",
     "models_verdict",
     "step_label",
@@ -77,6 +80,21 @@ class HarmonicLadder:
         Steady-state pitch amplitude [rad] at each step (column 0: linear |T| A).
     lifted : (n, n_steps) ndarray of bool
         A tyre left the road at that step (False for the linear column).
+    amplitude_m : (n,) ndarray
+        Road amplitude A [m].
+    branch, start : list of str
+        Which sweep a ride belongs to and how it started (``HarmonicTable``): a (speed,
+        frequency) repeats once per sweep and start.
+    geometry_ratio : (n, n_steps) ndarray
+        The linear amplitude with the step's contact geometry over |T| A
+        (:func:`~.linear_prediction.geometry_ratio`): 1 where the step's tyres push vertically
+        at a point (the linear column, rig, drive without ``wheel_radius`` and
+        ``horizontal_forces``); nan at an exact wheelbase zero or for a geometry without a
+        linear counterpart (drive with ``drive_at_ground``).
+    geometry : tuple of (bool, bool or None)
+        Per step, its rides' contact geometry: (rigid discs, forces along the road normal at
+        the wheel centres) as ``CampaignAnalysis.point_contact`` (negated) and
+        ``exact_geometry``; (False, False) for the linear column.
     """
 
     steps: tuple[str, ...]
@@ -85,6 +103,11 @@ class HarmonicLadder:
     freq_hz: np.ndarray
     amplitude_rad: np.ndarray
     lifted: np.ndarray
+    amplitude_m: np.ndarray
+    branch: list
+    start: list
+    geometry_ratio: np.ndarray
+    geometry: tuple
 
     @property
     def contribution_rad(self) -> np.ndarray:
@@ -168,6 +191,26 @@ def _harmonic_keys(h) -> list[tuple]:
     ]
 
 
+def _geometry_ratios(an: CampaignAnalysis, h) -> np.ndarray:
+    """:func:`geometry_ratio` of each harmonic row of ``h`` with the contact geometry of
+    ``an``'s rides (nan for a geometry without a linear counterpart)."""
+    if an.exact_geometry is None:
+        return np.full(len(h), np.nan)
+    cache: dict = {}
+    out = np.empty(len(h))
+    for i in range(len(h)):
+        key = (h.vehicle[i], float(h.freq_hz[i]), float(h.speed_m_s[i]), float(h.amplitude_m[i]))
+        if key not in cache:
+            cache[key] = geometry_ratio(
+                an.vehicles[key[0]],
+                *key[1:],
+                disc=not an.point_contact,
+                exact=an.exact_geometry,
+            )
+        out[i] = cache[key]
+    return out
+
+
 def build_ladder(steps: list[tuple[str, CampaignAnalysis]]) -> AblationLadder:
     """Match the cases of each simulated step and stack them into a ladder.
 
@@ -193,6 +236,7 @@ def build_ladder(steps: list[tuple[str, CampaignAnalysis]]) -> AblationLadder:
         amp = np.empty((len(keys), len(names)))
         lifted = np.zeros((len(keys), len(names)), dtype=bool)
         amp[:, 0] = h0.lin_amplitude_rad
+        geometry = np.ones((len(keys), len(names)))
         for j, (name, an) in enumerate(steps, start=1):
             h = an.harmonic
             index = {k: i for i, k in enumerate(_harmonic_keys(h))}
@@ -202,8 +246,20 @@ def build_ladder(steps: list[tuple[str, CampaignAnalysis]]) -> AblationLadder:
             rows = [index[k] for k in keys]
             amp[:, j] = h.sim_amplitude_rad[rows]
             lifted[:, j] = h.lifted[rows]
+            if not an.point_contact or an.exact_geometry is not False:
+                geometry[:, j] = _geometry_ratios(an, h0)
         harmonic = HarmonicLadder(
-            names, list(h0.vehicle), h0.speed_m_s.copy(), h0.freq_hz.copy(), amp, lifted
+            names,
+            list(h0.vehicle),
+            h0.speed_m_s.copy(),
+            h0.freq_hz.copy(),
+            amp,
+            lifted,
+            h0.amplitude_m.copy(),
+            list(h0.branch),
+            list(h0.start),
+            geometry,
+            ((False, False), *((not an.point_contact, an.exact_geometry) for _, an in steps)),
         )
     randoms = []
     for c0 in first.random:
@@ -277,6 +333,20 @@ def ladder_sentences(ladder: AblationLadder, top: int = 3) -> list[str]:
     return out
 
 
+def geometry_sentences(ladder: AblationLadder) -> list[str]:
+    """For an ablation: the harmonic sentence of each step whose contact geometry differs from
+    the step before (wheel radius, horizontal forces): what it changes and how much of that
+    the linear model with the new geometry predicts."""
+    h = ladder.harmonic
+    if h is None:
+        return []
+    return [
+        _harmonic_step_sentence(h, j)
+        for j in range(1, len(h.steps))
+        if h.geometry[j] != h.geometry[j - 1]
+    ]
+
+
 def models_verdict(ladder: AblationLadder) -> list[str]:
     """For a campaign of several models: what lift-off changes in the paper's model (linear ->
     first model) and what each further model changes (its simplifications' cost)."""
@@ -286,23 +356,7 @@ def models_verdict(ladder: AblationLadder) -> list[str]:
     for j in range(1, len(names)):
         before, after = step_label(names[j - 1]), step_label(names[j])
         if h is not None:
-            ratio = h.amplitude_rad[:, j] / h.amplitude_rad[:, j - 1]
-            steady = ~(h.lifted[:, j] | h.lifted[:, j - 1])
-            lifted = ~steady
-            # The largest change in mrad (the largest ratio sat at a 0.03 mrad amplitude).
-            i = int(np.argmax(np.abs(h.amplitude_rad[:, j] - h.amplitude_rad[:, j - 1])))
-            text = (
-                f"{after} against {before}: harmonic pitch amplitudes differ by "
-                f"{_pct_range(ratio[steady])} where both keep their tyres on the road"
-            )
-            if lifted.any():
-                text += f" and by {_pct_range(ratio[lifted])} where a tyre lifts off"
-            out.append(
-                text + f"; the largest change at {h.speed_m_s[i]:g} m/s, {h.freq_hz[i]:.2f} Hz "
-                f"({1e3 * h.amplitude_rad[i, j - 1]:.3g} -> {1e3 * h.amplitude_rad[i, j]:.3g} "
-                f"mrad). Lift-off in {int(h.lifted[:, j - 1].sum())} -> "
-                f"{int(h.lifted[:, j].sum())} of {len(ratio)} rides."
-            )
+            out.append(_harmonic_step_sentence(h, j, split_hint=True))
         if ladder.random:
             q = np.array([r.broadband_pitch_rms_rad() for r in ladder.random])
             ratio = q[:, j] / q[:, j - 1]
@@ -317,8 +371,84 @@ def models_verdict(ladder: AblationLadder) -> list[str]:
     return out
 
 
+# Relative differences beyond this are counted as large in the models' verdict.
+_LARGE_RELATIVE = 0.2
+
+
+def _harmonic_step_sentence(h: HarmonicLadder, j: int, split_hint: bool = False) -> str:
+    """What step j changes of the harmonic amplitudes against step j - 1, in mrad and as
+    ratios; where its contact geometry differs, how much of it the linear model with that
+    geometry predicts. ``split_hint``: point to the ablation campaign for the rest (a step of
+    several changes at once, such as a whole model)."""
+    before, after = step_label(h.steps[j - 1]), step_label(h.steps[j])
+    a0, a1 = h.amplitude_rad[:, j - 1], h.amplitude_rad[:, j]
+    ratio = a1 / a0
+    steady = ~(h.lifted[:, j] | h.lifted[:, j - 1])
+    lifted = ~steady
+
+    def largest(change, rows):  # "5.4 mrad (1 m/s, 2.50 Hz)": the largest change among rows
+        i = int(np.flatnonzero(rows)[np.argmax(np.abs(change[rows]))])
+        return f"{_sig(1e3 * abs(change[i]))} mrad ({h.speed_m_s[i]:g} m/s, {h.freq_hz[i]:.2f} Hz)"
+
+    # The largest change in mrad first (the largest ratio sat at a 0.03 mrad amplitude).
+    i = int(np.argmax(np.abs(a1 - a0)))
+    text = (
+        f"{after} against {before}: harmonic pitch amplitudes differ by "
+        f"{_pct_range(ratio[steady])} where both keep their tyres on the road"
+    )
+    if steady.any():
+        text += f" (median {_sig(100 * np.median(np.abs(ratio[steady] - 1)))} %"
+        large = steady & (np.abs(ratio - 1) > _LARGE_RELATIVE)
+        if large.any():
+            text += (
+                f"; more than {100 * _LARGE_RELATIVE:g} % only where the amplitude is below "
+                f"{_sig(1e3 * np.max(a0[large]))} mrad, of up to "
+                f"{_sig(1e3 * np.max(a0[steady]))} mrad with the tyres on"
+            )
+        text += ")"
+    if lifted.any():
+        text += f" and by {_pct_range(ratio[lifted])} where a tyre lifts off"
+    text += (
+        f"; the largest change at {h.speed_m_s[i]:g} m/s, {h.freq_hz[i]:.2f} Hz "
+        f"({1e3 * a0[i]:.3g} -> {1e3 * a1[i]:.3g} mrad). Lift-off in "
+        f"{int(h.lifted[:, j - 1].sum())} -> {int(h.lifted[:, j].sum())} of {len(ratio)} rides."
+    )
+    disc, exact = h.geometry[j]
+    parts = []
+    if disc and not h.geometry[j - 1][0]:
+        parts.append(
+            "rigid discs filter the road (a disc's path over a sine keeps only part of its "
+            "first harmonic once it bridges the troughs)"
+        )
+    if exact and not h.geometry[j - 1][1]:
+        parts.append(
+            "the tyre forces act at the wheel centres along the road normal (the pitched "
+            "body's lever arms, a longitudinal force on slopes)"
+        )
+    predicted = h.geometry_ratio[:, j] / h.geometry_ratio[:, j - 1]
+    use = steady & np.isfinite(predicted)
+    if parts and use.any():
+        expected = a0 * predicted  # step j - 1 with step j's contact geometry, to first order
+        rest = a1[use] / expected[use]
+        text += (
+            f" In this {'model' if split_hint else 'step'} {' and '.join(parts)}: the linear "
+            f"model with that contact geometry predicts these differences to first order in "
+            f"the road's slope. Measured against its prediction, the largest difference with "
+            f"the tyres on the road is {largest(a1 - expected, use)} instead of "
+            f"{largest(a1 - a0, use)}, the median {_sig(100 * np.median(np.abs(rest - 1)))} % "
+            f"instead of {_sig(100 * np.median(np.abs(ratio[use] - 1)))} %; the rest is "
+            + (
+                f"what else the {after} adds, and the geometry's higher orders (an ablation "
+                "campaign, campaigns/ablation.toml, splits it step by step)."
+                if split_hint
+                else "the geometry's higher orders and the numerics."
+            )
+        )
+    return text
+
+
 def _pct_range(ratio: np.ndarray) -> str:
     if ratio.size == 0:
         return "-"
-    lo, hi = f"{100 * (ratio.min() - 1.0):+.1f}", f"{100 * (ratio.max() - 1.0):+.1f}"
+    lo, hi = (f"{100 * (x - 1.0):+.1f}".replace("-0.0", "+0.0") for x in (ratio.min(), ratio.max()))
     return f"{lo} %" if lo == hi else f"{lo} % to {hi} %"

@@ -411,6 +411,11 @@ class CampaignAnalysis:
         The rides' tyres met the road at one point each, as the linear model's do (rig; drive
         without ``wheel_radius``); False for a rigid disc (drive with ``wheel_radius``, the
         Fiala mode), whose filtering of the road is then part of any difference.
+    exact_geometry : bool or None
+        The rides' tyre forces acted at the wheel centres along the road normal (drive with
+        ``horizontal_forces``, the Fiala mode) rather than vertically through the rig's
+        small-angle lever arms; None for a geometry the linear model has no counterpart for
+        (drive with ``drive_at_ground``).
     """
 
     vehicles: dict
@@ -418,6 +423,7 @@ class CampaignAnalysis:
     random: list = field(default_factory=list)
     confidence: float = 0.90
     point_contact: bool = True
+    exact_geometry: bool | None = False
 
     def peak_shift(self) -> list[PeakShift]:
         """Per (vehicle, speed, branch): frequency of the largest simulated and linear
@@ -439,9 +445,18 @@ class CampaignAnalysis:
             fine = np.linspace(f.min(), f.max(), max(2, int(round((f.max() - f.min()) / 1e-3))))
             lin = np.abs(transmittance(self.vehicles[name], fine, speed))
             fl = float(fine[np.argmax(lin)])
-            label = branch if branch != "single" else f"single, {start}"
-            out.append(PeakShift(name, speed, fs, fl, bool(np.any(h.lifted[rows])), label))
+            out.append(
+                PeakShift(
+                    name, speed, fs, fl, bool(np.any(h.lifted[rows])), branch_label(branch, start)
+                )
+            )
         return out
+
+
+def branch_label(branch: str, start: str) -> str:
+    """How a harmonic ride reads in tables: ``up``, ``down`` (a sweep: each ride starts from
+    the one before) or ``single, <start>``."""
+    return branch if branch != "single" else f"single, {start}"
 
 
 def _parabolic_peak(f: np.ndarray, y: np.ndarray) -> float:

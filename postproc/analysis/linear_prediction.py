@@ -25,10 +25,11 @@ from porpoise.models import (
     Vehicle,
     axle_transfer_functions,
     coupling_coefficient,
+    exact_geometry_transmittance,
     modes,
     transmittance,
 )
-from porpoise.roads import RoadSpectrum
+from porpoise.roads import RoadSpectrum, harmonic_disc_gain
 
 from .third_octave import ThirdOctaveBands, band_rms_from_function
 
@@ -38,6 +39,7 @@ __all__ = [
     "FrequencySpeedMap",
     "PeakTable",
     "amplitude_map",
+    "geometry_ratio",
     "peak_table",
     "pitch_acceleration_psd",
     "pitch_psd",
@@ -99,6 +101,78 @@ def wheelbase_zeros_are_exact(vehicle: Vehicle, freq_hz) -> bool:
     vehicle's asymmetry leaves pitch there ("wheelbase filter"); see
     :data:`WHEELBASE_ZERO_RESIDUAL`."""
     return wheelbase_residual(vehicle, freq_hz) < WHEELBASE_ZERO_RESIDUAL
+
+
+def geometry_ratio(
+    vehicle: Vehicle,
+    freq_hz: float,
+    speed_m_s: float,
+    amplitude_m: float,
+    *,
+    disc: bool,
+    exact: bool = False,
+) -> float:
+    """The linear pitch amplitude with a model's contact geometry over |T| A [1].
+
+    What a model's contact geometry alone changes of a ride's steady amplitude, to first order:
+
+    - ``disc``: each wheel of radius R_i meets the effective road of a rigid disc, whose first
+      harmonic on a sine of amplitude A at wavelength V / f is g_i A sin(...)
+      (:func:`~porpoise.roads.harmonic_disc_gain`, real: no phase shift), the rear one's
+      delayed as the road's: at the input frequency the linear model answers
+      |H1 g1 + H2 g2 e^(-jw(a+b)/V)| A instead of |T| A (H_i the axle transfer functions,
+      eqs. (1)-(2)); g1 = g2 = g gives g. Exact for the drive mode with ``wheel_radius``
+      (vertical forces): within 0.13 % of its rides on a 15 mm road that the discs filter to
+      50-92 % (tests/test_drive.py).
+    - ``exact``: the tyre forces at the wheel centres along the road normal (the drive mode's
+      ``horizontal_forces``, the Fiala mode): :func:`~porpoise.models.exact_geometry_transmittance`
+      with those gains, its slope moment where the force follows a disc's normal. First order
+      in the road slope: within 0.05 % of the rides on a 1 mm road, 2-5 % off on a 15 mm road
+      of wavelength 0.4-0.8 m (slopes up to 0.12).
+
+    The remainder of a difference between a model and the rig, measured against this ratio,
+    is what the model adds beyond its contact geometry (and that geometry's higher orders).
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        Its axles' ``wheel_radius_m`` are the discs'.
+    freq_hz : float
+        Input frequency [Hz], > 0.
+    speed_m_s : float
+        Speed [m/s], > 0.
+    amplitude_m : float
+        Road amplitude A [m], >= 0 (the filtering depends on it: the disc bridges troughs
+        whose curvature A (2 pi f / V)^2 exceeds 1 / R).
+    disc, exact : bool
+
+    Returns
+    -------
+    float
+        1 for a point contact with vertical forces (the rig); nan where |T| is 0 (an exact
+        wheelbase zero: no amplitude to compare).
+    """
+    lam = speed_m_s / freq_hz
+    g1, g2 = (
+        (
+            harmonic_disc_gain(amplitude_m, lam, vehicle.front.wheel_radius_m),
+            harmonic_disc_gain(amplitude_m, lam, vehicle.rear.wheel_radius_m),
+        )
+        if disc
+        else (1.0, 1.0)
+    )
+    point = abs(transmittance(vehicle, freq_hz, speed_m_s))
+    if point == 0.0:
+        return float("nan")
+    if exact:
+        return abs(
+            exact_geometry_transmittance(
+                vehicle, freq_hz, speed_m_s, input_gains=(g1, g2), slope_moment=disc
+            )
+        ) / float(point)
+    tf = axle_transfer_functions(vehicle, freq_hz)
+    delay = np.exp(-2j * np.pi * freq_hz * vehicle.wheelbase_m / speed_m_s)
+    return float(abs(g1 * tf["pitch_x1"] + g2 * tf["pitch_x2"] * delay) / point)
 
 
 def _check_axis(name: str, values, *, positive: bool = True) -> np.ndarray:

@@ -12,7 +12,7 @@ from porpoise.models import Vehicle, critical_amplitude_m
 
 from .linear_prediction import FrequencySpeedMap
 
-__all__ = ["OnsetPoint", "critical_amplitude_map", "onset_agreement"]
+__all__ = ["OnsetPoint", "critical_amplitude_map", "onset_agreement", "onset_sentence"]
 
 
 @dataclass(frozen=True)
@@ -46,6 +46,14 @@ class OnsetPoint:
         return self.hi_m / self.lo_m if self.lo_m > 0 else math.inf
 
     @property
+    def onset_ratio(self) -> float:
+        """The simulated onset over A_crit [1]: the geometric middle of [lo, hi] (nan unless
+        found)."""
+        if self.status != "found":
+            return math.nan
+        return math.sqrt(self.lo_m * self.hi_m) / self.linear_m
+
+    @property
     def agrees(self) -> bool:
         """A_crit lies within one bisection step of [lo, hi] (the linear model predicts the
         onset to the search's resolution)."""
@@ -68,3 +76,54 @@ def onset_agreement(points) -> tuple[int, int]:
     """(agreeing, searched) over the points whose search found an onset."""
     found = [p for p in points if p.status == "found"]
     return sum(p.agrees for p in found), len(found)
+
+
+def _span(values) -> str:
+    lo, hi = f"{min(values):.2f}", f"{max(values):.2f}"
+    return lo if lo == hi else f"{lo}-{hi}"
+
+
+def onset_sentence(points) -> str:
+    """The verdict's sentence on a campaign's onset searches: how many agree with A_crit, and
+    per start where the simulated onset lies against it and at which frequencies it differs
+    (an abrupt start's transient can lift a tyre below A_crit where a ramped one agrees)."""
+    points = list(points)
+    agree, found = onset_agreement(points)
+    n = len(points)
+    text = (
+        f"Onset of lift-off: {n} bisection search{'es' if n != 1 else ''}; where an onset was "
+        f"found ({found}), the linear critical amplitude lies within one bisection step of the "
+        f"simulated one in {agree}."
+    )
+    starts = sorted({p.start for p in points if p.status == "found"})
+    if found and (len(starts) > 1 or agree < found):
+        parts = []
+        for start in starts:
+            mine = [p for p in points if p.status == "found" and p.start == start]
+            ratio = [p.onset_ratio for p in mine]
+            part = (
+                f"{start} starts {sum(p.agrees for p in mine)} of {len(mine)} (simulated onset "
+                f"{_span(ratio)} times A_crit"
+            )
+            differ = [p for p in mine if not p.agrees]
+            if differ:
+                freqs = ", ".join(f"{f:.2f}" for f in sorted({p.freq_hz for p in differ}))
+                part += f"; differs at {freqs} Hz: {_span([p.onset_ratio for p in differ])}"
+            parts.append(part + ")")
+        text += " By start: " + "; ".join(parts) + "."
+    below = sum(p.status == "below_range" for p in points)
+    above = sum(p.status == "above_range" for p in points)
+    if below or above:
+        text += (
+            f" {below + above} found no onset in the searched amplitudes ("
+            + ", ".join(
+                s
+                for s in (
+                    f"{below} lifted already at the smallest" if below else "",
+                    f"{above} stayed on the road at the largest" if above else "",
+                )
+                if s
+            )
+            + ")."
+        )
+    return text

@@ -17,7 +17,9 @@ from porpoise.sim import CampaignConfig, ResultsStore
 
 from ..analysis import (
     AblationLadder,
+    branch_label,
     build_ladder,
+    geometry_sentences,
     ladder_sentences,
     models_verdict,
     step_label,
@@ -116,6 +118,8 @@ def ablation_section(
                 )
             )
     blocks += [Paragraph(t) for t in ladder_sentences(ladder, top=5)]
+    if not config.models:  # a models campaign's verdict says it per model
+        blocks += [Paragraph(t) for t in geometry_sentences(ladder)]
     if ladder.random:
         rows = []
         for r in ladder.random:
@@ -144,12 +148,14 @@ def ablation_section(
                 (
                     Column("speed [m/s]"),
                     Column("f [Hz]", ".2f"),
+                    Column("sweep or start", "text"),
                     *(Column(f"{step_label(s)} [mrad]", ".2f") for s in ladder.steps),
                 ),
                 tuple(
                     (
                         float(h.speed_m_s[i]),
                         float(h.freq_hz[i]),
+                        branch_label(h.branch[i], h.start[i]),
                         *(1e3 * float(x) for x in h.amplitude_rad[i]),
                     )
                     for i in order
@@ -170,7 +176,9 @@ def ablation_section(
 
 
 def write_ladder_csv(ladder: AblationLadder, out_dir: Path) -> list[Path]:
-    """The ladder as CSV: harmonic amplitudes per step, random band RMS per step."""
+    """The ladder as CSV: harmonic amplitudes per step (with each step's share of the total
+    change and its contact geometry's linear ratio, ``HarmonicLadder.geometry_ratio``), random
+    band RMS per step."""
     out_dir = Path(out_dir)
     files = []
     h = ladder.harmonic
@@ -183,8 +191,11 @@ def write_ladder_csv(ladder: AblationLadder, out_dir: Path) -> list[Path]:
                     "vehicle",
                     "speed_m_s",
                     "freq_hz",
+                    "branch",
+                    "start",
                     *[f"amplitude_rad_{s}" for s in ladder.steps],
                     *[f"share_{s}" for s in ladder.steps[1:]],
+                    *[f"geometry_ratio_{s}" for s in ladder.steps[1:]],
                 ]
             )
             for i in range(len(h.vehicle)):
@@ -193,8 +204,11 @@ def write_ladder_csv(ladder: AblationLadder, out_dir: Path) -> list[Path]:
                         h.vehicle[i],
                         f"{h.speed_m_s[i]:g}",
                         f"{h.freq_hz[i]:.6g}",
+                        h.branch[i],
+                        h.start[i],
                         *[f"{x:.9g}" for x in h.amplitude_rad[i]],
                         *[f"{x:.6g}" for x in h.share[i]],
+                        *[f"{x:.9g}" for x in h.geometry_ratio[i, 1:]],
                     ]
                 )
         files.append(p)

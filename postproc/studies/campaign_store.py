@@ -84,6 +84,7 @@ class StartedAnalysis:
     vehicles: dict
     confidence: float
     point_contact: bool = True
+    exact_geometry: bool | None = False
 
     def result(self) -> CampaignAnalysis:
         """The analysis (waits for every chunk; raises what a chunk raised)."""
@@ -99,6 +100,7 @@ class StartedAnalysis:
             random=randoms,
             confidence=self.confidence,
             point_contact=self.point_contact,
+            exact_geometry=self.exact_geometry,
         )
 
 
@@ -142,7 +144,16 @@ def start_analysis(
     point = all(
         c.mode is Mode.RIG or (c.mode is Mode.DRIVE and not c.drive.wheel_radius) for c in cases
     )
-    return StartedAnalysis(futures, vehicles, spec.confidence, point)
+    return StartedAnalysis(futures, vehicles, spec.confidence, point, _exact_geometry(cases))
+
+
+def _exact_geometry(cases: list[Case]) -> bool | None:
+    """:attr:`CampaignAnalysis.exact_geometry` of ``cases`` (one model's)."""
+    if any(c.mode is Mode.DRIVE and c.drive.drive_at_ground for c in cases):
+        return None
+    return any(
+        c.mode is Mode.FIALA or (c.mode is Mode.DRIVE and c.drive.horizontal_forces) for c in cases
+    )
 
 
 def _compare_chunk(reader, cases, spec):

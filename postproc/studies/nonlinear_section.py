@@ -23,7 +23,7 @@ from ..analysis import (
     CampaignAnalysis,
     OnsetPoint,
     critical_amplitude_map,
-    onset_agreement,
+    onset_sentence,
 )
 from ..figures import onset_map_figure, save_figure, time_history_figure
 from .report_content import Column, FigureBlock, Paragraph, Section, TableBlock
@@ -184,13 +184,7 @@ def nonlinear_section(
             )
     points = onset_points(store, config) if config.onset is not None else []
     if points:
-        agree, found = onset_agreement(points)
-        sentence = (
-            f"Onset of lift-off: {len(points)} bisection search"
-            f"{'es' if len(points) != 1 else ''}; where an onset was "
-            f"found ({found}), the linear critical amplitude lies within one bisection "
-            f"step of the simulated one in {agree}."
-        )
+        sentence = onset_sentence(points)
         blocks.append(Paragraph(sentence))
         verdict.append(sentence)
         blocks.append(
