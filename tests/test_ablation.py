@@ -116,6 +116,10 @@ def test_ablation_campaign_end_to_end(tmp_path):
     largest = next(t for t in tables if t.columns[0].label == "step")
     change = {row[0]: row[1] for row in largest.rows}
     assert change["unsprung mass"] < 1e-6
+    # ... and where: the ride, its amplitude before and after the step (their difference).
+    for step, mrad, speed, f, how, before, after, _ in largest.rows:
+        assert speed == 12.0 and f in (1.0, 1.79) and how == "single, abrupt", step
+        assert abs(after - before) == pytest.approx(mrad, rel=1e-12, abs=1e-15), step
     assert '<td class="l">unsprung mass</td>' in page
     # Each geometry step against the linear model with its contact geometry: the horizontal
     # forces' change at 12 m/s, 1 Hz (tyres on) is predicted by exact_geometry_transmittance

@@ -128,6 +128,20 @@ def test_short_random_ride_is_analysed_at_the_limit(tmp_path):
     gap = top | (np.array(labels) == "5")
     assert " only in the bands 5, 10, 12.5, 16, 20 Hz; in 0.5, " in note(gap)
     assert note(np.ones(len(labels), bool)) == "A record of 9 s gives every band RMS to ±10 %."
+    # Two speeds whose needs differ: the 8 Hz band long enough at one, not the other; the note
+    # said "too short in ... 8 Hz" while the band table showed one speed long enough.
+    need_a = np.where(top, 0.0, 2.0 * case.record_s)
+    need_b = np.where(top | (np.array(labels) == "8"), 0.0, 2.0 * case.record_s)
+    two = dataclasses.replace(
+        an,
+        random=[
+            dataclasses.replace(case, required_record_s=need_a),
+            dataclasses.replace(case, speed_m_s=6.0, required_record_s=need_b),
+        ],
+    )
+    (text,) = [t for t in verdict(two) if t.startswith("A record of")]
+    assert "only from the 10 Hz band up; in the bands 0.5, " in text
+    assert "at every speed in 0.5, 0.63" in text and ", 6.3 Hz, at some speeds only in 8 Hz" in text
     # Rides named by speed alone while that is unique, with seed and vehicle where several
     # share a speed (the verdict read "at 2 m/s (0.5 %), 2 m/s (2.5 %)").
     lifted = dataclasses.replace(case, share_off_ground=np.array([0.2, 0.0]))

@@ -152,5 +152,6 @@ def test_same_road_ratio_on_a_measured_road(tmp_path, road_csv):
         start_distance_m=case.start_distance_m,
         oversample=round(1.0 / (case.timestep_s * case.output_rate_hz)),
     )
-    assert c.seed == 0
+    # No seed on a measured road: tables name it by its file ("seed 0" before).
+    assert c.seed == 0 and c.road_label == "profile road.csv"
     assert np.all(np.abs(c.pitch_ratio_same_road - 1.0) < 2e-3), c.pitch_ratio_same_road

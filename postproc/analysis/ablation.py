@@ -138,6 +138,8 @@ class RandomLadder:
     pitch_rms_rad, acc_rms_rad_s2 : (n_steps, n_bands) ndarray
         Row 0: the linear model's band RMS; then each simulated step.
     share_off_ground : (n_steps, 2) ndarray
+    road_label : str
+        ``seed 3`` or ``profile road.csv`` (``RandomCase.road_label``).
     """
 
     steps: tuple[str, ...]
@@ -148,6 +150,11 @@ class RandomLadder:
     pitch_rms_rad: np.ndarray
     acc_rms_rad_s2: np.ndarray
     share_off_ground: np.ndarray
+    road_label: str = ""
+
+    def __post_init__(self) -> None:
+        if not self.road_label:
+            object.__setattr__(self, "road_label", f"seed {self.seed}")
 
     def broadband_pitch_rms_rad(self) -> np.ndarray:
         """(n_steps,) pitch RMS over all bands [rad]."""
@@ -290,6 +297,7 @@ def build_ladder(steps: list[tuple[str, CampaignAnalysis]]) -> AblationLadder:
                 np.array(pitch),
                 np.array(acc),
                 np.array(off),
+                c0.road_label,
             )
         )
     return AblationLadder(names, harmonic, randoms)
@@ -326,7 +334,7 @@ def ladder_sentences(ladder: AblationLadder, top: int = 3) -> list[str]:
                 for name, dq, x in zip(ladder.steps[1:], np.diff(q), s, strict=True)
             )
             out.append(
-                f"{r.vehicle} at {r.speed_m_s:g} m/s on the random road (seed {r.seed}): "
+                f"{r.vehicle} at {r.speed_m_s:g} m/s on the random road ({r.road_label}): "
                 f"broadband pitch RMS {1e3 * q[0]:.2f} mrad (linear) -> {1e3 * q[-1]:.2f} mrad; "
                 f"{parts}."
             )

@@ -20,12 +20,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
 from functools import cached_property
+from pathlib import Path
 
 import numpy as np
 from scipy.signal import welch
 
 from porpoise.models import Vehicle, dynamic_force_ratio, static_axle_loads, transmittance
-from porpoise.roads import Road, RoadSpectrum
+from porpoise.roads import MeasuredRoad, Road, RoadSpectrum
 
 from .band_estimator import CAMPAIGN_ESTIMATOR, BandEstimator
 from .branches import (
@@ -276,6 +277,9 @@ class RandomCase:
         window and through the same estimator [rad, rad/s^2].
     estimator : str
         The band estimator (:attr:`BandEstimator.label`).
+    profile : str
+        The measured profile's file name ("" on a seeded random road, whose ``seed`` names it;
+        a measured road has no seed: ``seed`` is 0 there).
     """
 
     key: str
@@ -304,6 +308,12 @@ class RandomCase:
     same_road_pitch_rms_rad: np.ndarray
     same_road_acc_rms_rad_s2: np.ndarray
     estimator: str = CAMPAIGN_ESTIMATOR.label
+    profile: str = ""
+
+    @property
+    def road_label(self) -> str:
+        """How tables name the ride's road: ``seed 3``, or ``profile road.csv``."""
+        return f"profile {self.profile}" if self.profile else f"seed {self.seed}"
 
     @property
     def has_road_content(self) -> np.ndarray:
@@ -685,4 +695,5 @@ def compare_random(
         same_road_pitch_rms_rad=same_p,
         same_road_acc_rms_rad_s2=same_a,
         estimator=estimator.label,
+        profile=Path(road.path).name if isinstance(road, MeasuredRoad) else "",
     )

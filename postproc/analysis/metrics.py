@@ -168,7 +168,11 @@ class OverallMetrics:
         Range of sim/linear amplitude over lifted harmonic cases (nan if none).
     n_random, bands_total, pitch_bands_within_ci, acc_bands_within_ci : int
     bands_long_enough : list of str
-        Band labels for which the record gives a +-10 % RMS interval.
+        Band labels for which the record gives a +-10 % RMS interval at every speed.
+    bands_too_short : list of str
+        The others: too short at one speed at least.
+    bands_short_at_some_speeds : list of str
+        Of those, the bands long enough at some speeds (the need varies with speed).
     record_s : float
         Random record length used (after the settle time) [s].
     """
@@ -188,6 +192,7 @@ class OverallMetrics:
     acc_bands_within_ci: int
     bands_long_enough: list
     bands_too_short: list
+    bands_short_at_some_speeds: list
     record_s: float
 
 
@@ -229,6 +234,7 @@ def overall_metrics(an: CampaignAnalysis) -> OverallMetrics:
         acc_bands_within_ci=0,
         bands_long_enough=[],
         bands_too_short=[],
+        bands_short_at_some_speeds=[],
         record_s=nan,
     )
     if an.random:
@@ -237,12 +243,13 @@ def overall_metrics(an: CampaignAnalysis) -> OverallMetrics:
         rnd["pitch_bands_within_ci"] = int(sum(np.sum(c.pitch_within_ci) for c in an.random))
         rnd["acc_bands_within_ci"] = int(sum(np.sum(c.acc_within_ci) for c in an.random))
         # Long enough in a band when it is so at every speed (the need varies with speed).
-        enough = np.all([c.required_record_s <= c.record_s for c in an.random], axis=0)
-        rnd["bands_long_enough"] = [
-            lab for lab, e in zip(c0.bands.labels, enough, strict=True) if e
-        ]
-        rnd["bands_too_short"] = [
-            lab for lab, e in zip(c0.bands.labels, enough, strict=True) if not e
+        each = np.array([c.required_record_s <= c.record_s for c in an.random])
+        enough, somewhere = np.all(each, axis=0), np.any(each, axis=0)
+        labels = c0.bands.labels
+        rnd["bands_long_enough"] = [lab for lab, e in zip(labels, enough, strict=True) if e]
+        rnd["bands_too_short"] = [lab for lab, e in zip(labels, enough, strict=True) if not e]
+        rnd["bands_short_at_some_speeds"] = [
+            lab for lab, e, s in zip(labels, enough, somewhere, strict=True) if s and not e
         ]
         rnd["record_s"] = c0.record_s
     return OverallMetrics(**harm, **rnd)
@@ -446,6 +453,16 @@ def verdict_findings(an: CampaignAnalysis) -> list[Finding]:
                     f"{head} gives the band RMS to ±10 % {conf} only in the bands "
                     f"{', '.join(enough)} Hz; in {short} Hz it is too short"
                 )
+            some = m.bands_short_at_some_speeds
+            everywhere = [b for b in m.bands_too_short if b not in some]
+            if some:
+                why = "the need varies with speed; the band table has it per speed"
+                text += (
+                    f" (at every speed in {', '.join(everywhere)} Hz, at some speeds only in "
+                    f"{', '.join(some)} Hz: {why})"
+                    if everywhere
+                    else f" at some speeds (long enough at others: {why})"
+                )
             out.append(Finding("note", f"{text}, as the paper suspected of its 150 s."))
         else:
             out.append(
@@ -497,7 +514,7 @@ def _ride_name(ride, rides) -> str:
     return (
         (f"{ride.vehicle} " if vehicle else "")
         + f"{ride.speed_m_s:g} m/s"
-        + (f" seed {ride.seed}" if seed else "")
+        + (f" {ride.road_label}" if seed else "")
     )
 
 

@@ -100,7 +100,7 @@ def ablation_band_figure(ladder: AblationLadder, vehicle: str) -> DataFigure:
             style = _STYLES[j % len(_STYLES)]
             axes[0, k].plot(x, 1e3 * r.pitch_rms_rad[j], style, ms=3, lw=1, label=step_label(step))
             axes[1, k].plot(x, r.acc_rms_rad_s2[j], style, ms=3, lw=1, label=step_label(step))
-        axes[0, k].set_title(f"{r.speed_m_s:g} m/s, seed {r.seed}", fontsize=9)
+        axes[0, k].set_title(f"{r.speed_m_s:g} m/s, {r.road_label}", fontsize=9)
         axes[1, k].set_xticks(x[::3], [r.band_labels[i] for i in x[::3]], fontsize=7)
         axes[1, k].set_xlabel("third-octave band [Hz]")
         for ax in axes[:, k]:

@@ -98,15 +98,37 @@ def ablation_section(
     blocks: list = [Paragraph("Steps: " + " → ".join(step_label(s) for s in ladder.steps) + ".")]
     h = ladder.harmonic
     if h is not None:
-        largest = np.max(np.abs(h.contribution_rad), axis=0)
+        change = h.contribution_rad
+        rows = []
+        for j, name in enumerate(ladder.steps[1:]):
+            i = int(np.argmax(np.abs(change[:, j])))
+            rows.append(
+                (
+                    step_label(name),
+                    1e3 * float(abs(change[i, j])),
+                    float(h.speed_m_s[i]),
+                    float(h.freq_hz[i]),
+                    branch_label(h.branch[i], h.start[i]),
+                    1e3 * float(h.amplitude_rad[i, j]),
+                    1e3 * float(h.amplitude_rad[i, j + 1]),
+                    "yes" if h.lifted[i, j] or h.lifted[i, j + 1] else "no",
+                )
+            )
         blocks.append(
             TableBlock(
-                (Column("step", "text"), Column("largest change of a pitch amplitude [mrad]")),
-                tuple(
-                    (step_label(name), 1e3 * float(x))
-                    for name, x in zip(ladder.steps[1:], largest, strict=True)
+                (
+                    Column("step", "text"),
+                    Column("largest change of a pitch amplitude [mrad]"),
+                    Column("at speed [m/s]"),
+                    Column("f [Hz]", ".2f"),
+                    Column("sweep or start", "text"),
+                    Column("before [mrad]", ".2f"),
+                    Column("after [mrad]", ".2f"),
+                    Column("a tyre off the road", "text"),
                 ),
-                caption="What each step changes at most, over the harmonic cases.",
+                tuple(rows),
+                caption="What each step changes at most, over the harmonic cases, and where "
+                "(before: the step before it; a tyre off the road in either).",
             )
         )
         if "unsprung_mass" in ladder.steps:
@@ -126,13 +148,15 @@ def ablation_section(
             q = r.broadband_pitch_rms_rad()
             off = [None, *(float(np.max(o)) for o in r.share_off_ground[1:])]
             for k, name in enumerate(ladder.steps):
-                rows.append((r.vehicle, r.speed_m_s, r.seed, step_label(name), 1e3 * q[k], off[k]))
+                rows.append(
+                    (r.vehicle, r.speed_m_s, r.road_label, step_label(name), 1e3 * q[k], off[k])
+                )
         blocks.append(
             TableBlock(
                 (
                     Column("vehicle", "text"),
                     Column("speed [m/s]"),
-                    Column("seed", "int"),
+                    Column("road", "text"),
                     Column("step", "text"),
                     Column("broadband pitch RMS [mrad]", ".2f"),
                     Column("tyres off the road", "percent"),

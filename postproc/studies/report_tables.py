@@ -245,7 +245,8 @@ _OVERALL = {
     "pitch_bands_within_ci": ("bands with the linear pitch RMS inside the interval", "int"),
     "acc_bands_within_ci": ("bands with the linear acceleration RMS inside the interval", "int"),
     "bands_long_enough": ("bands the record gives to ±10 % [Hz]", "text"),
-    "bands_too_short": ("bands the record is too short for [Hz]", "text"),
+    "bands_too_short": ("bands the record is too short for at one speed at least [Hz]", "text"),
+    "bands_short_at_some_speeds": ("of those, long enough at other speeds [Hz]", "text"),
     "record_s": ("record after the transient [s]", ".1f"),
 }
 
@@ -317,7 +318,7 @@ def random_blocks(an: CampaignAnalysis) -> list:
 
     def label(c) -> str:
         off = f", {100 * float(np.max(c.share_off_ground)):.1f} % off the road" if c.lifted else ""
-        return f"{c.vehicle} {c.speed_m_s:g} m/s, seed {c.seed}{off}"
+        return f"{c.vehicle} {c.speed_m_s:g} m/s, {c.road_label}{off}"
 
     def table(values_of, bad_of, caption: str, fmt: str = ".3g") -> TableBlock:
         rows = tuple(
@@ -379,13 +380,14 @@ def random_blocks(an: CampaignAnalysis) -> list:
 def case_table(an: CampaignAnalysis) -> TableBlock:
     """Every case: simulated and linear pitch, their ratio, lift-off, steadiness."""
     rows = case_metrics(an)
+    road = {c.key: c.road_label for c in an.random}
     return TableBlock(
         (
             C("kind", "text"),
             C("vehicle", "text"),
             C("speed [m/s]"),
             C("f [Hz]", ".2f"),
-            C("start, branch / seed", "text"),
+            C("start, branch / road", "text"),
             C("MuJoCo [mrad]", ".2f"),
             C("linear [mrad]", ".2f"),
             C("ratio", ".3f"),
@@ -405,7 +407,7 @@ def case_table(an: CampaignAnalysis) -> TableBlock:
                 r.vehicle,
                 r.speed_m_s,
                 r.freq_hz if r.kind == "harmonic" else None,
-                f"{r.start}, {r.branch}" if r.kind == "harmonic" else f"seed {r.seed}",
+                f"{r.start}, {r.branch}" if r.kind == "harmonic" else road[r.key],
                 1e3 * r.sim_value,
                 1e3 * r.lin_value,
                 r.ratio,
