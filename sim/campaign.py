@@ -5,6 +5,7 @@ A campaign file (``campaigns/paper.toml`` is the embedded default)::
     name = "paper"
     description = "..."
     vehicles = ["base"]                 # bundled names or paths to vehicle .toml files
+                                        #   (relative to this file's folder)
     speeds_m_s = [1.0, 2.0, 3.0]
     output_rate_hz = 100.0              # rate of the stored time series
     timestep_s = 0.001                  # MuJoCo step
@@ -86,6 +87,7 @@ from porpoise.models import (
     Mode,
     Vehicle,
     VehicleFileError,
+    bundled_vehicle_names,
     ideal_wheels,
     load_vehicle,
     plugin_source_sha256,
@@ -1228,8 +1230,16 @@ def parse_campaign(data: dict, src: str = "<in memory>") -> CampaignConfig:
     for name in vehicles:
         ref = name
         if name.endswith(".toml") and not Path(name).is_absolute():
+            # Relative to the campaign file's folder only (it fell back to the working
+            # directory without a word: the same file gave other vehicles from elsewhere).
             candidate = base_dir / name
-            ref = str(candidate) if candidate.exists() else name
+            if not candidate.exists():
+                raise CampaignConfigError(
+                    f"{src}: vehicles: {name!r} is not a file at {candidate}; allowed: a path "
+                    f"relative to the campaign file's folder ({base_dir}), an absolute path, "
+                    f"or a bundled vehicle name ({', '.join(bundled_vehicle_names())})"
+                )
+            ref = str(candidate)
         try:
             loaded.append(load_vehicle(ref))
         except VehicleFileError as exc:
@@ -1299,7 +1309,9 @@ def parse_campaign(data: dict, src: str = "<in memory>") -> CampaignConfig:
             f"the first only); allowed: [onset] with one mode (a campaign per model), or "
             f"{what} without [onset]"
         )
-    if out_rate < 2.0 * post.band_hi_hz * 1.25:
+    # The third-octave bands are the random rides' analysis: a harmonic or onset campaign's
+    # records need only resolve their inputs (check_campaign's Nyquist test).
+    if random is not None and out_rate < 2.0 * post.band_hi_hz * 1.25:
         raise CampaignConfigError(
             f"{src}: output_rate_hz = {out_rate!r} cannot resolve the top third-octave band "
             f"(postproc.band_hi_hz = {post.band_hi_hz!r}); allowed: output_rate_hz >= "

@@ -229,3 +229,35 @@ def test_iso_class_in_either_case():
         assert cfg.random.spectrum.gd_n0_m3 == IsoClass.H.gd_n0_m3
     with pytest.raises(CampaignConfigError, match=r"random.iso_class = 3"):
         parse_campaign(base | {"random": {"iso_class": 3}})
+
+
+def test_output_rate_need_of_the_bands_is_the_random_roads():
+    # A harmonic campaign at 20 Hz output was refused over postproc.band_hi_hz, a random-road
+    # setting it does not use; its inputs (1-2 Hz) are far below the 10 Hz Nyquist frequency.
+    harmonic = {k: v for k, v in GOOD.items() if k != "random"} | {"output_rate_hz": 20.0}
+    assert parse_campaign(harmonic, "h.toml").output_rate_hz == 20.0
+    with pytest.raises(CampaignConfigError, match="top third-octave band"):
+        parse_campaign(dict(GOOD) | {"output_rate_hz": 20.0}, "r.toml")
+
+
+def test_vehicle_path_is_relative_to_the_campaign_file_only(tmp_path, monkeypatch):
+    # A vehicle file missing beside the campaign was looked up in the working directory
+    # without a word, so one campaign file gave other vehicles run from elsewhere.
+    import shutil
+
+    from conftest import ROOT
+
+    (tmp_path / "elsewhere").mkdir()
+    shutil.copy(ROOT / "campaigns" / "vehicles" / "base_axles.toml", tmp_path / "v.toml")
+    campaign = tmp_path / "elsewhere" / "c.toml"
+    campaign.write_text(
+        'vehicles = ["v.toml"]\nspeeds_m_s = [4.0]\n[harmonic]\nfrequencies_hz = [1.0]\n'
+    )
+    monkeypatch.chdir(tmp_path)  # v.toml is here, not beside the campaign
+    with pytest.raises(CampaignConfigError) as err:
+        load_campaign(campaign)
+    text = str(err.value)
+    assert "vehicles: 'v.toml' is not a file at" in text and "elsewhere" in text
+    assert "allowed: a path relative to the campaign file's folder" in text
+    (tmp_path / "elsewhere" / "v.toml").write_text((tmp_path / "v.toml").read_text())
+    assert load_campaign(campaign).vehicles[0].name == "base_axles"
