@@ -140,7 +140,7 @@ def _holding(parser, store: ResultsStore):
     try:
         lock.__enter__()
     except FolderBusyError as exc:
-        parser.error(f"argument --out: {exc}")
+        parser.error(f"argument --out: {exc.text('--replace')}")
     try:
         yield
     finally:
@@ -271,7 +271,7 @@ def _run(parser, args, config, store, workers, client, n_cases, report_workers) 
             consolidate=False,  # the report writes results.h5, once
         )
     except OtherCampaignError as exc:
-        parser.error(f"argument --out: {exc}")
+        parser.error(f"argument --out: {exc.text('--replace')}")
     except StoreFullError as exc:
         return _fail(parser, str(exc))
     except SchedulerLostError as exc:

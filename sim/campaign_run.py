@@ -54,7 +54,23 @@ DISK_FULL_ERRNOS = frozenset({errno.ENOSPC, errno.EDQUOT, errno.EFBIG})
 
 
 class OtherCampaignError(RuntimeError):
-    """The output folder holds another campaign's results (a run there needs ``replace``)."""
+    """The output folder holds another campaign's results (a run there needs ``replace``).
+
+    The message names the API's ``replace=True``; :meth:`text` with another spelling of it
+    (the script's ``--replace``)."""
+
+    def __init__(self, out_dir: Path, holder: str, campaign: str):
+        self.out_dir, self.holder, self.campaign = Path(out_dir), holder, campaign
+        super().__init__(self.text("replace=True"))
+
+    def text(self, option: str) -> str:
+        """The message with ``option`` as the way to move the other results aside."""
+        return (
+            f"{self.out_dir} holds the results of campaign {self.holder!r}; a run of campaign "
+            f"{self.campaign!r} there would drop them from results.h5; allowed: another output "
+            f"folder, or {option} to move the results of campaign {self.holder!r} aside into "
+            f"{self.out_dir / 'replaced'}"
+        )
 
 
 class StoreFullError(OSError):
@@ -363,12 +379,7 @@ def _claim(store: ResultsStore, config: CampaignConfig, replace: bool) -> Path |
     if holder is None or holder == config.name:
         return None
     if not replace:
-        raise OtherCampaignError(
-            f"{store.out_dir} holds the results of campaign {holder!r}; a run of campaign "
-            f"{config.name!r} there would drop them from results.h5; allowed: another output "
-            f"folder, or --replace (replace=True) to move campaign {holder!r}'s results aside "
-            f"into {store.out_dir / 'replaced'}"
-        )
+        raise OtherCampaignError(store.out_dir, holder, config.name)
     return store.set_aside()
 
 

@@ -139,14 +139,32 @@ def test_results_are_written_0644_like_every_other_output(tmp_path, reference):
         assert p.stat().st_mode & 0o777 == 0o666 & ~umask, p
 
 
-def test_second_campaign_in_a_folder_is_refused_unless_replace(tmp_path, reference):
+def test_second_campaign_in_a_folder_is_refused_unless_replace(tmp_path, reference, capsys):
     # Main: the second campaign ran and consolidate(keep_keys=...) dropped the first one's
     # cases (60 became 2); both crashed with a KeyError when run at once.
     cfg, expected = reference
     store = _fresh(tmp_path, reference)
     other = parse_campaign(TINY | {"name": "other", "speeds_m_s": [9.0]})
-    with pytest.raises(OtherCampaignError, match="holds the results of campaign 'tiny'"):
+    with pytest.raises(OtherCampaignError, match="holds the results of campaign 'tiny'") as err:
         run_campaign(other, ResultsStore(store.out_dir), progress=False)
+    # The API's hint is its keyword, the script's its flag (it read "--replace (replace=True)").
+    assert "or replace=True to move" in str(err.value) and "--replace" not in str(err.value)
+    from porpoise.scripts import run_campaign as script
+
+    toml = tmp_path / "other.toml"
+    toml.write_text(
+        'name = "other"\nvehicles = ["base"]\nspeeds_m_s = [9.0]\n[harmonic]\n'
+        "frequencies_hz = [1.5, 2.0, 3.0]\nsteady_s = 2.7\n"
+    )
+    with pytest.raises(SystemExit) as stop:
+        script.main(["--config", str(toml), "--out", str(store.out_dir), "--no-progress"])
+    line = capsys.readouterr().err
+    assert stop.value.code == 2 and len(line.splitlines()) == 1, line
+    assert (
+        "argument --out: " in line
+        and "or --replace to move the results of campaign 'tiny' aside" in line
+    )
+    assert "replace=True" not in line
     _same(_series(store.path), expected)  # untouched
     run = run_campaign(other, ResultsStore(store.out_dir), progress=False, replace=True)
     assert run.n_run == 3 and run.replaced.parent == store.out_dir / "replaced"
