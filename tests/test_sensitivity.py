@@ -267,7 +267,14 @@ def test_table_groups_and_csv(tmp_path):
     lines = (tmp_path / "sensitivity_table.csv").read_text().splitlines()
     assert lines[0] == "vehicle,parameter,mean_abs_elasticity,max_abs_elasticity"
     assert len(lines) == 1 + 2 * len(t.parameters)
-    assert (tmp_path / "sensitivity_verdict.txt").read_text().count("v1") >= 3
+    verdict = (tmp_path / "sensitivity_verdict.txt").read_text()
+    assert verdict.count("v1") >= 3
+    # A margin below a factor 2 is said to be narrow (it read "holds for v1 (1.2x)").
+    mean = t.mean_abs()
+    for k, name in enumerate(("base", "v1")):
+        ratio = min(mean[k, i("J")], mean[k, i("c1+c2")]) / max(mean[k, i("m")], mean[k, i("s")])
+        narrow = ", narrowly" if ratio < 2.0 else ""
+        assert f"{name} ({ratio:.1f}x{narrow})" in verdict, (name, ratio)
 
 
 def test_cached_grid_psd_equals_pitch_psd():
@@ -328,3 +335,26 @@ def test_table_keeps_each_vehicles_elasticities_for_later_tables():
     with pytest.raises(ValueError, match="read-only"):
         first.per_vehicle[0].base.band_rms_rad[0, 0] = 0.0
     speeds[0] = 1.0
+
+
+def test_verdict_tells_cancelled_resonances_from_counter_examples(base):
+    # Where the wheelbase filter cancels the 1.78 Hz resonance (V = 1.78 Hz x 2.98 m / n:
+    # 2.65 m/s, 5.3 m/s) the peak PSD sits at the 0.5 Hz end of the search, where J, c, m, s
+    # hardly act (|E| <= 0.0025 but J's 0.17): the verdict listed 2.75 and 5-5.75 m/s as speeds
+    # where "min(|E_J|, |E_c|) <= max(|E_m|, |E_s|)", beside 4 m/s, a real counter-example
+    # (E_s = 0.37 > E_J = -0.35).
+    from porpoise.postproc.studies import paper_verdict_parts
+
+    speeds = np.array([2.75, 3.0, 4.0, 5.0, 5.5, 12.0])
+    e = elasticities(
+        base, RoadSpectrum.paper(), speeds, BANDS, parameters=(P.M, P.J, P.C1, P.C2, P.S)
+    )
+    np.testing.assert_array_equal(e.base.peak_at_range_end, [True, False, False, True, True, False])
+    assert np.all(e.base.peak_freq_hz[e.base.peak_at_range_end] == 0.5)
+    _, lines = paper_verdict_parts(e)
+    assert (
+        "Speeds [m/s] where min(|E_J|, |E_c|) <= max(|E_m|, |E_s|) for the peak PSD at the "
+        "resonance: 4" in lines
+    )
+    (end,) = [t for t in lines if "cancels the resonance" in t]
+    assert end.endswith("): 2.75, 5, 5.5") and "(0.5 Hz;" in end

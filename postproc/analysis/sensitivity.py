@@ -277,12 +277,17 @@ class RideQuantities:
         Frequency of that maximum [Hz].
     band_rms_rad : (n_speeds, n_bands) ndarray
         Third-octave band RMS of pitch [rad].
+    peak_at_range_end : (n_speeds,) ndarray of bool
+        The maximum lies at an end of the searched range, not at a resonance: where the
+        wheelbase filter cancels the resonance, the quasi-static road-slope response at the
+        lowest frequency searched is the largest.
     """
 
     speed_m_s: np.ndarray
     peak_psd_rad2_hz: np.ndarray
     peak_freq_hz: np.ndarray
     band_rms_rad: np.ndarray
+    peak_at_range_end: np.ndarray
 
     @property
     def broadband_rms_rad(self) -> np.ndarray:
@@ -418,7 +423,8 @@ def ride_quantities(
     f_grid = np.linspace(lo, hi, int(round((hi - lo) / _PEAK_GRID_HZ)) + 1)
     peaks = _peaks(vehicle, road, v, f_grid)
     rms = band_rms_from_function(bands, lambda f: _grid_psd(vehicle, road, f, v), n_sub=n_sub)
-    return RideQuantities(v, peaks[:, 1], peaks[:, 0], rms)
+    at_end = (peaks[:, 0] <= f_grid[0]) | (peaks[:, 0] >= f_grid[-1])
+    return RideQuantities(v, peaks[:, 1], peaks[:, 0], rms, at_end)
 
 
 def central_elasticity(q_plus: RideQuantities, q_minus: RideQuantities, step: float):
@@ -830,7 +836,8 @@ def sensitivity_verdict(table: SensitivityTable) -> list[str]:
     for i, v in enumerate(table.vehicles):
         strong = min(mean[i, col["J"]], mean[i, col["c1+c2"]])
         weak = max(mean[i, col["m"]], mean[i, col["s"]])
-        (holds if strong > weak else fails).append(f"{v} ({strong / weak:.1f}x)")
+        margin = "" if strong / weak >= 2.0 else ", narrowly"  # within a factor 2
+        (holds if strong > weak else fails).append(f"{v} ({strong / weak:.1f}x{margin})")
     out.append(
         f"J and the tyre damping c1+c2 against m and s (mean |E| of the peak pitch PSD over "
         f"{lo:g}-{hi:g} m/s; min(J, c1+c2) / max(m, s)): the paper's conclusion holds for "

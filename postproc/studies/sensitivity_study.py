@@ -89,11 +89,24 @@ def paper_verdict_parts(e: Elasticities) -> tuple[dict[str, tuple[float, float]]
     )
     small = np.minimum(np.abs(stats["J"][2]), np.abs(stats["c"][2]))
     large = np.maximum(np.abs(stats["m"][2]), np.abs(stats["s"][2]))
-    bad = e.speed_m_s[small <= large]
+    # Where the resonance is cancelled the peak moves to the range's low end, the quasi-static
+    # road-slope response, where J, c, m and s all hardly act: near-ties there are no
+    # counter-example to a statement about the resonance.
+    at_end = e.base.peak_at_range_end
+    bad = e.speed_m_s[(small <= large) & ~at_end]
     if bad.size:
         lines.append(
-            "Speeds [m/s] where min(|E_J|, |E_c|) <= max(|E_m|, |E_s|) for the peak PSD: "
-            + ", ".join(f"{v:g}" for v in bad)
+            "Speeds [m/s] where min(|E_J|, |E_c|) <= max(|E_m|, |E_s|) for the peak PSD at "
+            "the resonance: " + ", ".join(f"{v:g}" for v in bad)
+        )
+    if np.any(at_end):
+        lines.append(
+            "Speeds [m/s] where the wheelbase filter cancels the resonance and the peak PSD "
+            f"lies at the end of the searched range ({e.base.peak_freq_hz[at_end][0]:g} Hz; "
+            "|E_c| <= "
+            f"{np.max(np.abs(stats['c'][2][at_end])):.2g}, |E_m|, |E_s| <= "
+            f"{np.max(np.maximum(np.abs(stats['m'][2]), np.abs(stats['s'][2]))[at_end]):.2g}"
+            "): " + ", ".join(f"{v:g}" for v in e.speed_m_s[at_end])
         )
     ranking = e.ranking()
     above = [p.value for p in ranking.parameters[: ranking.rank_of(P.J) - 1]]
