@@ -226,3 +226,36 @@ def test_report_on_one_process_equals_the_pool(quick_run, tmp_path):
     assert len(tables) > 5
     for name in tables:
         assert (folder / name).read_text() == (out / name).read_text(), name
+
+
+def test_a_report_prunes_what_its_predecessor_wrote_and_it_did_not(tmp_path):
+    # Figures of a vehicle or section the campaign no longer has stayed in figures/ for
+    # ever; files no report wrote (a user's notes) must survive every report.
+    import json
+    import os
+    import time
+
+    from porpoise.postproc.studies.campaign_report import WRITTEN_MANIFEST, prune_stale_outputs
+
+    folder = tmp_path / "figures"
+    folder.mkdir()
+    old = time.time_ns() - 3_600_000_000_000  # an hour ago
+    for name in ("fig6_amplitude_v1.png", "fig6_amplitude_v1.csv", "notes.txt"):
+        (folder / name).write_text("x")
+        os.utime(folder / name, ns=(old, old))
+    (folder / WRITTEN_MANIFEST).write_text(
+        json.dumps(["fig6_amplitude_v1.png", "fig6_amplitude_v1.csv", "fig6_amplitude_base.png"])
+    )
+    began = time.time_ns()
+    (folder / "fig6_amplitude_base.png").write_text("new")  # this report's
+    gone = prune_stale_outputs(folder, began)
+    assert sorted(p.name for p in gone) == ["fig6_amplitude_v1.csv", "fig6_amplitude_v1.png"]
+    assert sorted(p.name for p in folder.iterdir()) == sorted(
+        [WRITTEN_MANIFEST, "fig6_amplitude_base.png", "notes.txt"]
+    )
+    assert json.loads((folder / WRITTEN_MANIFEST).read_text()) == ["fig6_amplitude_base.png"]
+    # A report that rewrites nothing new deletes nothing it did not list (no manifest yet:
+    # the folder of an older porpoise keeps its files).
+    (folder / WRITTEN_MANIFEST).unlink()
+    assert prune_stale_outputs(folder, time.time_ns()) == []
+    assert (folder / "notes.txt").exists()

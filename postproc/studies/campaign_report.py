@@ -18,6 +18,8 @@ its cases and :class:`~porpoise.sim.PostprocSpec`) and its :class:`~porpoise.sim
 from __future__ import annotations
 
 import csv
+import json
+import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from functools import partial
@@ -490,7 +492,48 @@ def report_campaign(
         return _report(store, config, timings, pool)
 
 
+#: The files a report wrote into one of its folders, for the next report in that folder.
+WRITTEN_MANIFEST = ".porpoise-written.json"
+#: A file counts as written by this report if its modification time is at most this much
+#: before the report began (the kernel's file clock is coarser than time.time_ns, by a few
+#: milliseconds; one folder holds one report at a time, under the folder lock).
+_CLOCK_SLACK_NS = 500_000_000
+
+
+def prune_stale_outputs(folder: Path, since_ns: int) -> list[Path]:
+    """Delete what the previous report wrote into ``folder`` and this one did not.
+
+    The files modified since ``since_ns`` (``time.time_ns()`` when this report began) are
+    this report's; they become the folder's manifest (:data:`WRITTEN_MANIFEST`). A file the
+    previous manifest lists that this report did not write again is a figure or table of a
+    campaign that changed (a vehicle, a speed or a section fewer): it is deleted, so the
+    folder holds what the page shows. Files no report wrote (a user's own) are never touched.
+    Returns the deleted paths.
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        return []
+    manifest = folder / WRITTEN_MANIFEST
+    try:
+        before = set(json.loads(manifest.read_text()))
+    except (FileNotFoundError, ValueError, TypeError):
+        before = set()
+    now = {
+        p.name
+        for p in folder.iterdir()
+        if p.is_file()
+        and p.name != WRITTEN_MANIFEST
+        and p.stat().st_mtime_ns >= since_ns - _CLOCK_SLACK_NS
+    }
+    stale = sorted(folder / name for name in before - now if (folder / name).is_file())
+    for p in stale:
+        p.unlink()
+    manifest.write_text(json.dumps(sorted(now), indent=0) + "\n")
+    return stale
+
+
 def _report(store, config, timings, pool) -> CampaignOutputs:
+    began_ns = time.time_ns()
     attrs = config.to_attrs()
     steps = config.step_cases()
     fig_dir = store.out_dir / "figures"
@@ -562,6 +605,8 @@ def _report(store, config, timings, pool) -> CampaignOutputs:
         timings=timings,
         verdict_extra=verdict_extra,
     )
+    for folder in (fig_dir, store.out_dir / "linear_study"):
+        prune_stale_outputs(folder, began_ns)
     figures = {
         (f"{f.label}: " if f.label else "") + f.caption: f.path
         for s in sections
