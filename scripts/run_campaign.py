@@ -140,7 +140,7 @@ def _holding(parser, store: ResultsStore):
     try:
         lock.__enter__()
     except FolderBusyError as exc:
-        parser.error(f"argument --out: {exc.text('--replace')}")
+        parser.error(f"argument --out: {exc}")
     try:
         yield
     finally:

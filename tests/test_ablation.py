@@ -67,7 +67,8 @@ def test_contributions_sum_to_total_and_shares_to_one():
     # Case 2 has no difference at all: its shares are undefined, not 0/0 garbage.
     assert np.all(np.isnan(h.share[2]))
     text = ladder_sentences(ladder)
-    assert text[0].startswith("base at 12 m/s, 1.80 Hz") and "95 % from lift-off (rig)" in text[0]
+    assert text[0].startswith("base at 12 m/s, 1.80 Hz (abrupt start)")
+    assert "95 % from lift-off (rig)" in text[0]
 
 
 def test_missing_case_in_a_step_is_refused():
@@ -108,7 +109,9 @@ def test_ablation_campaign_end_to_end(tmp_path):
     assert "findings are of the campaign&#x27;s first model, rig (rig)" in page
     # At the pitch resonance nearly all of the difference from the linear model is lift-off
     # (the rig step); the unsprung mass changes nothing (it is part of m and J).
-    share_rig = re.search(r"1\.79 Hz: .*? of that difference (-?\d+) % from lift-off", page)
+    share_rig = re.search(
+        r"1\.79 Hz \(abrupt start\): .*? of that difference (-?\d+) % from lift-off", page
+    )
     assert share_rig and 95 <= int(share_rig.group(1)) <= 105
     # The section's table of each step's largest change [mrad], as data.
     (section,) = [s for s in out.sections if s.title.startswith("Assumption ablation")]
@@ -128,11 +131,11 @@ def test_ablation_campaign_end_to_end(tmp_path):
     text = html.unescape(page)
     said = re.search(
         r"In this step the tyre forces act at the wheel centres along the road normal .*? the "
-        r"median ([\d.]+) % instead of ([\d.]+) %",
+        r"median of \|difference\| from ([\d.]+) % to ([\d.]+) %",
         text,
     )
     assert said, "no geometry sentence for the horizontal forces step"
-    after, before = (float(x) for x in said.groups())
+    before, after = (float(x) for x in said.groups())
     assert before > 0.3 and after < before / 10, (before, after)
     assert "In this step rigid discs filter the road" in text
     # The ladder's CSV: each ride's sweep and start, each step's geometry ratio (1: the rig).
@@ -206,12 +209,13 @@ def test_ladder_sentences_never_minus_zero_and_random_steps_in_mrad():
     ]
     (text,) = ladder_sentences(build_ladder(steps))
     assert "0 % from unsprung mass" in text and "-0 %" not in text
-    # A random case whose net change is small: each step's change in mrad, then its share.
+    # A random case whose net change is small: each step's change in mrad alone (its share
+    # of the +0.5 mrad net change, 500 % and -400 %, read as nonsense).
     names = ("linear", "rig", "fiala")
     rms = np.array([[0.010, 0.0], [0.0125, 0.0], [0.0105, 0.0]])  # one band carries it all
     row = RandomLadder(names, "base", 10.0, 1, ("1", "2"), rms, rms, np.zeros((3, 2)))
     ladder = dataclasses.replace(build_ladder(steps), steps=names, harmonic=None, random=[row])
     assert isinstance(ladder, AblationLadder)
     (text,) = ladder_sentences(ladder)
-    assert "+2.50 mrad (500 %) from lift-off (rig)" in text
-    assert "-2.00 mrad (-400 %) from" in text
+    assert "+2.50 mrad from lift-off (rig), -2.00 mrad from full multibody model." in text
+    assert "%" not in text and "(seed 1)" in text

@@ -282,13 +282,13 @@ def test_models_campaign_separates_liftoff_from_the_simplifications(tmp_path):
     # forces along the road normal, predicted by the linear model with that geometry).
     said = re.search(
         r"In this model rigid discs filter the road .*? and the tyre forces act at the wheel "
-        r"centres .*? the median ([\d.]+) % instead of ([\d.]+) %",
+        r"centres .*? the median of \|difference\| from ([\d.]+) % to ([\d.]+) %",
         html.unescape(page),
     )
     assert said, "no geometry sentence for the full model"
     # At 12 m/s, 1 Hz (tyres on): measured 0.74 % -> 0.16 %; the rest is the rolling wheels'
     # slip and the drive torque (the ablation splits it).
-    after, before = (float(x) for x in said.groups())
+    before, after = (float(x) for x in said.groups())
     assert before > 0.3 and after < before / 3, (before, after)
     assert "Models on the same roads" in page
     # The verdict's findings are the rig's (the first model): the page says so.

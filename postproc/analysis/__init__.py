@@ -70,7 +70,7 @@ Assumption ablation (:mod:`~postproc.analysis.ablation`)
 ========================================================
 - :func:`build_ladder` -> :class:`AblationLadder` (:class:`HarmonicLadder`,
   :class:`RandomLadder`); :func:`ladder_sentences`, :func:`models_verdict`,
-  :func:`geometry_sentences`;
+  :func:`step_sentences`;
   :func:`step_label`, :data:`STEP_LABELS`.
 
 Sensitivity (:mod:`~postproc.analysis.sensitivity`)
@@ -91,10 +91,10 @@ from .ablation import (
     HarmonicLadder,
     RandomLadder,
     build_ladder,
-    geometry_sentences,
     ladder_sentences,
     models_verdict,
     step_label,
+    step_sentences,
 )
 from .band_estimator import CAMPAIGN_ESTIMATOR, BandEstimator, Taper
 from .branches import (
@@ -241,7 +241,7 @@ __all__ = [
     "critical_amplitude_map",
     "elasticities",
     "fit_steady_sine",
-    "geometry_sentences",
+    "step_sentences",
     "geometry_ratio",
     "ladder_sentences",
     "models_verdict",

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .cross_validation import CampaignAnalysis
+from .cross_validation import CampaignAnalysis, branch_label
 from .linear_prediction import geometry_ratio
 from .metrics import _sig
 
@@ -36,7 +36,7 @@ __all__ = [
     "HarmonicLadder",
     "RandomLadder",
     "build_ladder",
-    "geometry_sentences",
+    "step_sentences",
     "ladder_sentences",
     "models_verdict",
     "step_label",
@@ -303,6 +303,12 @@ def build_ladder(steps: list[tuple[str, CampaignAnalysis]]) -> AblationLadder:
     return AblationLadder(names, harmonic, randoms)
 
 
+def _how(h: HarmonicLadder, i: int) -> str:
+    """How row i's ride came about: "down sweep", "abrupt start"."""
+    how = branch_label(h.branch[i], h.start[i])
+    return f"{how} sweep" if how in ("up", "down") else how.replace("single, ", "") + " start"
+
+
 def ladder_sentences(ladder: AblationLadder, top: int = 3) -> list[str]:
     """Sentences such as "at 12 m/s, 1.80 Hz, 64 % of the difference comes from lift-off"."""
     out = []
@@ -318,41 +324,37 @@ def ladder_sentences(ladder: AblationLadder, top: int = 3) -> list[str]:
                 for name, s in zip(ladder.steps[1:], h.share[i], strict=True)
             )
             out.append(
-                f"{h.vehicle[i]} at {h.speed_m_s[i]:g} m/s, {h.freq_hz[i]:.2f} Hz: the pitch "
+                f"{h.vehicle[i]} at {h.speed_m_s[i]:g} m/s, {h.freq_hz[i]:.2f} Hz "
+                f"({_how(h, i)}): the pitch "
                 f"amplitude goes from {1e3 * h.amplitude_rad[i, 0]:.1f} mrad (linear) to "
                 f"{1e3 * h.amplitude_rad[i, -1]:.1f} mrad (last step); of that difference "
                 f"{parts}."
             )
     for r in ladder.random:
-        s = r.broadband_share()
         q = r.broadband_pitch_rms_rad()
-        if np.isfinite(s).all():
-            # Each step's change in mrad first: shares of a small net change run to hundreds
-            # of per cent either way ("453 % from lift-off, -353 % from the full model").
-            parts = ", ".join(
-                f"{1e3 * dq:+.2f} mrad ({round(100 * x)} %) from {step_label(name)}"
-                for name, dq, x in zip(ladder.steps[1:], np.diff(q), s, strict=True)
-            )
-            out.append(
-                f"{r.vehicle} at {r.speed_m_s:g} m/s on the random road ({r.road_label}): "
-                f"broadband pitch RMS {1e3 * q[0]:.2f} mrad (linear) -> {1e3 * q[-1]:.2f} mrad; "
-                f"{parts}."
-            )
+        # Each step's change in mrad alone: shares of a small net change ran to hundreds of
+        # per cent either way ("453 % from lift-off, -353 % from the full model").
+        parts = ", ".join(
+            f"{1e3 * dq:+.2f} mrad from {step_label(name)}"
+            for name, dq in zip(ladder.steps[1:], np.diff(q), strict=True)
+        )
+        out.append(
+            f"{r.vehicle} at {r.speed_m_s:g} m/s on the random road ({r.road_label}): "
+            f"broadband pitch RMS {1e3 * q[0]:.2f} mrad (linear) -> {1e3 * q[-1]:.2f} mrad; "
+            f"{parts}."
+        )
     return out
 
 
-def geometry_sentences(ladder: AblationLadder) -> list[str]:
-    """For an ablation: the harmonic sentence of each step whose contact geometry differs from
-    the step before (wheel radius, horizontal forces): what it changes and how much of that
-    the linear model with the new geometry predicts."""
+def step_sentences(ladder: AblationLadder) -> list[str]:
+    """For an ablation: per step, what it changes of the harmonic amplitudes against the step
+    before (with the tyres on the road and with lift-off, the largest change and where), and
+    for a step that changes the contact geometry (wheel radius, horizontal forces) how much of
+    that the linear model with the new geometry predicts."""
     h = ladder.harmonic
     if h is None:
         return []
-    return [
-        _harmonic_step_sentence(h, j)
-        for j in range(1, len(h.steps))
-        if h.geometry[j] != h.geometry[j - 1]
-    ]
+    return [_harmonic_step_sentence(h, j) for j in range(1, len(h.steps))]
 
 
 def models_verdict(ladder: AblationLadder) -> list[str]:
@@ -394,9 +396,15 @@ def _harmonic_step_sentence(h: HarmonicLadder, j: int, split_hint: bool = False)
     steady = ~(h.lifted[:, j] | h.lifted[:, j - 1])
     lifted = ~steady
 
-    def largest(change, rows):  # "5.4 mrad (1 m/s, 2.50 Hz)": the largest change among rows
+    def where(i: int) -> str:  # "1 m/s, 2.50 Hz, down sweep"
+        return f"{h.speed_m_s[i]:g} m/s, {h.freq_hz[i]:.2f} Hz, {_how(h, i)}"
+
+    def largest(change, rows) -> str:  # "5.4 mrad (1 m/s, 2.50 Hz, ...)" among rows
         i = int(np.flatnonzero(rows)[np.argmax(np.abs(change[rows]))])
-        return f"{_sig(1e3 * abs(change[i]))} mrad ({h.speed_m_s[i]:g} m/s, {h.freq_hz[i]:.2f} Hz)"
+        return f"{_sig(1e3 * abs(change[i]))} mrad ({where(i)})"
+
+    def median_pct(r) -> str:
+        return f"{_sig(100 * np.median(np.abs(r - 1)))} %"
 
     # The largest change in mrad first (the largest ratio sat at a 0.03 mrad amplitude).
     i = int(np.argmax(np.abs(a1 - a0)))
@@ -405,7 +413,7 @@ def _harmonic_step_sentence(h: HarmonicLadder, j: int, split_hint: bool = False)
         f"{_pct_range(ratio[steady])} where both keep their tyres on the road"
     )
     if steady.any():
-        text += f" (median {_sig(100 * np.median(np.abs(ratio[steady] - 1)))} %"
+        text += f" (median of |difference| {median_pct(ratio[steady])}"
         large = steady & (np.abs(ratio - 1) > _LARGE_RELATIVE)
         if large.any():
             text += (
@@ -417,16 +425,18 @@ def _harmonic_step_sentence(h: HarmonicLadder, j: int, split_hint: bool = False)
     if lifted.any():
         text += f" and by {_pct_range(ratio[lifted])} where a tyre lifts off"
     text += (
-        f"; the largest change at {h.speed_m_s[i]:g} m/s, {h.freq_hz[i]:.2f} Hz "
-        f"({1e3 * a0[i]:.3g} -> {1e3 * a1[i]:.3g} mrad). Lift-off in "
-        f"{int(h.lifted[:, j - 1].sum())} -> {int(h.lifted[:, j].sum())} of {len(ratio)} rides."
+        f"; the largest change at {where(i)} ({1e3 * a0[i]:.3g} -> {1e3 * a1[i]:.3g} mrad"
+        + (", a tyre off the road" if lifted[i] else "")
+        + f"). Lift-off in {int(h.lifted[:, j - 1].sum())} -> {int(h.lifted[:, j].sum())} of "
+        f"{len(ratio)} rides."
     )
     disc, exact = h.geometry[j]
     parts = []
     if disc and not h.geometry[j - 1][0]:
         parts.append(
-            "rigid discs filter the road (a disc's path over a sine keeps only part of its "
-            "first harmonic once it bridges the troughs)"
+            "rigid discs filter the road (a disc's centre follows the road's offset curve: its "
+            "contact point moves fore and aft on the slopes, and once the disc bridges the "
+            "troughs it leaves out more of the sine)"
         )
     if exact and not h.geometry[j - 1][1]:
         parts.append(
@@ -436,15 +446,25 @@ def _harmonic_step_sentence(h: HarmonicLadder, j: int, split_hint: bool = False)
     predicted = h.geometry_ratio[:, j] / h.geometry_ratio[:, j - 1]
     use = steady & np.isfinite(predicted)
     if parts and use.any():
-        expected = a0 * predicted  # step j - 1 with step j's contact geometry, to first order
-        rest = a1[use] / expected[use]
+        expected = a0 * predicted  # step j - 1 with step j's contact geometry
+        rest = a1 / expected
+        worse = use & (np.abs(a1 - expected) > np.abs(a1 - a0))
         text += (
-            f" In this {'model' if split_hint else 'step'} {' and '.join(parts)}: the linear "
-            f"model with that contact geometry predicts these differences to first order in "
-            f"the road's slope. Measured against its prediction, the largest difference with "
-            f"the tyres on the road is {largest(a1 - expected, use)} instead of "
-            f"{largest(a1 - a0, use)}, the median {_sig(100 * np.median(np.abs(rest - 1)))} % "
-            f"instead of {_sig(100 * np.median(np.abs(ratio[use] - 1)))} %; the rest is "
+            f" In this {'model' if split_hint else 'step'} {' and '.join(parts)}. The linear "
+            "model with that contact geometry (the disc's effective road exact, the forces' "
+            "lever arms and tilt to first order in the road's slope) predicts these "
+            f"differences: with the tyres on the road the largest, {largest(a1 - a0, use)}, "
+            f"falls to {largest(a1 - expected, use)} against the prediction, the median of "
+            f"|difference| from {median_pct(ratio[use])} to {median_pct(rest[use])} (the "
+            f"largest relative one {_sig(100 * np.max(np.abs(rest[use] - 1)))} %"
+            + (
+                f"; in {int(worse.sum())} of {int(use.sum())} rides, at "
+                f"{_span(h.speed_m_s[worse])} m/s, the prediction is further off than no "
+                "correction"
+                if worse.any()
+                else ""
+            )
+            + "); the rest is "
             + (
                 f"what else the {after} adds, and the geometry's higher orders (an ablation "
                 "campaign, campaigns/ablation.toml, splits it step by step)."
@@ -453,6 +473,11 @@ def _harmonic_step_sentence(h: HarmonicLadder, j: int, split_hint: bool = False)
             )
         )
     return text
+
+
+def _span(x) -> str:
+    lo, hi = f"{np.min(x):g}", f"{np.max(x):g}"
+    return lo if lo == hi else f"{lo}-{hi}"
 
 
 def _pct_range(ratio: np.ndarray) -> str:

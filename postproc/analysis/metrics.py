@@ -346,16 +346,40 @@ def verdict_findings(an: CampaignAnalysis) -> list[Finding]:
                     f"mrad against {_sig(1e3 * h.lin_amplitude_rad[worst], 3)} mrad linear "
                     f"(ratio {h.amplitude_ratio[worst]:.2f}), with the front tyre off the ground "
                     f"{_sig(100 * h.share_off_ground[worst, 0])} % and the rear "
-                    f"{_sig(100 * h.share_off_ground[worst, 1])} % of the time.",
+                    f"{_sig(100 * h.share_off_ground[worst, 1])} % of the time"
+                    + (
+                        "; that ride is not periodic, and half its pitch range is "
+                        f"{_sig(1e3 * h.sim_half_range_rad[worst], 3)} mrad."
+                        if not h.periodic[worst]
+                        else "."
+                    ),
                 )
             )
         onset = np.max(h.lin_force_ratio, axis=1) >= 1.0
         agree = int(np.sum(onset == h.lifted))
+        text = (
+            f"The linear model's own lift-off criterion (dynamic tyre force = static load) "
+            f"predicts lift-off correctly in {agree} of {m.n_harmonic} cases"
+        )
+        misses = []
+        for rows, what in (
+            (onset & ~h.lifted, "it predicts lift-off and no tyre left the road"),
+            (~onset & h.lifted, "a tyre left the road below the predicted onset"),
+        ):
+            if rows.any():
+                speeds, freqs = h.speed_m_s[rows], h.freq_hz[rows]
+                force = np.max(h.lin_force_ratio[rows], axis=1)
+                how = sorted({f"{b} sweeps" if b != "single" else "single rides" for b in
+                              np.asarray(h.branch)[rows]})  # fmt: skip
+                misses.append(
+                    f"in {int(rows.sum())} {what} (at {_span(speeds.min(), speeds.max(), 'g')} "
+                    f"m/s, {_span(freqs.min(), freqs.max(), '.2f')} Hz, linear force ratio "
+                    f"{_span(force.min(), force.max(), '.2f')}; on {' and '.join(how)})"
+                )
         out.append(
             Finding(
                 "holds" if agree == m.n_harmonic else "fails",
-                f"The linear model's own lift-off criterion (dynamic tyre force = static load) "
-                f"predicts lift-off correctly in {agree} of {m.n_harmonic} cases.",
+                text + (f": {'; '.join(misses)}." if misses else "."),
             )
         )
         if m.n_coexisting or len(set(h.branch)) > 1 or len(set(h.start)) > 1:
@@ -532,7 +556,8 @@ def _same_road_sentence(an: CampaignAnalysis) -> str:
         share = 100 * float(np.max(c.share_off_ground))
         name = _ride_name(c, an.random)
         parts.append(
-            f"{name} {_span(ratio.min(), ratio.max(), '.2f')} ({share:.1f} % off)"
+            f"{name} {_span(ratio.min(), ratio.max(), '.2f')} (a tyre off the road up to "
+            f"{share:.1f} % of the time)"
             if c.lifted
             else f"{name} within {100 * float(np.max(np.abs(ratio - 1.0))):.2g} %"
         )

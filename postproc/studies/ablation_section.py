@@ -19,10 +19,10 @@ from ..analysis import (
     AblationLadder,
     branch_label,
     build_ladder,
-    geometry_sentences,
     ladder_sentences,
     models_verdict,
     step_label,
+    step_sentences,
 )
 from ..figures import (
     ablation_amplitude_figure,
@@ -136,12 +136,13 @@ def ablation_section(
                 Paragraph(
                     "unsprung_mass: the axles of an unsprung vehicle are rigid with the body; "
                     "with the file's m, J and centre of gravity kept as totals (models.mjcf) "
-                    "they change nothing in bounce and pitch, which the step confirms."
+                    "they change nothing in bounce and pitch by construction: the step checks "
+                    "the model's set-up rather than finding an effect."
                 )
             )
     blocks += [Paragraph(t) for t in ladder_sentences(ladder, top=5)]
     if not config.models:  # a models campaign's verdict says it per model
-        blocks += [Paragraph(t) for t in geometry_sentences(ladder)]
+        blocks += [Paragraph(t) for t in step_sentences(ladder)]
     if ladder.random:
         rows = []
         for r in ladder.random:
@@ -184,8 +185,9 @@ def ablation_section(
                     )
                     for i in order
                 ),
-                caption=f"The {len(order)} harmonic cases the steps change most: pitch "
-                "amplitude per step.",
+                caption=f"The {len(order)} harmonic cases whose pitch amplitude changes most "
+                "from the linear model to the last step: the amplitude per step (each step's "
+                "own largest change is in the table above).",
             )
         )
     title = (

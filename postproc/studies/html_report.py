@@ -204,7 +204,10 @@ def report_sections(
         Section("Verdict"),
         Section("Vehicles", (vehicle_table(an),)),
         Section("Campaign", tuple(campaign)),
-        Section("Overall metrics", (overall_table(overall_metrics(an)),)),
+        Section(
+            "Overall metrics",
+            (overall_table(overall_metrics(an), coexistence_searched=_rides_inputs_twice(an)),),
+        ),
         *sections,
         Section("Metrics per case", (case_table(an),)),
     ]
@@ -266,3 +269,10 @@ def write_report(
     ]
     path.write_text("\n".join(page))
     return path
+
+
+def _rides_inputs_twice(an: CampaignAnalysis) -> bool:
+    """Some harmonic input is ridden more than one way (a sweep, or several starts), so that
+    coexisting steady states could show."""
+    h = an.harmonic
+    return h is not None and (len(set(h.branch)) > 1 or len(set(h.start)) > 1)

@@ -215,7 +215,11 @@ def nonlinear_section(
                     for p in points
                 ),
                 caption="The onset searches: the road amplitude at which a tyre first leaves "
-                "the road, simulated (bisection interval) and linear.",
+                "the road, simulated (bisection interval: from = the largest amplitude ridden "
+                "without lift-off, to = the smallest with) and linear. The linear model "
+                "agrees where A_crit lies within one bisection step of the interval, "
+                "from / (to / from) <= A_crit <= to x (to / from); an abrupt start's "
+                "transient can lift a tyre below A_crit where a ramped start does not.",
             )
         )
         for vehicle in config.vehicles:

@@ -251,12 +251,18 @@ _OVERALL = {
 }
 
 
-def overall_table(m: OverallMetrics) -> TableBlock:
-    """The campaign's aggregates with readable names, units and formats."""
+def overall_table(m: OverallMetrics, coexistence_searched: bool = True) -> TableBlock:
+    """The campaign's aggregates with readable names, units and formats.
+
+    ``coexistence_searched``: the harmonic rides rode an input more than one way (sweeps or
+    several starts); else their count on coexisting states reads "not looked for", not 0."""
     rows = []
     for f in fields(m):
         label, fmt = _OVERALL.get(f.name, (f.name.replace("_", " "), "auto"))
         value = getattr(m, f.name)
+        if f.name == "n_coexisting" and not coexistence_searched and m.n_harmonic:
+            rows.append((label, "not looked for (one start, no sweeps)"))
+            continue
         if isinstance(value, list | tuple):
             text = ", ".join(str(x) for x in value) or "none"
         elif isinstance(value, int | np.integer) and not isinstance(value, bool):
