@@ -106,7 +106,7 @@ def test_ablation_campaign_end_to_end(tmp_path):
     # One start, no sweeps: coexistence not looked for (it read "0 of 8 rides sit on one of
     # several coexisting steady states", as if tested); the verdict names the first model.
     assert "Coexisting steady states are not looked for: every input is ridden one way" in page
-    assert "findings are of the campaign&#x27;s first model, rig (rig)" in page
+    assert "findings are of the campaign&#x27;s first step, lift-off (rig);" in page
     # At the pitch resonance nearly all of the difference from the linear model is lift-off
     # (the rig step); the unsprung mass changes nothing (it is part of m and J).
     share_rig = re.search(
@@ -219,3 +219,60 @@ def test_ladder_sentences_never_minus_zero_and_random_steps_in_mrad():
     (text,) = ladder_sentences(ladder)
     assert "+2.50 mrad from lift-off (rig), -2.00 mrad from full multibody model." in text
     assert "%" not in text and "(seed 1)" in text
+
+
+def test_step_sentences_read_for_edge_cases():
+    from porpoise.postproc.analysis import step_sentences
+
+    # Every ride off the road: there is no "where both keep their tyres on" range (it read
+    # "differ by - where both keep their tyres on the road").
+    lifted = [
+        ("rig", _analysis([0.031, 0.02], [0.4, 0.3])),
+        ("drive", _analysis([0.03, 0.021], [0.4, 0.3])),
+    ]
+    text = step_sentences(build_ladder(lifted))[1]
+    assert "differ by -3.2 % to +5.0 %, a tyre off the road in every ride" in text
+    assert "where both keep" not in text and " - " not in text
+    # A change of -0.019 % keeps its sign and size (it read "+0.0 %"); a step that changes
+    # nothing says so (its "largest change" was the first row of zeros: "13.4 -> 13.4").
+    on = [
+        ("rig", _analysis([0.010], [0.0])),
+        ("unsprung_mass", _analysis([0.010], [0.0])),
+        ("touch_only", _analysis([0.010 * (1 - 1.9e-4)], [0.0])),
+    ]
+    first, second = step_sentences(build_ladder(on))[1:]
+    assert "no ride changes at all." in first
+    assert "differ by -0.019 % where both keep" in second
+    assert "(10.0000 -> 9.9981 mrad)" in second  # the change shows (it read "10.0 -> 10.0")
+
+
+def test_random_ladder_starts_from_the_rides_own_road(tmp_path):
+    # The random ladder's linear value was the ensemble one, so the first step carried the
+    # chance of the road: "-0.27 mrad from lift-off (rig)" at 4 m/s on class B, where no tyre
+    # leaves the road. From the linear response to the very road, the rig step is numerics.
+    from porpoise.postproc.studies import analyse_cases
+
+    cfg = parse_campaign(
+        {
+            "name": "r",
+            "vehicles": ["base"],
+            "speeds_m_s": [4.0],
+            "random": {"iso_class": "B", "duration_s": 23.0, "seeds": [1]},
+            "ablation": {"steps": ["rig", "wheel_radius"]},
+        }
+    )
+    store = ResultsStore(tmp_path)
+    assert not run_campaign(cfg, store, workers=2, progress=False).failures
+    steps = [(s, analyse_cases(store, c, cfg.postproc)) for s, c in cfg.step_cases().items()]
+    ladder = build_ladder(steps)
+    (r,) = ladder.random
+    case = steps[0][1].random[0]
+    assert not case.lifted
+    np.testing.assert_array_equal(r.pitch_rms_rad[0], case.same_road_pitch_rms_rad)
+    q = r.broadband_pitch_rms_rad()
+    # Numerics of the rig against the same-road response: measured 9.4e-6 (the bands' bound
+    # 7e-4, tests/test_random_profiles.py); against the ensemble value the same ride is 16 %
+    # low (the chance of one 23 s road), which the rig step carried before.
+    assert abs(q[1] / q[0] - 1.0) < 1e-4, q
+    ensemble = np.sqrt(np.sum(case.lin_pitch_rms_rad**2))
+    assert abs(q[1] / ensemble - 1.0) > 0.05

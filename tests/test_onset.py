@@ -157,7 +157,15 @@ def test_onset_sentence_names_the_starts_that_differ():
     )
     assert "ramp starts 1 of 1 (simulated onset 1.00 times A_crit)" in text
     assert text.endswith(
-        "1 found no onset in the searched amplitudes (1 lifted already at the smallest)."
+        "1 found no onset in the searched amplitudes (1 lifted already at the smallest); A_crit "
+        "lies on the same side of the range in 0 of them."
+    )  # lifted at 1 mm, A_crit 42 mm: the linear model does not predict that
+    # Out of range on A_crit's side is consistent with it (the table said "differs"):
+    assert OnsetPoint("base", 8.0, 1.8, "abrupt", "below_range", 0.0, 0.03, 0.006).agrees
+    assert OnsetPoint("base", 8.0, 3.0, "ramp", "above_range", 0.01, np.inf, 0.0224).agrees
+    assert not OnsetPoint("base", 8.0, 3.0, "ramp", "above_range", 0.03, np.inf, 0.0224).agrees
+    assert onset_sentence(points[3:]).startswith(
+        "Onset of lift-off: 1 bisection search; none found an onset in its amplitudes. 1 found"
     )
     # One start, all agreeing: the short sentence alone.
     assert onset_sentence(points[2:3]).endswith("simulated one in 1.")

@@ -17,7 +17,9 @@ For each case (vehicle, speed, input frequency or seed) the difference between t
 and the linear model is split into the contributions of the steps, Delta_i = Q_i - Q_(i-1),
 which sum to it exactly; the share of step i is Delta_i / (Q_last - Q_linear). Q is the
 steady-state pitch amplitude (harmonic roads, Fig. 6) or the third-octave band RMS of pitch
-angle and acceleration (random roads, Figs. 7-8).
+angle and acceleration (random roads, Figs. 7-8); on a random road the linear value is the
+linear model's response to the very road the ride saw, over the same window through the same
+estimator (``RandomCase.same_road_pitch_rms_rad``), so no step carries the chance of the road.
 """
 
 from __future__ import annotations
@@ -136,7 +138,9 @@ class RandomLadder:
     seed : int
     band_labels : tuple of str
     pitch_rms_rad, acc_rms_rad_s2 : (n_steps, n_bands) ndarray
-        Row 0: the linear model's band RMS; then each simulated step.
+        Row 0: the linear model's band RMS on the very road of the ride (its same-road
+        response, ``RandomCase.same_road_pitch_rms_rad``: no chance of the road in a step);
+        then each simulated step.
     share_off_ground : (n_steps, 2) ndarray
     road_label : str
         ``seed 3`` or ``profile road.csv`` (``RandomCase.road_label``).
@@ -270,8 +274,11 @@ def build_ladder(steps: list[tuple[str, CampaignAnalysis]]) -> AblationLadder:
         )
     randoms = []
     for c0 in first.random:
-        pitch = [c0.lin_pitch_rms_rad]
-        acc = [c0.lin_acc_rms_rad_s2]
+        # The linear model's response to the very road of the ride, same window and estimator:
+        # the ensemble value put the road's chance into the first step ("-0.27 mrad from
+        # lift-off" on a ride whose tyres never left the road).
+        pitch = [c0.same_road_pitch_rms_rad]
+        acc = [c0.same_road_acc_rms_rad_s2]
         off = [np.zeros(2)]
         for name, an in steps:
             match = [
@@ -319,10 +326,18 @@ def ladder_sentences(ladder: AblationLadder, top: int = 3) -> list[str]:
         for i in order:
             if not np.isfinite(h.share[i]).all():
                 continue
-            parts = ", ".join(
-                f"{round(100 * s)} % from {step_label(name)}"  # round: never "-0 %"
-                for name, s in zip(ladder.steps[1:], h.share[i], strict=True)
-            )
+            steps = ladder.steps[1:]
+            delta = h.contribution_rad[i]
+            if np.sum(np.abs(delta)) <= 1.5 * abs(total[i]):  # shares of the change
+                parts = ", ".join(
+                    f"{round(100 * s)} % from {step_label(name)}"  # round: never "-0 %"
+                    for name, s in zip(steps, h.share[i], strict=True)
+                )
+            else:  # steps that cancel: shares of the small net change run to hundreds of %
+                parts = "in mrad " + ", ".join(
+                    f"{1e3 * d:+.2f} from {step_label(name)}"
+                    for name, d in zip(steps, delta, strict=True)
+                )
             out.append(
                 f"{h.vehicle[i]} at {h.speed_m_s[i]:g} m/s, {h.freq_hz[i]:.2f} Hz "
                 f"({_how(h, i)}): the pitch "
@@ -370,12 +385,17 @@ def models_verdict(ladder: AblationLadder) -> list[str]:
         if ladder.random:
             q = np.array([r.broadband_pitch_rms_rad() for r in ladder.random])
             ratio = q[:, j] / q[:, j - 1]
+            rides = (
+                "speeds"
+                if len({(r.vehicle, r.road_label) for r in ladder.random}) == 1
+                else "rides (vehicles, speeds and roads)"
+            )
             out.append(
                 f"{after} against {before} on the random road: broadband pitch RMS ratio "
                 + (
-                    f"{ratio.min():.3f}-{ratio.max():.3f} over the speeds."
+                    f"{ratio.min():.3f}-{ratio.max():.3f} over the {rides}."
                     if f"{ratio.min():.3f}" != f"{ratio.max():.3f}"
-                    else f"{ratio.min():.3f} at every speed."
+                    else f"{ratio.min():.3f} for every one of the {rides}."
                 )
             )
     return out
@@ -396,8 +416,11 @@ def _harmonic_step_sentence(h: HarmonicLadder, j: int, split_hint: bool = False)
     steady = ~(h.lifted[:, j] | h.lifted[:, j - 1])
     lifted = ~steady
 
-    def where(i: int) -> str:  # "1 m/s, 2.50 Hz, down sweep"
-        return f"{h.speed_m_s[i]:g} m/s, {h.freq_hz[i]:.2f} Hz, {_how(h, i)}"
+    several = len(set(h.vehicle)) > 1
+
+    def where(i: int) -> str:  # "1 m/s, 2.50 Hz, down sweep" (with its vehicle, of several)
+        head = f"{h.vehicle[i]} " if several else ""
+        return f"{head}{h.speed_m_s[i]:g} m/s, {h.freq_hz[i]:.2f} Hz, {_how(h, i)}"
 
     def largest(change, rows) -> str:  # "5.4 mrad (1 m/s, 2.50 Hz, ...)" among rows
         i = int(np.flatnonzero(rows)[np.argmax(np.abs(change[rows]))])
@@ -406,30 +429,45 @@ def _harmonic_step_sentence(h: HarmonicLadder, j: int, split_hint: bool = False)
     def median_pct(r) -> str:
         return f"{_sig(100 * np.median(np.abs(r - 1)))} %"
 
-    # The largest change in mrad first (the largest ratio sat at a 0.03 mrad amplitude).
-    i = int(np.argmax(np.abs(a1 - a0)))
-    text = (
-        f"{after} against {before}: harmonic pitch amplitudes differ by "
-        f"{_pct_range(ratio[steady])} where both keep their tyres on the road"
-    )
+    text = f"{after} against {before}: harmonic pitch amplitudes"
     if steady.any():
-        text += f" (median of |difference| {median_pct(ratio[steady])}"
+        text += (
+            f" differ by {_pct_range(ratio[steady])} where both keep their tyres on the road "
+            f"(median of |difference| {median_pct(ratio[steady])}"
+        )
         large = steady & (np.abs(ratio - 1) > _LARGE_RELATIVE)
-        if large.any():
+        # Said only where it tells something: the large ratios sit at small amplitudes.
+        if large.any() and np.max(a0[large]) < 0.5 * np.max(a0[steady]):
             text += (
                 f"; more than {100 * _LARGE_RELATIVE:g} % only where the amplitude is below "
                 f"{_sig(1e3 * np.max(a0[large]))} mrad, of up to "
                 f"{_sig(1e3 * np.max(a0[steady]))} mrad with the tyres on"
             )
         text += ")"
-    if lifted.any():
-        text += f" and by {_pct_range(ratio[lifted])} where a tyre lifts off"
+        if lifted.any():
+            text += f" and by {_pct_range(ratio[lifted])} where a tyre lifts off"
+    else:
+        text += f" differ by {_pct_range(ratio[lifted])}, a tyre off the road in every ride"
+    change = np.abs(a1 - a0)
+    if np.max(change) == 0.0:
+        text += "; no ride changes at all."
+    else:
+        # The largest change in mrad (the largest ratio sat at a 0.03 mrad amplitude).
+        i = int(np.argmax(change))
+        text += (
+            f"; the largest change at {where(i)} ({_pair_mrad(a0[i], a1[i])}"
+            + (", a tyre off the road" if lifted[i] else "")
+            + ")."
+        )
     text += (
-        f"; the largest change at {where(i)} ({1e3 * a0[i]:.3g} -> {1e3 * a1[i]:.3g} mrad"
-        + (", a tyre off the road" if lifted[i] else "")
-        + f"). Lift-off in {int(h.lifted[:, j - 1].sum())} -> {int(h.lifted[:, j].sum())} of "
+        f" Lift-off in {int(h.lifted[:, j - 1].sum())} -> {int(h.lifted[:, j].sum())} of "
         f"{len(ratio)} rides."
     )
+    if h.geometry[j][1] is None:
+        text += (
+            " This step's servo at the ground (drive_at_ground) has no linear counterpart: "
+            "its contact geometry is not predicted."
+        )
     disc, exact = h.geometry[j]
     parts = []
     if disc and not h.geometry[j - 1][0]:
@@ -475,13 +513,32 @@ def _harmonic_step_sentence(h: HarmonicLadder, j: int, split_hint: bool = False)
     return text
 
 
+def _pair_mrad(x_rad: float, y_rad: float) -> str:
+    """ "4.10 -> 4.35 mrad": both to the decimals of 3 significant digits of the larger, or
+    more where the change needs them to show (2 significant digits of it, at most 6)."""
+    big, change = max(abs(x_rad), abs(y_rad)) * 1e3, abs(x_rad - y_rad) * 1e3
+    decimals = max(0, 2 - int(np.floor(np.log10(big)))) if big > 0 else 0
+    if change > 0:
+        decimals = min(6, max(decimals, 1 - int(np.floor(np.log10(change)))))
+    return f"{1e3 * x_rad:.{decimals}f} -> {1e3 * y_rad:.{decimals}f} mrad"
+
+
 def _span(x) -> str:
     lo, hi = f"{np.min(x):g}", f"{np.max(x):g}"
     return lo if lo == hi else f"{lo}-{hi}"
 
 
+def _pct(ratio: float) -> str:
+    """ratio - 1 in per cent with its sign: one decimal, or 2 significant digits below 0.05 %
+    (a -0.019 % change read "+0.0 %")."""
+    x = 100.0 * (ratio - 1.0)
+    if x == 0.0:
+        return "0.0"
+    return f"{x:+.1f}" if abs(x) >= 0.05 else ("+" if x > 0 else "-") + _sig(abs(x))
+
+
 def _pct_range(ratio: np.ndarray) -> str:
     if ratio.size == 0:
         return "-"
-    lo, hi = (f"{100 * (x - 1.0):+.1f}".replace("-0.0", "+0.0") for x in (ratio.min(), ratio.max()))
+    lo, hi = (_pct(x) for x in (ratio.min(), ratio.max()))
     return f"{lo} %" if lo == hi else f"{lo} % to {hi} %"

@@ -444,7 +444,17 @@ def verdict_findings(an: CampaignAnalysis) -> list[Finding]:
                     f"({100 * inside / total:.0f} %) within the interval (expected "
                     f"{100 * an.confidence:g} % if the linear model holds)"
                 )
-                if holds and off:  # lift-off is a model error the intervals do not resolve
+                if any(c.profile for c in group):  # the ensemble is of a stated spectrum
+                    out.append(
+                        Finding(
+                            "note",
+                            f"{text}: the ensemble value is of the spectrum the campaign states "
+                            "for the measured profile, which the profile need not follow; the "
+                            "model error alone, below, compares each ride with the linear "
+                            "response to its own road.",
+                        )
+                    )
+                elif holds and off:  # lift-off is a model error the intervals do not resolve
                     out.append(
                         Finding(
                             "note",

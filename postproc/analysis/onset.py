@@ -55,8 +55,14 @@ class OnsetPoint:
 
     @property
     def agrees(self) -> bool:
-        """A_crit lies within one bisection step of [lo, hi] (the linear model predicts the
-        onset to the search's resolution)."""
+        """The linear model is consistent with the search: found, A_crit lies within one
+        bisection step of [lo, hi] (it predicts the onset to the search's resolution); below
+        the range (lifted already at its smallest amplitude hi), A_crit <= hi; above it (on
+        the road at its largest amplitude lo), A_crit >= lo."""
+        if self.status == "below_range":
+            return self.linear_m <= self.hi_m
+        if self.status == "above_range":
+            return self.linear_m >= self.lo_m
         return self.status == "found" and (
             self.lo_m / self.step <= self.linear_m <= self.hi_m * self.step
         )
@@ -73,7 +79,8 @@ def critical_amplitude_map(vehicle: Vehicle, freq_hz, speed_m_s) -> FrequencySpe
 
 
 def onset_agreement(points) -> tuple[int, int]:
-    """(agreeing, searched) over the points whose search found an onset."""
+    """(agreeing, searched) over the points whose search found an onset (those out of range
+    are counted by :func:`onset_sentence`)."""
     found = [p for p in points if p.status == "found"]
     return sum(p.agrees for p in found), len(found)
 
@@ -90,10 +97,11 @@ def onset_sentence(points) -> str:
     points = list(points)
     agree, found = onset_agreement(points)
     n = len(points)
-    text = (
-        f"Onset of lift-off: {n} bisection search{'es' if n != 1 else ''}; where an onset was "
-        f"found ({found}), the linear critical amplitude lies within one bisection step of the "
-        f"simulated one in {agree}."
+    text = f"Onset of lift-off: {n} bisection search{'es' if n != 1 else ''}" + (
+        f"; where an onset was found ({found}), the linear critical amplitude lies within one "
+        f"bisection step of the simulated one in {agree}."
+        if found
+        else "; none found an onset in its amplitudes."
     )
     starts = sorted({p.start for p in points if p.status == "found"})
     if found and (len(starts) > 1 or agree < found):
@@ -111,19 +119,20 @@ def onset_sentence(points) -> str:
                 part += f"; differs at {freqs} Hz: {_span([p.onset_ratio for p in differ])}"
             parts.append(part + ")")
         text += " By start: " + "; ".join(parts) + "."
-    below = sum(p.status == "below_range" for p in points)
-    above = sum(p.status == "above_range" for p in points)
+    below = [p for p in points if p.status == "below_range"]
+    above = [p for p in points if p.status == "above_range"]
     if below or above:
+        consistent = sum(p.agrees for p in below + above)
         text += (
-            f" {below + above} found no onset in the searched amplitudes ("
+            f" {len(below) + len(above)} found no onset in the searched amplitudes ("
             + ", ".join(
                 s
                 for s in (
-                    f"{below} lifted already at the smallest" if below else "",
-                    f"{above} stayed on the road at the largest" if above else "",
+                    f"{len(below)} lifted already at the smallest" if below else "",
+                    f"{len(above)} stayed on the road at the largest" if above else "",
                 )
                 if s
             )
-            + ")."
+            + f"); A_crit lies on the same side of the range in {consistent} of them."
         )
     return text

@@ -99,6 +99,8 @@ def ablation_section(
     h = ladder.harmonic
     if h is not None:
         change = h.contribution_rad
+        several = len(set(h.vehicle)) > 1  # then each ride's vehicle is named
+        who = (Column("vehicle", "text"),) if several else ()
         rows = []
         for j, name in enumerate(ladder.steps[1:]):
             i = int(np.argmax(np.abs(change[:, j])))
@@ -106,6 +108,7 @@ def ablation_section(
                 (
                     step_label(name),
                     1e3 * float(abs(change[i, j])),
+                    *((h.vehicle[i],) if several else ()),
                     float(h.speed_m_s[i]),
                     float(h.freq_hz[i]),
                     branch_label(h.branch[i], h.start[i]),
@@ -119,6 +122,7 @@ def ablation_section(
                 (
                     Column("step", "text"),
                     Column("largest change of a pitch amplitude [mrad]"),
+                    *who,
                     Column("at speed [m/s]"),
                     Column("f [Hz]", ".2f"),
                     Column("sweep or start", "text"),
@@ -171,6 +175,7 @@ def ablation_section(
         blocks.append(
             TableBlock(
                 (
+                    *who,
                     Column("speed [m/s]"),
                     Column("f [Hz]", ".2f"),
                     Column("sweep or start", "text"),
@@ -178,6 +183,7 @@ def ablation_section(
                 ),
                 tuple(
                     (
+                        *((h.vehicle[i],) if several else ()),
                         float(h.speed_m_s[i]),
                         float(h.freq_hz[i]),
                         branch_label(h.branch[i], h.start[i]),
@@ -185,9 +191,13 @@ def ablation_section(
                     )
                     for i in order
                 ),
-                caption=f"The {len(order)} harmonic cases whose pitch amplitude changes most "
-                "from the linear model to the last step: the amplitude per step (each step's "
-                "own largest change is in the table above).",
+                caption=(
+                    f"The {len(order)} harmonic cases whose pitch amplitude changes most "
+                    "from the linear model to the last step: the amplitude per step (each "
+                    "step's own largest change is in the table above)."
+                    if len(order) > 1
+                    else "The one harmonic case: its pitch amplitude per step."
+                ),
             )
         )
     title = (

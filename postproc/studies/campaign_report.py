@@ -38,6 +38,7 @@ from ..analysis import (
     case_metrics,
     sensitivity_table,
     sensitivity_verdict,
+    step_label,
 )
 from ..figures import (
     amplitude_ratio_map_figure,
@@ -583,10 +584,13 @@ def _report(store, config, timings, pool) -> CampaignOutputs:
             ablation, ladder = ablation_section(store, config, fig_dir, started=started)
             sections.append(ablation)
             step = config.steps()[0]
+            model = model_text(step.mode, step.drive)
+            label = step_label(step.name) if step.name else model
             verdict_extra += [
-                f"The harmonic and random findings are of the campaign's first model, "
-                f"{step.name or step.mode.value} ({model_text(step.mode, step.drive)}); what the "
-                "others change is in the section "
+                f"The harmonic and random findings are of the campaign's first "
+                f"{'step' if config.ablation else 'model'}, {label}"
+                + (f" ({model})" if model not in label else "")
+                + "; what the others change is in the section "
                 + ("'Assumption ablation'" if config.ablation else "'Models on the same roads'")
                 + (" and below." if ladder else "."),
                 *ladder,

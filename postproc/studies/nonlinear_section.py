@@ -63,6 +63,14 @@ def _describe(h, i: int) -> str:
     )
 
 
+#: How the onset table reads a search's end (``OnsetStatus``).
+_ONSET_STATUS = {
+    "found": "found",
+    "below_range": "lifted at the smallest amplitude",
+    "above_range": "on the road at the largest amplitude",
+}
+
+
 def onset_points(store: ResultsStore, config: CampaignConfig) -> list[OnsetPoint]:
     """The results of the campaign's finished onset searches, replayed from the store."""
     return [
@@ -109,7 +117,9 @@ def nonlinear_section(
         )
         blocks.append(
             Paragraph(
-                f"{int((~periodic).sum())} are not periodic at the input frequency (samples "
+                f"{int((~periodic).sum())} of {len(periodic)} "
+                f"{'is' if int((~periodic).sum()) == 1 else 'are'} not periodic at the input "
+                "frequency (samples "
                 f"once per period spread over more than {100 * PERIODIC_SPREAD:g} % of the "
                 "amplitude): their first-harmonic fit describes a modulated or sub-harmonic "
                 "motion."
@@ -206,7 +216,7 @@ def nonlinear_section(
                         p.speed_m_s,
                         p.freq_hz,
                         p.start,
-                        p.status,
+                        _ONSET_STATUS.get(p.status, p.status),
                         1e3 * p.lo_m,
                         1e3 * p.hi_m,
                         1e3 * p.linear_m,
