@@ -294,7 +294,7 @@ def test_models_campaign_separates_liftoff_from_the_simplifications(tmp_path):
     # The verdict's findings are the rig's (the first model): the page says so.
     assert (
         "The harmonic and random findings are of the campaign's first model, lift-off (rig); what "
-        "the others change is in the section 'Models on the same roads' and below."
+        "the others change is in the section 'Models on the same roads' and the notes below."
     ) in html.unescape(page)
     with h5py.File(store.path) as f:
         modes = {json.loads(g.attrs["ride"])["mode"] for g in f["cases"].values()}

@@ -577,6 +577,7 @@ def _report(store, config, timings, pool) -> CampaignOutputs:
         an = first.result()
         drawn = campaign_figures(an, fig_dir)
         sections = []
+        lead = ""
         lift, verdict_extra = nonlinear_section(store, config, an, fig_dir)
         if lift is not None:
             sections.append(lift)
@@ -586,15 +587,15 @@ def _report(store, config, timings, pool) -> CampaignOutputs:
             step = config.steps()[0]
             model = model_text(step.mode, step.drive)
             label = step_label(step.name) if step.name else model
-            verdict_extra += [
+            lead = (
                 f"The harmonic and random findings are of the campaign's first "
                 f"{'step' if config.ablation else 'model'}, {label}"
                 + (f" ({model})" if model not in label else "")
                 + "; what the others change is in the section "
                 + ("'Assumption ablation'" if config.ablation else "'Models on the same roads'")
-                + (" and below." if ladder else "."),
-                *ladder,
-            ]
+                + (" and the notes below." if ladder else ".")
+            )
+            verdict_extra += ladder
         sections += _sensitivity(an, config, fig_dir, table.result())
         summary = _write_summary_csv(store.out_dir / "summary.csv", an)
         sections.insert(0, _paper_figures(an, config, drawn, linear.result()))
@@ -608,6 +609,7 @@ def _report(store, config, timings, pool) -> CampaignOutputs:
         code_version=code_version(),
         timings=timings,
         verdict_extra=verdict_extra,
+        verdict_lead=lead,
     )
     for folder in (fig_dir, store.out_dir / "linear_study"):
         prune_stale_outputs(folder, began_ns)

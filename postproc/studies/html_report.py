@@ -222,6 +222,7 @@ def write_report(
     code_version: str = "",
     timings: dict | None = None,
     verdict_extra: list[str] | None = None,
+    verdict_lead: str = "",
 ) -> Path:
     """Write the report to ``path`` and return it.
 
@@ -241,6 +242,9 @@ def write_report(
     verdict_extra : list of str, optional
         Sentences the verdict gains (a campaign of several models: what each changes),
         shown among its notes.
+    verdict_lead : str, optional
+        A sentence above the verdict's boxes, what its findings are of (a campaign of several
+        models or steps: the first one's).
     """
     path = Path(path)
     all_sections = _unique_anchors(report_sections(an, config, sections, timings))
@@ -248,7 +252,10 @@ def write_report(
     body = []
     for s in all_sections:
         if s.anchor == "verdict":
-            body.append(f'<section id="verdict"><h2>Verdict</h2>{_verdict(findings)}</section>')
+            lead = f'<p class="lead">{html.escape(verdict_lead)}</p>' if verdict_lead else ""
+            body.append(
+                f'<section id="verdict"><h2>Verdict</h2>{lead}{_verdict(findings)}</section>'
+            )
         else:
             body.append(_section(s, path.parent))
     page = [
