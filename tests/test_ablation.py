@@ -103,6 +103,10 @@ def test_ablation_campaign_end_to_end(tmp_path):
     out = report_campaign(store, cfg)
     page = out.report.read_text()
     assert "Assumption ablation" in page
+    # Which code simulated the rides, every step's: all 8 by this one.
+    from porpoise.sim import code_version
+
+    assert f"porpoise {code_version()} (8 rides)" in html.unescape(page)
     # One start, no sweeps: coexistence not looked for (it read "0 of 8 rides sit on one of
     # several coexisting steady states", as if tested); the verdict names the first model.
     assert "Coexisting steady states are not looked for: every input is ridden one way" in page

@@ -426,6 +426,9 @@ class CampaignAnalysis:
         ``horizontal_forces``, the Fiala mode) rather than vertically through the rig's
         small-angle lever arms; None for a geometry the linear model has no counterpart for
         (drive with ``drive_at_ground``).
+    code_versions : dict of str -> int
+        The porpoise versions that simulated the rides, with their number of rides (a resumed
+        folder may hold rides of several).
     """
 
     vehicles: dict
@@ -434,6 +437,7 @@ class CampaignAnalysis:
     confidence: float = 0.90
     point_contact: bool = True
     exact_geometry: bool | None = False
+    code_versions: dict = field(default_factory=dict)
 
     def peak_shift(self) -> list[PeakShift]:
         """Per (vehicle, speed, branch): frequency of the largest simulated and linear

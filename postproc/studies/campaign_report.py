@@ -601,6 +601,18 @@ def _report(store, config, timings, pool) -> CampaignOutputs:
         sections.insert(0, _paper_figures(an, config, drawn, linear.result()))
         written.result()  # raises what the write raised (a full disk)
     pool.wait()  # the page embeds the PNGs
+    # Which code simulated the rides (a resumed folder may hold several versions' rides).
+    versions: dict = {}
+    for s in started.values():
+        for version, n in s.result().code_versions.items():
+            versions[version] = versions.get(version, 0) + n
+    if versions:
+        timings = dict(timings or {}) | {
+            "rides simulated by": ", ".join(
+                f"porpoise {v} ({n} ride{'s' if n != 1 else ''})"
+                for v, n in sorted(versions.items())
+            )
+        }
     report = write_report(
         an,
         config,

@@ -88,12 +88,14 @@ class StartedAnalysis:
 
     def result(self) -> CampaignAnalysis:
         """The analysis (waits for every chunk; raises what a chunk raised)."""
-        rows, randoms = [], []
+        rows, randoms, versions = [], [], {}
         for future in self.futures:
-            table, random = future.result()
+            table, random, counts = future.result()
             if table is not None:
                 rows.append(table)
             randoms += random
+            for version, n in counts.items():
+                versions[version] = versions.get(version, 0) + n
         return CampaignAnalysis(
             vehicles=self.vehicles,
             harmonic=HarmonicTable.concatenate(rows) if rows else None,
@@ -101,6 +103,7 @@ class StartedAnalysis:
             confidence=self.confidence,
             point_contact=self.point_contact,
             exact_geometry=self.exact_geometry,
+            code_versions=versions,
         )
 
 
@@ -164,12 +167,18 @@ def _compare_chunk(reader, cases, spec):
 
 
 def _compare(store: ResultsStore, cases: list[Case], spec: PostprocSpec):
-    """(HarmonicTable of the harmonic cases or None, list of RandomCase) of ``cases``."""
+    """(HarmonicTable of the harmonic cases or None, list of RandomCase, {code version: rides})
+    of ``cases``."""
     bands = ThirdOctaveBands.standard(spec.band_lo_hz, spec.band_hi_hz)
     rows: list[HarmonicTable] = []
     randoms = []
-    stored = store.read_cases([c.key for c in cases], names=_SERIES, attrs=("liftoff",))
+    stored = store.read_cases(
+        [c.key for c in cases], names=_SERIES, attrs=("liftoff", "code_version")
+    )
+    versions: dict = {}
     for case, (attrs, series) in zip(cases, stored, strict=True):
+        version = str(attrs["code_version"])
+        versions[version] = versions.get(version, 0) + 1
         t, pitch = series["t_s"], series["pitch_rad"]
         if case.kind is CaseKind.HARMONIC:
             rows.append(
@@ -209,7 +218,7 @@ def _compare(store: ResultsStore, cases: list[Case], spec: PostprocSpec):
                     oversample=round(1.0 / (case.timestep_s * case.output_rate_hz)),
                 )
             )
-    return (HarmonicTable.concatenate(rows) if rows else None), randoms
+    return (HarmonicTable.concatenate(rows) if rows else None), randoms, versions
 
 
 def _fresh_group(f: h5py.File, key: str) -> h5py.Group:
