@@ -142,6 +142,21 @@ def test_short_random_ride_is_analysed_at_the_limit(tmp_path):
     (text,) = [t for t in verdict(two) if t.startswith("A record of")]
     assert "only from the 10 Hz band up; in the bands 0.5, " in text
     assert "at every speed in 0.5, 0.63" in text and ", 6.3 Hz, at some speeds only in 8 Hz" in text
+    # A group inside its intervals whose record resolves few bands: said (it read as a
+    # confirmation, with 193-1140 s needed below 10 Hz against 136 s ridden).
+    inside = dataclasses.replace(
+        case,
+        pitch_ci_lo=np.zeros(len(labels)),
+        pitch_ci_hi=np.full(len(labels), np.inf),
+        required_record_s=np.where(top, 0.0, 2.0 * case.record_s),
+        share_off_ground=np.zeros(2),  # tyres on: the group that can hold
+    )
+    (group,) = [
+        t for t in verdict(dataclasses.replace(an, random=[inside])) if t.startswith("At 12 m/s")
+    ]
+    n = len(labels)
+    assert f"{n} of {n} bands (100 %) within the interval" in group
+    assert f"(in 4 of these {n} bands the record resolves the band RMS to ±10 %" in group
     # Rides named by speed alone while that is unique, with seed and vehicle where several
     # share a speed (the verdict read "at 2 m/s (0.5 %), 2 m/s (2.5 %)").
     lifted = dataclasses.replace(case, share_off_ground=np.array([0.2, 0.0]))

@@ -463,7 +463,19 @@ def verdict_findings(an: CampaignAnalysis) -> list[Finding]:
                         )
                     )
                 else:
-                    out.append(Finding("holds" if holds else "fails", f"{text}."))
+                    # The intervals' power: the bands the record resolves to +-10 %.
+                    sharp = sum(
+                        int(np.sum((c.required_record_s <= c.record_s) & c.has_road_content))
+                        for c in group
+                    )
+                    weak = (
+                        f" (in {sharp} of these {total} bands the record resolves the band RMS "
+                        "to ±10 %: elsewhere the interval is wide, and a band inside it does "
+                        "not confirm much)"
+                        if holds and sharp < total / 2
+                        else ""
+                    )
+                    out.append(Finding("holds" if holds else "fails", f"{text}{weak}."))
         # Both at once (numerics where the tyres stay on, model error where they leave the
         # road): context for the two findings above, not a verdict of its own.
         out.append(Finding("note", _same_road_sentence(an)))
