@@ -153,14 +153,11 @@ def geometry_ratio(
         wheelbase zero: no amplitude to compare).
     """
     lam = speed_m_s / freq_hz
-    g1, g2 = (
-        (
-            harmonic_disc_gain(amplitude_m, lam, vehicle.front.wheel_radius_m),
-            harmonic_disc_gain(amplitude_m, lam, vehicle.rear.wheel_radius_m),
-        )
-        if disc
-        else (1.0, 1.0)
-    )
+    g1 = g2 = 1.0
+    if disc:
+        r1, r2 = vehicle.front.wheel_radius_m, vehicle.rear.wheel_radius_m
+        g1 = harmonic_disc_gain(amplitude_m, lam, r1)
+        g2 = g1 if r2 == r1 else harmonic_disc_gain(amplitude_m, lam, r2)
     point = abs(transmittance(vehicle, freq_hz, speed_m_s))
     if point == 0.0:
         return float("nan")
