@@ -125,6 +125,9 @@ def test_ablation_campaign_end_to_end(tmp_path):
     assert change["unsprung mass"] < 1e-6
     # ... and where: the ride, its amplitude before and after the step (their difference).
     for step, mrad, speed, f, how, before, after, _ in largest.rows:
+        if mrad == 0.0:  # a step that changes nothing names no ride (unsprung mass here)
+            assert (speed, f, how, before, after) == (None,) * 5, step
+            continue
         assert speed == 12.0 and f in (1.0, 1.79) and how == "single, abrupt", step
         assert abs(after - before) == pytest.approx(mrad, rel=1e-12, abs=1e-15), step
     assert '<td class="l">unsprung mass</td>' in page
@@ -142,6 +145,8 @@ def test_ablation_campaign_end_to_end(tmp_path):
     before, after = (float(x) for x in said.groups())
     assert before > 0.3 and after < before / 10, (before, after)
     assert "In this step rigid discs filter the road" in text
+    # Each step's prediction names what it models: the disc step has no forces' lever arms.
+    assert "contact geometry (the disc's effective road exact) predicts" in text
     # The ladder's CSV: each ride's sweep and start, each step's geometry ratio (1: the rig).
     with open(tmp_path / "figures" / "ablation_harmonic.csv") as fh:
         rows = list(csv.DictReader(fh))

@@ -489,8 +489,16 @@ def _harmonic_step_sentence(h: HarmonicLadder, j: int, split_hint: bool = False)
         worse = use & (np.abs(a1 - expected) > np.abs(a1 - a0))
         text += (
             f" In this {'model' if split_hint else 'step'} {' and '.join(parts)}. The linear "
-            "model with that contact geometry (the disc's effective road exact, the forces' "
-            "lever arms and tilt to first order in the road's slope) predicts these "
+            "model with that contact geometry ("
+            + "; ".join(
+                s
+                for s, on in (
+                    ("the disc's effective road exact", disc),
+                    ("the forces' lever arms and tilt to first order in the road's slope", exact),
+                )
+                if on
+            )
+            + ") predicts these "
             f"differences: with the tyres on the road the largest, {largest(a1 - a0, use)}, "
             f"falls to {largest(a1 - expected, use)} against the prediction, the median of "
             f"|difference| from {median_pct(ratio[use])} to {median_pct(rest[use])} (the "

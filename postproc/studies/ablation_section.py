@@ -104,6 +104,9 @@ def ablation_section(
         rows = []
         for j, name in enumerate(ladder.steps[1:]):
             i = int(np.argmax(np.abs(change[:, j])))
+            if change[i, j] == 0.0:  # no ride changes: no "where" (it named the first ride)
+                rows.append((step_label(name), 0.0, *((None,) * (len(who) + 6))))
+                continue
             rows.append(
                 (
                     step_label(name),
