@@ -285,3 +285,23 @@ def test_random_ladder_starts_from_the_rides_own_road(tmp_path):
     assert abs(q[1] / q[0] - 1.0) < 1e-4, q
     ensemble = np.sqrt(np.sum(case.lin_pitch_rms_rad**2))
     assert abs(q[1] / ensemble - 1.0) > 0.05
+
+
+def test_ladder_sentence_says_when_a_ride_is_not_periodic():
+    # The shares of a modulated ride's first-harmonic fits (1-2 % of drive torque or drawbar
+    # pull) were given as if resolved; the same rig ride's fit moved by 1.4-2.4 % between a
+    # 10 s and a 14 s window.
+    import dataclasses
+
+    def modulated(amp, share, spread):
+        an = _analysis(amp, share)
+        return dataclasses.replace(
+            an, harmonic=dataclasses.replace(an.harmonic, strobe_spread=np.array([spread]))
+        )
+
+    steps = [("rig", modulated([0.031], [0.4], 0.3)), ("drive", modulated([0.030], [0.4], 0.005))]
+    (text,) = ladder_sentences(build_ladder(steps))
+    assert "The ride is not periodic at 1 of 2 steps" in text
+    assert "spread over up to 30 % of the amplitude" in text
+    steady = [("rig", modulated([0.031], [0.4], 0.0)), ("drive", modulated([0.030], [0.4], 0.0))]
+    assert "not periodic" not in ladder_sentences(build_ladder(steady))[0]

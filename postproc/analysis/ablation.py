@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .branches import PERIODIC_SPREAD
 from .cross_validation import CampaignAnalysis, branch_label
 from .linear_prediction import geometry_ratio
 from .metrics import _sig
@@ -97,6 +98,11 @@ class HarmonicLadder:
         Per step, its rides' contact geometry: (rigid discs, forces along the road normal at
         the wheel centres) as ``CampaignAnalysis.point_contact`` (negated) and
         ``exact_geometry``; (False, False) for the linear column.
+    strobe_spread : (n, n_steps) ndarray
+        Spread of the ride's once-per-period samples over its amplitude
+        (``HarmonicTable.strobe_spread``; 0 for the linear column): above
+        ``PERIODIC_SPREAD`` the ride is not periodic, and its first-harmonic fit moves with the
+        fit window, so a step's small share of such a ride is not resolved.
     """
 
     steps: tuple[str, ...]
@@ -110,6 +116,7 @@ class HarmonicLadder:
     start: list
     geometry_ratio: np.ndarray
     geometry: tuple
+    strobe_spread: np.ndarray
 
     @property
     def contribution_rad(self) -> np.ndarray:
@@ -246,6 +253,7 @@ def build_ladder(steps: list[tuple[str, CampaignAnalysis]]) -> AblationLadder:
         keys = _harmonic_keys(h0)
         amp = np.empty((len(keys), len(names)))
         lifted = np.zeros((len(keys), len(names)), dtype=bool)
+        spread = np.zeros((len(keys), len(names)))
         amp[:, 0] = h0.lin_amplitude_rad
         geometry = np.ones((len(keys), len(names)))
         for j, (name, an) in enumerate(steps, start=1):
@@ -257,6 +265,7 @@ def build_ladder(steps: list[tuple[str, CampaignAnalysis]]) -> AblationLadder:
             rows = [index[k] for k in keys]
             amp[:, j] = h.sim_amplitude_rad[rows]
             lifted[:, j] = h.lifted[rows]
+            spread[:, j] = np.nan_to_num(h.strobe_spread[rows], nan=np.inf)
             if not an.point_contact or an.exact_geometry is not False:
                 geometry[:, j] = _geometry_ratios(an, h0)
         harmonic = HarmonicLadder(
@@ -271,6 +280,7 @@ def build_ladder(steps: list[tuple[str, CampaignAnalysis]]) -> AblationLadder:
             list(h0.start),
             geometry,
             ((False, False), *((not an.point_contact, an.exact_geometry) for _, an in steps)),
+            spread,
         )
     randoms = []
     for c0 in first.random:
@@ -338,12 +348,22 @@ def ladder_sentences(ladder: AblationLadder, top: int = 3) -> list[str]:
                     f"{1e3 * d:+.2f} from {step_label(name)}"
                     for name, d in zip(steps, delta, strict=True)
                 )
+            loose = h.strobe_spread[i, 1:] > PERIODIC_SPREAD
             out.append(
                 f"{h.vehicle[i]} at {h.speed_m_s[i]:g} m/s, {h.freq_hz[i]:.2f} Hz "
                 f"({_how(h, i)}): the pitch "
                 f"amplitude goes from {1e3 * h.amplitude_rad[i, 0]:.1f} mrad (linear) to "
                 f"{1e3 * h.amplitude_rad[i, -1]:.1f} mrad (last step); of that difference "
                 f"{parts}."
+                + (
+                    f" The ride is not periodic at {int(loose.sum())} of {loose.size} steps "
+                    f"(its once-per-period samples spread over up to "
+                    f"{_sig(100 * np.max(h.strobe_spread[i, 1:]))} % of the amplitude): its "
+                    "first-harmonic fits move with the fit window, so small shares there are "
+                    "not resolved."
+                    if loose.any()
+                    else ""
+                )
             )
     for r in ladder.random:
         q = r.broadband_pitch_rms_rad()
