@@ -125,8 +125,7 @@ def harmonic_disc_gain(amplitude_m: float, wavelength_m: float, radius_m: float)
     input frequency as to a road of amplitude g A: its amplitude at that frequency is g |T| A.
     g -> 1 for lambda >> R (the disc follows the road); g < 1 once the disc cannot reach the
     troughs, which it first bridges at lambda = 2 pi sqrt(A R) (curvature A (2 pi / lambda)^2
-    = 1 / R); for lambda << sqrt(A R) it rests on the crests and g -> lambda^2 / (8 R A) x
-    (a constant of order 1), 0 in the limit.
+    = 1 / R); for lambda << sqrt(A R) it rests near the crests and g -> 0.
 
     Parameters
     ----------
@@ -141,8 +140,9 @@ def harmonic_disc_gain(amplitude_m: float, wavelength_m: float, radius_m: float)
     -------
     float
         g [1], in (0, 1] up to the discretisation: the envelope sampled at 512 centre
-        positions per wavelength on a search grid of lambda / 1024 (its error: below 1e-6 of A,
-        tests/test_roads.py).
+        positions per wavelength on a search grid of lambda / 1024 (tests/test_drive.py:
+        within 1e-8 of the offset curve's closed form where the disc never bridges, within
+        2e-5 of a brute-force disc where it does).
     """
     for name, value, lo in (("amplitude_m", amplitude_m, 0.0), ("radius_m", radius_m, 0.0)):
         if not (math.isfinite(value) and value >= lo):

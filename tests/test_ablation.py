@@ -179,7 +179,9 @@ def test_ablation_campaign_end_to_end(tmp_path):
     report_campaign(ResultsStore(pooled), cfg, workers=2)
     # The report's files are listed for the next report in the folder (which deletes those it
     # does not write again: campaign_report.prune_stale_outputs).
-    listed = json.loads((tmp_path / "figures" / ".porpoise-written.json").read_text())
+    from porpoise.postproc.studies.campaign_report import WRITTEN_MANIFEST
+
+    listed = json.loads((tmp_path / "figures" / WRITTEN_MANIFEST).read_text())
     assert {"ablation_harmonic.csv", "ablation_amplitude_base_axles.png"} <= set(listed)
     tables = sorted(p.name for p in (tmp_path / "figures").glob("*.csv"))
     assert {"ablation_harmonic.csv", "fig6_amplitude_base_axles.csv"} <= set(tables)

@@ -31,7 +31,7 @@ import numpy as np
 from .branches import PERIODIC_SPREAD
 from .cross_validation import CampaignAnalysis, branch_label
 from .linear_prediction import geometry_ratio
-from .metrics import _sig
+from .metrics import _sig, _span
 
 __all__ = [
     "STEP_LABELS",
@@ -525,8 +525,8 @@ def _harmonic_step_sentence(h: HarmonicLadder, j: int, split_hint: bool = False)
             f"largest relative one {_sig(100 * np.max(np.abs(rest[use] - 1)))} %"
             + (
                 f"; in {int(worse.sum())} of {int(use.sum())} rides, at "
-                f"{_span(h.speed_m_s[worse])} m/s, the prediction is further off than no "
-                "correction"
+                f"{_span(h.speed_m_s[worse].min(), h.speed_m_s[worse].max(), 'g')} m/s, the "
+                "prediction is further off than no correction"
                 if worse.any()
                 else ""
             )
@@ -549,11 +549,6 @@ def _pair_mrad(x_rad: float, y_rad: float) -> str:
     if change > 0:
         decimals = min(6, max(decimals, 1 - int(np.floor(np.log10(change)))))
     return f"{1e3 * x_rad:.{decimals}f} -> {1e3 * y_rad:.{decimals}f} mrad"
-
-
-def _span(x) -> str:
-    lo, hi = f"{np.min(x):g}", f"{np.max(x):g}"
-    return lo if lo == hi else f"{lo}-{hi}"
 
 
 def _pct(ratio: float) -> str:

@@ -11,6 +11,7 @@ import numpy as np
 from porpoise.models import Vehicle, critical_amplitude_m
 
 from .linear_prediction import FrequencySpeedMap
+from .metrics import _span
 
 __all__ = ["OnsetPoint", "critical_amplitude_map", "onset_agreement", "onset_sentence"]
 
@@ -85,11 +86,6 @@ def onset_agreement(points) -> tuple[int, int]:
     return sum(p.agrees for p in found), len(found)
 
 
-def _span(values) -> str:
-    lo, hi = f"{min(values):.2f}", f"{max(values):.2f}"
-    return lo if lo == hi else f"{lo}-{hi}"
-
-
 def onset_sentence(points) -> str:
     """The verdict's sentence on a campaign's onset searches: how many agree with A_crit, and
     per start where the simulated onset lies against it and at which frequencies it differs
@@ -111,12 +107,13 @@ def onset_sentence(points) -> str:
             ratio = [p.onset_ratio for p in mine]
             part = (
                 f"{start} starts {sum(p.agrees for p in mine)} of {len(mine)} (simulated onset "
-                f"{_span(ratio)} times A_crit"
+                f"{_span(min(ratio), max(ratio), '.2f')} times A_crit"
             )
             differ = [p for p in mine if not p.agrees]
             if differ:
                 freqs = ", ".join(f"{f:.2f}" for f in sorted({p.freq_hz for p in differ}))
-                part += f"; differs at {freqs} Hz: {_span([p.onset_ratio for p in differ])}"
+                off = [p.onset_ratio for p in differ]
+                part += f"; differs at {freqs} Hz: {_span(min(off), max(off), '.2f')}"
             parts.append(part + ")")
         text += " By start: " + "; ".join(parts) + "."
     below = [p for p in points if p.status == "below_range"]

@@ -20,6 +20,7 @@ from __future__ import annotations
 import csv
 import json
 import time
+from collections import Counter
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from functools import partial
@@ -494,7 +495,7 @@ def report_campaign(
 
 
 #: The files a report wrote into one of its folders, for the next report in that folder.
-WRITTEN_MANIFEST = ".porpoise-written.json"
+WRITTEN_MANIFEST = ".report_files.json"
 #: A file counts as written by this report if its modification time is at most this much
 #: before the report began (the kernel's file clock is coarser than time.time_ns, by a few
 #: milliseconds; one folder holds one report at a time, under the folder lock).
@@ -602,10 +603,7 @@ def _report(store, config, timings, pool) -> CampaignOutputs:
         written.result()  # raises what the write raised (a full disk)
     pool.wait()  # the page embeds the PNGs
     # Which code simulated the rides (a resumed folder may hold several versions' rides).
-    versions: dict = {}
-    for s in started.values():
-        for version, n in s.result().code_versions.items():
-            versions[version] = versions.get(version, 0) + n
+    versions = sum((Counter(s.result().code_versions) for s in started.values()), Counter())
     if versions:
         timings = dict(timings or {}) | {
             "rides simulated by": ", ".join(

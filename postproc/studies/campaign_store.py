@@ -15,6 +15,7 @@ one dataset per column of ``summary.csv``; see ``docs/results_hdf5.md``.
 from __future__ import annotations
 
 import json
+from collections import Counter
 from dataclasses import dataclass
 
 import h5py
@@ -88,14 +89,13 @@ class StartedAnalysis:
 
     def result(self) -> CampaignAnalysis:
         """The analysis (waits for every chunk; raises what a chunk raised)."""
-        rows, randoms, versions = [], [], {}
+        rows, randoms, versions = [], [], Counter()
         for future in self.futures:
             table, random, counts = future.result()
             if table is not None:
                 rows.append(table)
             randoms += random
-            for version, n in counts.items():
-                versions[version] = versions.get(version, 0) + n
+            versions.update(counts)
         return CampaignAnalysis(
             vehicles=self.vehicles,
             harmonic=HarmonicTable.concatenate(rows) if rows else None,
@@ -103,7 +103,7 @@ class StartedAnalysis:
             confidence=self.confidence,
             point_contact=self.point_contact,
             exact_geometry=self.exact_geometry,
-            code_versions=versions,
+            code_versions=dict(versions),
         )
 
 
@@ -175,10 +175,9 @@ def _compare(store: ResultsStore, cases: list[Case], spec: PostprocSpec):
     stored = store.read_cases(
         [c.key for c in cases], names=_SERIES, attrs=("liftoff", "code_version")
     )
-    versions: dict = {}
+    versions: Counter = Counter()
     for case, (attrs, series) in zip(cases, stored, strict=True):
-        version = str(attrs["code_version"])
-        versions[version] = versions.get(version, 0) + 1
+        versions[str(attrs["code_version"])] += 1
         t, pitch = series["t_s"], series["pitch_rad"]
         if case.kind is CaseKind.HARMONIC:
             rows.append(
@@ -218,7 +217,7 @@ def _compare(store: ResultsStore, cases: list[Case], spec: PostprocSpec):
                     oversample=round(1.0 / (case.timestep_s * case.output_rate_hz)),
                 )
             )
-    return (HarmonicTable.concatenate(rows) if rows else None), randoms, versions
+    return (HarmonicTable.concatenate(rows) if rows else None), randoms, dict(versions)
 
 
 def _fresh_group(f: h5py.File, key: str) -> h5py.Group:
