@@ -26,7 +26,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from .linear import static_axle_loads
 from .vehicle import GRAVITY_M_S2, Vehicle
@@ -157,6 +156,8 @@ def simulate_nonlinear(
     for i in range(2):
         if off[i]:
             flights[i].append(0.0)
+    from scipy.integrate import solve_ivp
+
     while t0 < duration_s:
         sol = solve_ivp(
             rhs,

@@ -34,7 +34,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from .base import Road
 from .random_road import check_on_road
@@ -208,7 +207,11 @@ class MeasuredRoad(Road):
                 rule = "requested spacing"
                 dx = float(self.spacing_m)
                 grid = dx * np.arange(math.floor(span / dx * (1.0 + 1e-12)) + 1)
+            from scipy.interpolate import CubicSpline
+
             h = CubicSpline(s, h_file)(grid)
+        from scipy.interpolate import CubicSpline
+
         state = {
             "sha256": digest,
             "length_m": float(grid[-1]),

@@ -235,3 +235,27 @@ def test_importing_postproc_loads_neither_matplotlib_nor_sim():
         [sys.executable, "-c", code], capture_output=True, text=True, check=True
     ).stdout
     assert out.strip() == "[]", out
+
+
+def test_scripts_import_no_analysis_module_and_the_post_pool_preloads_them():
+    # scipy's signal, stats, interpolate, optimize and integrate took 1.3 s of the 2.5 s a
+    # bad argument or --help cost (the analyses import them where they use them); a post
+    # pool imports them before it forks, so its workers do not import them each.
+    import subprocess
+
+    from porpoise.postproc.studies.parallel import ANALYSIS_MODULES
+
+    code = (
+        "import sys\n"
+        "import porpoise.scripts.run_campaign, porpoise.scripts.ride\n"
+        "import porpoise.scripts.linear_study, porpoise.scripts.sensitivity\n"
+        f"names = {ANALYSIS_MODULES!r}\n"
+        "print(sorted(m for m in names if m in sys.modules))\n"
+        "from porpoise.postproc.studies.parallel import post_pool\n"
+        "with post_pool(2):\n"
+        "    print(sorted(m for m in names if m in sys.modules))\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True
+    ).stdout.splitlines()
+    assert out == ["[]", str(sorted(ANALYSIS_MODULES))], out

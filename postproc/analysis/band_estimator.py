@@ -43,7 +43,6 @@ import operator
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.signal.windows import dpss, tukey
 
 from .confidence import band_dof
 from .third_octave import ThirdOctaveBands
@@ -290,8 +289,12 @@ def _tapers(taper: Taper, alpha: float, nw: float, k: int, n: int) -> np.ndarray
     if taper is Taper.HANN:
         w = np.hanning(n)[None, :]
     elif taper is Taper.TUKEY:
+        from scipy.signal.windows import tukey
+
         w = tukey(n, alpha)[None, :]
     else:
+        from scipy.signal.windows import dpss
+
         w = np.atleast_2d(dpss(n, nw, Kmax=k))
     w = w / np.sqrt(np.mean(w * w, axis=1, keepdims=True))
     w.flags.writeable = False

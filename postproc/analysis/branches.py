@@ -29,7 +29,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 __all__ = [
     "BRANCH_BOUNCE_RTOL",
@@ -87,6 +86,8 @@ def stroboscopic_spread(t_s, y, freq_hz: float, start_s: float, amplitude: float
     # samples; linear interpolation's (w dt)^2 / 8 (2e-3 and 3.4e-2) made a ride at 8.3 Hz
     # "not periodic" by its own error.
     keep = t >= times.min() - 2.0 * (t[1] - t[0])
+    from scipy.interpolate import CubicSpline
+
     spline = CubicSpline(t[keep], np.asarray(y, dtype=float)[keep])
     samples = spline(times)
     return float(np.max(np.ptp(samples, axis=0)) / (2.0 * amplitude))

@@ -24,7 +24,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
 
 __all__ = [
     "BandConfidence",
@@ -126,6 +125,8 @@ def band_rms_confidence(rms, bandwidth_hz, record_s: float, confidence: float = 
         dof = 2.0 * np.asarray(bandwidth_hz, dtype=float) * record_s
     dof = np.asarray(dof, dtype=float)
     alpha = 1.0 - confidence
+    from scipy import stats
+
     lo = rms * np.sqrt(dof / stats.chi2.ppf(1.0 - alpha / 2.0, dof))
     hi = rms * np.sqrt(dof / stats.chi2.ppf(alpha / 2.0, dof))
     return BandConfidence(dof=dof, lower=lo, upper=hi, confidence=confidence)
@@ -140,6 +141,8 @@ def record_length_for_rms_error_s(
     z / sqrt(2 nu). With nu = ``dof_per_s`` * T (default the flat-spectrum 2 B per second),
     T = (z / rms_error)**2 / (2 dof_per_s).
     """
+    from scipy import stats
+
     z = stats.norm.ppf(0.5 + confidence / 2.0)
     rate = (
         2.0 * np.asarray(bandwidth_hz, dtype=float)

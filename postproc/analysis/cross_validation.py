@@ -23,7 +23,6 @@ from functools import cached_property
 from pathlib import Path
 
 import numpy as np
-from scipy.signal import welch
 
 from porpoise.models import Vehicle, dynamic_force_ratio, static_axle_loads, transmittance
 from porpoise.roads import MeasuredRoad, Road, RoadSpectrum
@@ -667,6 +666,8 @@ def compare_random(
     ci_p = band_rms_confidence(sim_p, width, record_s, confidence, dof=dof_p)
     ci_a = band_rms_confidence(sim_a, width, record_s, confidence, dof=dof_a)
     nper = int(min(pitch.size, round(welch_segment_s * fs)))
+    from scipy.signal import welch
+
     freq, psd = welch(pitch - pitch.mean(), fs=fs, nperseg=nper)
     sel = (freq >= bands.lower_hz[0]) & (freq <= bands.upper_hz[-1])
     freq, psd = freq[sel], psd[sel]

@@ -19,7 +19,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from porpoise.models import (
     Vehicle,
@@ -327,6 +326,8 @@ def _refined_peak(vehicle: Vehicle, speed: float, f_grid: np.ndarray) -> tuple[f
     gain = np.abs(transmittance(vehicle, f_grid, speed))
     i = int(np.argmax(gain))
     lo, hi = f_grid[max(i - 1, 0)], f_grid[min(i + 1, f_grid.size - 1)]
+    from scipy.optimize import minimize_scalar
+
     res = minimize_scalar(
         lambda f: -abs(transmittance(vehicle, f, speed)),
         bounds=(lo, hi),
@@ -392,6 +393,8 @@ def peak_table(
     v_scan = np.linspace(v[0], v[-1], max(2, int(np.ceil((v[-1] - v[0]) / 0.05)) + 1))
     scan = np.array([_refined_peak(vehicle, s, f_grid)[1] for s in v_scan])
     j = int(np.argmax(scan))
+    from scipy.optimize import minimize_scalar
+
     res = minimize_scalar(
         lambda s: -_refined_peak(vehicle, s, f_grid)[1],
         bounds=(v_scan[max(j - 1, 0)], v_scan[min(j + 1, v_scan.size - 1)]),

@@ -66,7 +66,6 @@ import enum
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 from porpoise.models import Vehicle, axle_transfer_functions, coupling_coefficient
 from porpoise.roads import RoadSpectrum
@@ -302,6 +301,8 @@ def _peak(vehicle, road, speed, f_grid) -> tuple[float, float]:
     i = int(np.argmax(psd))
     if i in (0, f_grid.size - 1):  # a maximum at the end of the range
         return float(f_grid[i]), float(psd[i])
+    from scipy.optimize import minimize_scalar
+
     res = minimize_scalar(
         lambda f: -float(pitch_psd(vehicle, road, f, speed)),
         bounds=(f_grid[i - 1], f_grid[i + 1]),

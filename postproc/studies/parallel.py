@@ -16,13 +16,14 @@ workers).
 
 from __future__ import annotations
 
+import importlib
 import multiprocessing
 from concurrent.futures import Future, ProcessPoolExecutor
 from contextlib import contextmanager
 
 from porpoise.postproc.figures import render_png, rendering_with
 
-__all__ = ["PostPool", "post_pool"]
+__all__ = ["ANALYSIS_MODULES", "PostPool", "post_pool", "preload_analysis_modules"]
 
 
 class PostPool:
@@ -68,6 +69,24 @@ class PostPool:
                 raise RuntimeError(f"rendering {png} failed in a worker: {exc}") from exc
 
 
+#: scipy's submodules that the analyses import where they use them (each of them takes up
+#: to a second to import, so that ``--help``, a bad argument or a ride does not pay for them).
+ANALYSIS_MODULES = (
+    "scipy.integrate",
+    "scipy.interpolate",
+    "scipy.optimize",
+    "scipy.signal",
+    "scipy.stats",
+)
+
+
+def preload_analysis_modules() -> None:
+    """Import :data:`ANALYSIS_MODULES` into this process, before it forks workers: imported
+    in each worker instead, they would cost every worker the same seconds."""
+    for name in ANALYSIS_MODULES:
+        importlib.import_module(name)
+
+
 def _context():
     methods = multiprocessing.get_all_start_methods()
     return multiprocessing.get_context("fork" if "fork" in methods else "spawn")
@@ -79,6 +98,7 @@ def post_pool(workers: int = 1):
     if workers <= 1:
         yield PostPool(None)
         return
+    preload_analysis_modules()  # once, here: the forked workers inherit them
     with ProcessPoolExecutor(workers, mp_context=_context()) as executor:
         pool = PostPool(executor)
         with rendering_with(pool._render):
