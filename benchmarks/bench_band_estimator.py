@@ -1,7 +1,7 @@
 """Which band estimator for the campaign: bias and coverage of Hann, Tukey and multitaper.
 
     python benchmarks/bench_band_estimator.py          # 12 speeds x 120 seeds (4 min of CPU)
-    python benchmarks/bench_band_estimator.py --quick  # 3 speeds x 20 seeds (CI smoke test)
+    python benchmarks/bench_band_estimator.py --quick  # one speed (6 m/s) x 20 seeds (smoke test)
 
 The records are those of the paper campaign's random cases (``campaigns/paper.toml``: base
 vehicle, 150 s at 100 Hz, Gaussian road amplitudes, each speed's own wavelength band; the

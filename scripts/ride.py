@@ -37,6 +37,7 @@ from porpoise.roads import (
     DEFAULT_MAX_WAVELENGTH_M,
     HarmonicRoad,
     MeasuredRoad,
+    RampedRoad,
     RandomRoad,
     Start,
     ride_length_m,
@@ -65,6 +66,7 @@ OPTIONS = {
     "wavelength_m": "--wavelength",
     "freq_hz": "--frequency",
     "seed": "--seed",
+    "driven_axles": "--driven-axles",
 }
 
 
@@ -191,7 +193,20 @@ def _check_step(parser, args, vehicle, integrator, mode, road) -> None:
             f"with {integrator.name}: {check.describe()}; allowed: --timestep <= "
             f"{check.stable_below_s:.3g}"
         )
-    freq = [args.speed / road.wavelength_m] if isinstance(road, HarmonicRoad) else []
+    # The harmonic input's frequency, whatever its start (a ramped road is not a HarmonicRoad).
+    harmonic = road.road if isinstance(road, RampedRoad) else road
+    freq = [args.speed / harmonic.wavelength_m] if isinstance(harmonic, HarmonicRoad) else []
+    nyquist = 0.5 * args.output_rate
+    if freq and freq[0] >= nyquist:  # the recorded series would alias it: nothing to fit
+        option = "--wavelength" if args.wavelength is not None else "--frequency"
+        given = f"{args.wavelength!r} m (an input of {freq[0]:.6g} Hz at --speed {args.speed:g})"
+        if args.wavelength is None:
+            given = f"{freq[0]!r} Hz"
+        parser.error(
+            f"argument {option}: {given} is at or above the Nyquist frequency {nyquist:g} Hz "
+            f"of --output-rate {args.output_rate:g}; allowed: an input below {nyquist:g} Hz, "
+            "or a higher --output-rate"
+        )
     for text in setting_warnings(
         vehicle, args.timestep, integrator, mode, freq, output_rate_hz=args.output_rate
     ):

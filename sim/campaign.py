@@ -987,7 +987,19 @@ def _parse_drive(src: str, data: dict) -> tuple[Mode, tuple[Mode, ...], DriveOpt
             f"{src}: [drive] is given but the campaign rides only mode 'rig'; allowed: [drive] "
             "with mode or models 'drive' or 'fiala'"
         )
-    return models[0], models, DriveOptions(**_parse_drive_table(src, t, "drive", allowed))
+    kw = _parse_drive_table(src, t, "drive", allowed)
+    if kw.get("driven_axles") is DrivenAxles.NONE:
+        # Every road of a campaign has height (amplitude_m > 0, random roads): a coasting
+        # vehicle would fall behind the path the road is fed along (RideConfig refuses it).
+        raise _err(
+            src,
+            "drive.driven_axles",
+            "none",
+            "'cg', 'front', 'rear' or 'both' (a campaign rides at constant speed: a coasting "
+            "vehicle slows down and leaves the path its road is fed along; a coast-down on a "
+            "flat road is scripts/ride.py --mode fiala --driven-axles none --amplitude 0)",
+        )
+    return models[0], models, DriveOptions(**kw)
 
 
 def _parse_harmonic(src: str, t: dict) -> HarmonicSpec:

@@ -34,6 +34,7 @@ from porpoise.models import (
     DEFAULT_INTEGRATOR,
     DEFAULT_TIMESTEP_S,
     SENSORS,
+    DrivenAxles,
     DriveOptions,
     Integrator,
     Mode,
@@ -215,6 +216,20 @@ class RideConfig:
             raise ValueError(
                 f"start_distance_m = {self.start_distance_m!r} is out of range; allowed: finite"
             )
+        if self.mode is Mode.FIALA and self.drive.driven_axles is DrivenAxles.NONE:
+            bound = self.road.height_bound_m()
+            if bound is None or bound > 0.0:
+                # The road reaches the tyres along the path s0 + V t (their contact frames are
+                # precomputed controls, sim/road_input.py): a coasting vehicle slows down and
+                # falls behind it (85 m after 30 s at 12 m/s), where each tyre's tangent plane
+                # no longer describes the road under it.
+                raise ValueError(
+                    f"driven_axles = 'none' is not allowed on a {type(self.road).__name__}"
+                    " (its height reaches the tyres along the constant-speed path s0 + V t, "
+                    "which a coasting vehicle leaves); allowed: 'cg', 'front', 'rear' or "
+                    "'both', or 'none' on a flat road (a harmonic road of amplitude 0: a "
+                    "coast-down)"
+                )
 
     def wheel_inputs(self, time_s):
         """Road height [m] and rate [m/s] under front/rear wheel at ``time_s``, each (n, 2)."""

@@ -149,6 +149,11 @@ def test_the_tyre_plugin_source_enters_full_model_keys(monkeypatch):
         ({"mode": "drive", "drive": {"driven_axles": "rear"}}, ["unknown key drive.driven_axles"]),
         ({"mode": "fiala", "drive": {"wheel_radius": True}}, ["unknown key drive.wheel_radius"]),
         ({"mode": "fiala", "drive": {"driven_axles": "all"}}, ["drive.driven_axles", "'both'"]),
+        # a coasting vehicle would leave the path its road is fed along (RideConfig too)
+        (
+            {"models": ["rig", "fiala"], "drive": {"driven_axles": "none"}},
+            ["drive.driven_axles", "'none'", "constant speed", "--amplitude 0"],
+        ),
         ({"mode": "fiala", "drive": {"drawbar_pull_n": -1.0}}, ["drive.drawbar_pull_n", ">= 0"]),
         ({"models": ["rig"]}, ["models", "two or more"]),
         ({"models": ["rig", "fiala"], "mode": "rig"}, ["mode and models"]),

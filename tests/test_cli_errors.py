@@ -51,6 +51,17 @@ BAD = [
     ("ride", "--mode fly", ["--mode", "'fly'", "choose from"]),
     ("ride", "--wheel-radius", ["--mode", "'rig'", "--wheel-radius", "allowed: --mode drive"]),
     ("ride", "--frequency 1 --wavelength 2", ["--wavelength", "not allowed with"]),
+    # an input the 200 Hz record aliases: nothing to fit (also with a ramped start)
+    ("ride", "--frequency 150", ["--frequency", "150.0 Hz", "Nyquist frequency 100 Hz"]),
+    ("ride", "--frequency 120 --start ramp", ["--frequency", "120.0 Hz", "allowed: an input"]),
+    ("ride", "--wavelength 0.05", ["--wavelength", "0.05 m", "240 Hz", "--output-rate"]),
+    # a coasting vehicle leaves the path its road is fed along: a flat road only
+    (
+        "ride",
+        "--mode fiala --driven-axles none",
+        ["--driven-axles", "'none'", "HarmonicRoad", "allowed: 'cg', 'front'", "flat road"],
+    ),
+    ("ride", "--mode fiala --driven-axles none --road random", ["--driven-axles", "RandomRoad"]),
     ("ride", "--bogus 1", ["unrecognized arguments: --bogus 1"]),
     # ride.py: files
     ("ride", "--vehicle truck", ["--vehicle", "'truck'", "bundled vehicles: base"]),

@@ -587,7 +587,7 @@ def test_drive_ride_with_each_switch(tmp_path, switches):
         [],
         ["--driven-axles", "rear"],
         ["--driven-axles", "both", "--drawbar-pull", "20000", "--drawbar-height", "0.6"],
-        ["--driven-axles", "none", "--rig-tyre-law"],
+        ["--driven-axles", "none", "--rig-tyre-law", "--amplitude", "0"],
     ],
     ids=["cg", "rear", "both_drawbar", "coast_rig_law"],
 )

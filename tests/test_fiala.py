@@ -29,7 +29,7 @@ from porpoise.models import (
 )
 from porpoise.models.tyre import ideal_wheels
 from porpoise.postproc import fit_steady_sine
-from porpoise.roads import HarmonicRoad, RandomRoad
+from porpoise.roads import HarmonicRoad, RampedRoad, RandomRoad
 from porpoise.sim import RideConfig, read_ride, run_ride, run_rides, write_ride
 
 EXACT = DriveOptions(wheel_radius=True, horizontal_forces=True)
@@ -172,6 +172,32 @@ def test_coast_down_decelerates_by_rolling_resistance(base, rr):
     decel = -np.polyfit(r.t_s[keep], r.extra["speed_m_s"][keep], 1)[0]
     rotating = sum(a.wheel_inertia_kg_m2 / a.wheel_radius_m**2 for a in (v.front, v.rear))
     assert decel == pytest.approx(rr * 9.81 * v.m / (v.m + rotating), rel=1e-2)
+
+
+def test_coasting_only_on_a_flat_road(base):
+    # The road reaches the tyres along s0 + V t; coasting, the vehicle falls behind that path
+    # (85 m after 30 s at 12 m/s on the base vehicle): refused on any road with height.
+    coast = DriveOptions(driven_axles=DrivenAxles.NONE)
+    flat = RideConfig(base, HarmonicRoad(10.0, 0.0), 10.0, 1.0, mode=Mode.FIALA, drive=coast)
+    assert flat.drive.driven_axles is DrivenAxles.NONE
+    for road in (
+        HarmonicRoad(10.0, 0.001),
+        RampedRoad(HarmonicRoad(10.0, 0.015), 20.0),
+        RandomRoad.paper(1, length_m=200.0),
+    ):
+        with pytest.raises(ValueError, match=r"driven_axles = 'none' is not allowed.*flat road"):
+            RideConfig(base, road, 10.0, 1.0, mode=Mode.FIALA, drive=coast)
+    # A driven vehicle stays on the path: 4.3 cm off it at most (15 mm, 12 m/s, 1.79 Hz, both
+    # axles), where each tyre's tangent plane misses the sine by (k delta)^2 / 2 = 8e-4 of A
+    # (its curvature term): bounded at 1e-3 of A, the budget of feeding the road that way.
+    speed, f = 12.0, 1.79
+    road = HarmonicRoad.from_frequency(f, speed, 0.015)
+    both = DriveOptions(driven_axles=DrivenAxles.BOTH)
+    r = run_ride(RideConfig(base, road, speed, 30.0, 100.0, mode=Mode.FIALA, drive=both))
+    x = r.extra["position_m"]
+    delta = np.max(np.abs(x - (x[0] + speed * r.t_s)))
+    k = 2.0 * math.pi / road.wavelength_m
+    assert 0.01 < delta and 0.5 * (k * delta) ** 2 < 1e-3
 
 
 def test_liftoff_case_against_an_independent_engine(base):

@@ -70,7 +70,9 @@ def summarize_ride(result) -> RideSummary:
     if isinstance(road, RampedRoad):  # the transient starts when the ramp ends
         road, ramp_s = road.road, road.ramp_m / cfg.speed_m_s
     freq = getattr(road, "input_frequency_hz", None)
-    if freq is not None:
+    if freq is not None and getattr(road, "amplitude_m", None) == 0.0:
+        note = "a flat road (amplitude 0): no input to respond to"
+    elif freq is not None:
         f_hz = float(freq(cfg.speed_m_s))
         try:
             steady = fit_steady_sine(
