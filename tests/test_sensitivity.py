@@ -6,6 +6,9 @@ each; the simulation test rides 2 x 60 s (about half a second).
 
 from __future__ import annotations
 
+import dataclasses
+import math
+
 import numpy as np
 import pytest
 
@@ -154,6 +157,22 @@ def test_simulation_agrees_with_linear_elasticity(base):
     assert abs(b["ensemble"] - b["derivative"]) < 0.02  # curvature over +-10 %
 
 
+def test_simulation_check_rides_long_enough_for_a_slow_vehicle(base):
+    # Soft tyres (20 kN/m, 2000 N s/m): the check's 10 slowest time constants are 95 s, so a
+    # 60 s ride held no record (sensitivity.py --quick crashed); its rides are the transient
+    # plus half the nominal length. The base vehicle keeps the nominal 60 s and 300 s.
+    from porpoise.postproc.studies.sensitivity_sim import default_transient_s
+    from porpoise.postproc.studies.sensitivity_study import sim_duration_s
+
+    soft = base.with_axles(tyre_stiffness_n_m=2e4, tyre_damping_n_s_m=2e3)
+    transient = default_transient_s(soft, P.J)
+    assert 90.0 < transient < 100.0
+    assert sim_duration_s(soft, P.J, 60.0) == math.ceil(transient + 30.0)
+    assert sim_duration_s(soft, P.J, 300.0) == 300.0
+    assert default_transient_s(base, P.J) < 30.0
+    assert sim_duration_s(base, P.J, 60.0) == 60.0
+
+
 # -- the geometric families (issue 12): CG position, wheelbase, a at fixed pitch frequency ---
 
 GEOMETRY = (P.A, P.B, P.J, P.CG_POSITION, P.WHEELBASE, P.PITCH_INERTIA_FIXED_FREQUENCY)
@@ -273,8 +292,20 @@ def test_table_groups_and_csv(tmp_path):
     mean = t.mean_abs()
     for k, name in enumerate(("base", "v1")):
         ratio = min(mean[k, i("J")], mean[k, i("c1+c2")]) / max(mean[k, i("m")], mean[k, i("s")])
-        narrow = ", narrowly" if ratio < 2.0 else ""
+        narrow = ", narrowly" if 0.5 < ratio < 2.0 else ""
         assert f"{name} ({ratio:.1f}x{narrow})" in verdict, (name, ratio)
+    # ... and only within a factor 2 either way: a soft-tyred vehicle failing at 0.37x is not
+    # a narrow failure (it read "fails for soft (0.4x, narrowly)").
+    soft = load_vehicle("base").with_axles(tyre_stiffness_n_m=2e4, tyre_damping_n_s_m=500.0)
+    soft = dataclasses.replace(soft, name="soft")
+    table = sensitivity_table([soft], RoadSpectrum.paper(), SPEEDS, BANDS)
+    m = table.mean_abs()
+    col = {p: j for j, p in enumerate(table.parameters)}
+    ratio = min(m[0, col["J"]], m[0, col["c1+c2"]]) / max(m[0, col["m"]], m[0, col["s"]])
+    assert ratio < 0.5
+    from porpoise.postproc import sensitivity_verdict
+
+    assert f"it fails for soft ({ratio:.1f}x)." in " ".join(sensitivity_verdict(table))
 
 
 def test_cached_grid_psd_equals_pitch_psd():

@@ -837,8 +837,10 @@ def sensitivity_verdict(table: SensitivityTable) -> list[str]:
     for i, v in enumerate(table.vehicles):
         strong = min(mean[i, col["J"]], mean[i, col["c1+c2"]])
         weak = max(mean[i, col["m"]], mean[i, col["s"]])
-        margin = "" if strong / weak >= 2.0 else ", narrowly"  # within a factor 2
-        (holds if strong > weak else fails).append(f"{v} ({strong / weak:.1f}x{margin})")
+        ratio = strong / weak
+        # Within a factor 2 either way: a clear failure (0.4x) is not a narrow one.
+        margin = ", narrowly" if 0.5 < ratio < 2.0 else ""
+        (holds if strong > weak else fails).append(f"{v} ({ratio:.1f}x{margin})")
     out.append(
         f"J and the tyre damping c1+c2 against m and s (mean |E| of the peak pitch PSD over "
         f"{lo:g}-{hi:g} m/s; min(J, c1+c2) / max(m, s)): the paper's conclusion holds for "

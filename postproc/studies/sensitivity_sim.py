@@ -50,7 +50,7 @@ from ..analysis import (
     ride_quantities,
 )
 
-__all__ = ["SimulatedElasticity", "simulated_elasticity"]
+__all__ = ["SimulatedElasticity", "default_transient_s", "simulated_elasticity"]
 
 _MAX_SPACING_M = 0.01  # the road's default sample spacing (5 per shortest wavelength)
 # Welch segments of 4096 samples (20.5 s at 200 Hz, bins of 0.049 Hz: two or more in the
@@ -161,6 +161,16 @@ def _linear_on_road(vehicle, road: RandomRoad, speed, j0: int, q: int, n_out: in
     return phi[(j0 + q * np.arange(n_out)) % n]
 
 
+def default_transient_s(vehicle: Vehicle, parameters, relative_change: float = 0.1) -> float:
+    """The start of the record :func:`simulated_elasticity` analyses by default [s]: 10 slowest
+    time constants of the 2-DOF model over the vehicle and its two perturbed versions
+    (e^-10 = 5e-5 of the start transient left)."""
+    params = (parameters,) if isinstance(parameters, Parameter) else tuple(parameters)
+    x = math.log1p(relative_change)
+    pair = (perturbed(vehicle, params, x), perturbed(vehicle, params, -x))
+    return 10.0 * max(slowest_time_constant_s(v) for v in (vehicle, *pair))
+
+
 def simulated_elasticity(
     vehicle: Vehicle,
     parameters,
@@ -212,7 +222,7 @@ def simulated_elasticity(
     x = math.log1p(relative_change)
     pair = (perturbed(vehicle, params, x), perturbed(vehicle, params, -x))
     if transient_s is None:
-        transient_s = 10.0 * max(slowest_time_constant_s(v) for v in (vehicle, *pair))
+        transient_s = default_transient_s(vehicle, params, relative_change)
     if not 0.0 <= transient_s < duration_s:
         raise ValueError(
             f"transient_s = {transient_s!r} is out of range; allowed: 0 <= t < duration_s"

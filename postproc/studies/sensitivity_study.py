@@ -42,7 +42,7 @@ from ..analysis import (
     sensitivity_verdict,
 )
 from ..figures import Table, elasticities_figure, ranking_figure, save_figure, write_table
-from .sensitivity_sim import SimulatedElasticity, simulated_elasticity
+from .sensitivity_sim import SimulatedElasticity, default_transient_s, simulated_elasticity
 
 __all__ = [
     "SIM_POINTS",
@@ -271,6 +271,17 @@ def write_sensitivity_table(table: SensitivityTable, out_dir) -> list[Path]:
     return files + [text]
 
 
+def sim_duration_s(vehicle, parameters, nominal_s: float) -> float:
+    """Ride length of the simulation check [s]: ``nominal_s``, or for a vehicle whose start
+    transient (:func:`~.sensitivity_sim.default_transient_s`, 14 s for the base vehicle)
+    takes more than half of it, that transient plus half of ``nominal_s`` (whole seconds):
+    a soft-tyred vehicle's 95 s transient left no record of a 60 s ride."""
+    transient = default_transient_s(vehicle, parameters)
+    if transient <= 0.5 * nominal_s:
+        return float(nominal_s)
+    return float(math.ceil(transient + 0.5 * nominal_s))
+
+
 def run_sensitivity_study(
     vehicle: Vehicle, out_dir, *, quick: bool = False, road: RoadSpectrum | None = None
 ) -> SensitivityStudy:
@@ -291,7 +302,9 @@ def run_sensitivity_study(
     points = SIM_POINTS[:1] if quick else SIM_POINTS
     seeds, duration = ((1,), 60.0) if quick else ((1, 2, 3, 4), 300.0)
     sims = tuple(
-        simulated_elasticity(vehicle, params, v, seeds=seeds, duration_s=duration)
+        simulated_elasticity(
+            vehicle, params, v, seeds=seeds, duration_s=sim_duration_s(vehicle, params, duration)
+        )
         for params, v in points
     )
     verdict = paper_verdict(e)
