@@ -314,6 +314,9 @@ def _run(parser, args, config, store, workers, client, n_cases, report_workers) 
     except _Stopped:
         _fold(store, config)
         return _fail(parser, _stopped(store, "SIGTERM"), 143)
+    except KeyboardInterrupt:  # as during the rides: one line, every ride kept
+        _fold(store, config)
+        return _fail(parser, _stopped(store, "Ctrl-C"), 130)
     except OSError as exc:
         if exc.errno not in DISK_FULL_ERRNOS:
             _report_failed(parser, store, config)

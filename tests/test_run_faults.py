@@ -316,3 +316,44 @@ def test_report_bug_after_the_rides_keeps_results_h5(tmp_path, monkeypatch, caps
     assert script.main(argv) == 0
     assert "rides: 0 run, 2 skipped" in capsys.readouterr().out
     assert (out / "report.html").is_file()
+
+
+@pytest.mark.filterwarnings("default::porpoise.sim.SettingWarning")  # TINY's short settle time
+@pytest.mark.parametrize("raised", ["ctrl-c", "sigterm"])
+def test_stopped_in_the_report_is_one_line_and_keeps_every_ride(
+    tmp_path, monkeypatch, capsys, raised
+):
+    # Ctrl-C (or SIGTERM) while the report draws (injected in its figures): one line and exit
+    # 130 (143), results.h5 written with every ride; Ctrl-C printed 75 lines of traceback.
+    import json
+
+    from porpoise.postproc.studies import campaign_report
+    from porpoise.scripts import run_campaign as script
+
+    toml = tmp_path / "tiny.toml"
+    toml.write_text(
+        'name = "tiny"\nvehicles = ["base"]\nspeeds_m_s = [8.0]\n[harmonic]\n'
+        "frequencies_hz = [1.5, 2.0]\nsettle_s = 0.5\nsteady_s = 2.7\n"
+        "[postproc]\nbundled = false\n"
+    )
+    out = tmp_path / "o"
+    argv = ["--config", str(toml), "--out", str(out), "--no-progress"]
+
+    def stop(*args, **kwargs):
+        if raised == "ctrl-c":
+            raise KeyboardInterrupt
+        os.kill(os.getpid(), signal.SIGTERM)  # the script's handler raises where it lands
+
+    with monkeypatch.context() as patched:
+        patched.setattr(campaign_report, "campaign_figures", stop)
+        status = script.main(argv)
+    err = capsys.readouterr().err
+    how, code = ("Ctrl-C", 130) if raised == "ctrl-c" else ("SIGTERM", 143)
+    assert status == code
+    assert f"stopped by {how}: 2 finished case(s) are stored in" in err, err
+    lines = [line for line in err.splitlines() if ": warning: " not in line]  # TINY's settle
+    assert "Traceback" not in err and len(lines) == 1, err
+    with h5py.File(out / "results.h5", "r") as f:
+        assert len(f["cases"]) == 2 and json.loads(f.attrs["campaign"])["name"] == "tiny"
+    assert script.main(argv) == 0
+    assert "rides: 0 run, 2 skipped" in capsys.readouterr().out

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import importlib
 import multiprocessing
+import signal
 from concurrent.futures import Future, ProcessPoolExecutor
 from contextlib import contextmanager
 
@@ -99,10 +100,23 @@ def post_pool(workers: int = 1):
         yield PostPool(None)
         return
     preload_analysis_modules()  # once, here: the forked workers inherit them
-    with ProcessPoolExecutor(workers, mp_context=_context()) as executor:
+    with ProcessPoolExecutor(
+        workers, mp_context=_context(), initializer=_ignore_sigint
+    ) as executor:
         pool = PostPool(executor)
         with rendering_with(pool._render):
             try:
                 yield pool
-            finally:
-                pool.wait()
+            except BaseException:
+                # Ctrl-C, SIGTERM or a failure in the block: nothing waits for its PNGs (the
+                # figures not yet started are dropped; the two being rendered end in < 1 s).
+                executor.shutdown(wait=False, cancel_futures=True)
+                raise
+            pool.wait()
+
+
+def _ignore_sigint() -> None:
+    """A worker's start: Ctrl-C reaches the whole process group, and the caller decides (as
+    the ride workers do, porpoise.sim.workers); a worker's own KeyboardInterrupt would print
+    its traceback."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
