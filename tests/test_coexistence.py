@@ -2,6 +2,7 @@
 independent scipy model with the same start; branch logic on synthetic states."""
 
 import csv
+import dataclasses
 import math
 
 import numpy as np
@@ -117,6 +118,19 @@ def test_branch_tolerances():
     assert states_differ(a, _state(0.030, 0.010, 0.01))  # one lifts, the other not
     assert states_differ(_state(0.03, 0.01, 0.40), _state(0.03, 0.01, 0.30))  # 10 points
     assert not states_differ(_state(0.03, 0.01, 0.40), _state(0.03, 0.01, 0.38))
+    # A fit that has not settled is known to within its drift: 8 % apart with drifts of 39 %
+    # and 23 % (8 m/s, 1.8 Hz over a 4 s window: one modulated state, 0.45 % apart over 30 s)
+    # is one state; settled fits (drift < 0.2 %) 8 % apart are two; a tyre lifting in one and
+    # not the other, or 10 points off the road, still tells them apart.
+    drifting = dataclasses.replace(_state(0.0271, 0.0397, 0.0, 0.377), pitch_drift=0.39)
+    other = dataclasses.replace(_state(0.0249, 0.0428, 0.0, 0.414), pitch_drift=0.23)
+    assert not states_differ(drifting, other)
+    assert states_differ(_state(0.0271, 0.0397, 0.0, 0.377), _state(0.0249, 0.0397, 0.0, 0.377))
+    assert states_differ(drifting, dataclasses.replace(other, share_off_ground=(0.0, 0.277)))
+    assert states_differ(_state(0.03, 0.0397, 0.0), _state(0.03, 0.0460, 0.0))  # bounce 14 %
+    assert not states_differ(
+        _state(0.03, 0.0397, 0.0), dataclasses.replace(_state(0.03, 0.0460, 0.0), bounce_drift=0.1)
+    )
 
 
 def test_coexistence_intervals_and_jumps():

@@ -77,12 +77,10 @@ COVERED = {
     "python scripts/ride.py --vehicle base --speed 12 --road harmonic --amplitude 0.015 "
     "--frequency 1.79 --duration 30 --out ride.h5": ("test_ride_as_documented",),
     "python scripts/ride.py --mode drive": ("test_drive_ride_with_each_switch",),
-    "python scripts/run_campaign.py --config campaigns/ablation.toml": (
+    "python scripts/run_campaign.py --config ablation": (
         "test_ablation_campaign_on_a_dask_cluster",
     ),
-    "python scripts/run_campaign.py --config campaigns/liftoff.toml": (
-        "test_liftoff_campaign_cut_down",
-    ),
+    "python scripts/run_campaign.py --config liftoff": ("test_liftoff_campaign_cut_down",),
     "python scripts/sensitivity.py [--vehicle base] [--out DIR] [--quick]": ("test_sensitivity",),
     # docs/
     "python scripts/ride.py --mode drive [--wheel-radius] [--horizontal-forces] "
@@ -437,6 +435,7 @@ def test_report_of_one_harmonic_frequency():
         freq_hz=1.0 * one, amplitude_m=1e-3 * one, sim_amplitude_rad=1e-3 * one,
         sim_phase_rad=0 * one, sim_half_range_rad=1e-3 * one, sim_peak_rad=1e-3 * one,
         bounce_amplitude_m=1e-3 * one, strobe_spread=0 * one, steady=one.astype(bool),
+        sim_drift=0 * one, bounce_drift=0 * one,
         lin_amplitude_rad=1e-3 * one, lin_phase_rad=0 * one, share_off_ground=0 * pair,
         longest_flight_s=0 * pair, min_force_ratio=pair, max_force_ratio=pair,
         lin_force_ratio=0.1 * pair,
@@ -461,7 +460,7 @@ def test_ablation_campaign_on_a_dask_cluster(tmp_path, monkeypatch):
     from porpoise.sim import load_campaign
 
     monkeypatch.chdir(ROOT)  # the documented path is relative to the repository
-    documented = load_campaign("campaigns/ablation.toml")
+    documented = load_campaign("ablation")  # as documented: the bundled name
     ladder_steps = [
         "rig",
         "unsprung_mass",
@@ -547,6 +546,22 @@ def test_ride_as_documented(tmp_path):
     road = ride.config["road"]
     assert road["kind"] == "harmonic" and road["amplitude_m"] == 0.015
     assert road["wavelength_m"] == pytest.approx(12.0 / 1.79)
+
+
+def test_ride_prints_what_the_readme_quotes(tmp_path):
+    # README: the documented ride's printed line, and the same ride over 150 s, word for word
+    # (a 30 s and a 150 s rig ride: 0.5 s together).
+    text = " ".join((ROOT / "README.md").read_text().split())
+    quoted = re.search(r'for this one "(pitch RMS [^"]+)"', text).group(1)
+    argv = quick_argv(README_RIDE, {"ride.h5": str(tmp_path / "ride.h5")}, quick=False)
+    status, stdout = run_main("scripts/ride.py", argv)
+    assert status == 0 and stdout.startswith(quoted), (stdout, quoted)
+    long = re.search(r"`--duration 150` gives ([0-9.]+) mrad \(drift ([0-9.]+) %\), front tyre "
+                     r"off ([0-9.]+) %", text)  # fmt: skip
+    status, stdout = run_main("scripts/ride.py", [*argv[:-2], "--duration", "150"])
+    assert status == 0
+    assert f"steady pitch amplitude {long[1]} mrad at 1.79 Hz (drift {long[2]} %)" in stdout
+    assert f"front {long[3]} %" in stdout
 
 
 @pytest.mark.parametrize(

@@ -10,7 +10,8 @@ how it started (abrupt or ramped) or where it came from (a sweep up or down in f
   quasi-periodic or chaotic motion does not collapse (:data:`PERIODIC_SPREAD`).
 - :func:`states_differ`: two steady states of the same (vehicle, speed, frequency, amplitude)
   are different branches when their pitch amplitude differs by more than
-  :data:`BRANCH_PITCH_RTOL`, their bounce amplitude by more than :data:`BRANCH_BOUNCE_RTOL`,
+  :data:`BRANCH_PITCH_RTOL`, their bounce amplitude by more than :data:`BRANCH_BOUNCE_RTOL`
+  (each widened by the two fits' drifts, where a ride has not settled),
   a tyre's time off the road by more than :data:`BRANCH_SHARE_ATOL`, or one of them lifts a
   tyre and the other does not.
 - :func:`coexistence`: per (vehicle, speed), the frequency intervals where the branches
@@ -96,12 +97,16 @@ def stroboscopic_spread(t_s, y, freq_hz: float, start_s: float, amplitude: float
 @dataclass(frozen=True)
 class SteadyState:
     """What identifies a steady state: first-harmonic pitch and bounce amplitudes and the
-    share of time each tyre is off the road (front, rear)."""
+    share of time each tyre is off the road (front, rear); with the amplitudes' relative
+    drift over their fit window (0: settled), how far a ride that has not settled may still
+    move."""
 
     pitch_amplitude_rad: float
     bounce_amplitude_m: float
     share_off_ground: tuple[float, float]
     lifted: bool
+    pitch_drift: float = 0.0
+    bounce_drift: float = 0.0
 
 
 def states_differ(a: SteadyState, b: SteadyState) -> bool:
@@ -112,9 +117,14 @@ def states_differ(a: SteadyState, b: SteadyState) -> bool:
     def rel(x, y):
         return abs(x - y) / max(abs(x), abs(y), 1e-300)
 
+    # A ride that has not settled is known to within its drift: two such fits of one modulated
+    # state differ by their windows (8 m/s, 1.8 Hz over 4 s: 27.1 against 24.9 mrad; over
+    # 30 s 26.39 against 26.27).
+    pitch_tol = BRANCH_PITCH_RTOL + a.pitch_drift + b.pitch_drift
+    bounce_tol = BRANCH_BOUNCE_RTOL + a.bounce_drift + b.bounce_drift
     return bool(
-        rel(a.pitch_amplitude_rad, b.pitch_amplitude_rad) > BRANCH_PITCH_RTOL
-        or rel(a.bounce_amplitude_m, b.bounce_amplitude_m) > BRANCH_BOUNCE_RTOL
+        rel(a.pitch_amplitude_rad, b.pitch_amplitude_rad) > pitch_tol
+        or rel(a.bounce_amplitude_m, b.bounce_amplitude_m) > bounce_tol
         or max(abs(x - y) for x, y in zip(a.share_off_ground, b.share_off_ground, strict=True))
         > BRANCH_SHARE_ATOL
     )

@@ -120,6 +120,10 @@ class HarmonicTable:
     steady : (n,) ndarray of bool
         The fit window had converged (amplitude drift below 0.2 %); False: the response is
         not periodic at the input frequency (lift-off), the fit is the fundamental component.
+    sim_drift, bounce_drift : (n,) ndarray
+        The pitch and bounce fits' amplitude drift over their window,
+        |A(last half) - A(last quarter)| / A (:attr:`~.steady_state.SineFit.convergence`):
+        how far a first-harmonic amplitude of a ride that has not settled may still move.
     lin_amplitude_rad, lin_phase_rad : (n,) ndarray
         |T(jw)| A and arg T(jw).
     share_off_ground : (n, 2) ndarray
@@ -146,6 +150,8 @@ class HarmonicTable:
     bounce_amplitude_m: np.ndarray
     strobe_spread: np.ndarray
     steady: np.ndarray
+    sim_drift: np.ndarray
+    bounce_drift: np.ndarray
     lin_amplitude_rad: np.ndarray
     lin_phase_rad: np.ndarray
     share_off_ground: np.ndarray
@@ -186,6 +192,8 @@ class HarmonicTable:
             float(self.bounce_amplitude_m[i]),
             (float(share[0]), float(share[1])),
             bool(lifted[i]),
+            pitch_drift=float(self.sim_drift[i]),
+            bounce_drift=float(self.bounce_drift[i]),
         )
 
     def input_groups(self) -> dict:
@@ -564,6 +572,8 @@ def compare_harmonic(
         bounce_amplitude_m=np.array([bounce.amplitude]),
         strobe_spread=np.array([spread]),
         steady=np.array([steady]),
+        sim_drift=np.array([fit.convergence]),
+        bounce_drift=np.array([bounce.convergence]),
         lin_amplitude_rad=np.array([abs(T) * amp]),
         lin_phase_rad=np.array([float(np.angle(T))]),
         share_off_ground=np.array([liftoff.share_off_ground]),

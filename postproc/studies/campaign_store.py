@@ -251,6 +251,8 @@ def write_derived(f: h5py.File, an: CampaignAnalysis) -> None:
             d.attrs["sim_peak_rad"] = h.sim_peak_rad[i]
             d.attrs["bounce_amplitude_m"] = h.bounce_amplitude_m[i]
             d.attrs["strobe_spread"] = h.strobe_spread[i]
+            d.attrs["sim_drift"] = h.sim_drift[i]
+            d.attrs["bounce_drift"] = h.bounce_drift[i]
             d.attrs["periodic"] = bool(h.periodic[i])
             d.attrs["coexisting"] = bool(coexisting[i])
     for c in an.random:

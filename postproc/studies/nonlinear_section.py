@@ -106,9 +106,10 @@ def nonlinear_section(
                 f"{int(coex.sum())} of {len(h)} harmonic rides sit on one of several "
                 f"coexisting steady states (another start or the sweep from the other side "
                 f"settled elsewhere: pitch amplitude differing by > {100 * BRANCH_PITCH_RTOL:g} "
-                f"%, bounce by > {100 * BRANCH_BOUNCE_RTOL:g} %, a tyre's time off the road by "
-                f"> {100 * BRANCH_SHARE_ATOL:g} points, or a tyre lifting in one and not the "
-                "other)."
+                f"%, bounce by > {100 * BRANCH_BOUNCE_RTOL:g} % (both widened by the two "
+                "fits' drifts over their windows where a ride has not settled), a tyre's "
+                f"time off the road by > {100 * BRANCH_SHARE_ATOL:g} points, or a tyre lifting "
+                "in one and not the other)."
                 if tested
                 else "Coexisting steady states are not looked for: every input is ridden one "
                 'way only (one start, no sweeps; harmonic.start = ["abrupt", "ramp"] or '
