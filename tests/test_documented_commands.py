@@ -21,6 +21,7 @@ import importlib
 import importlib.util
 import io
 import json
+import math
 import os
 import re
 import shlex
@@ -443,6 +444,48 @@ def test_report_of_one_harmonic_frequency():
     analysis = CampaignAnalysis({"base": load_vehicle("base")}, table)
     (peak,) = analysis.peak_shift()
     assert peak.sim_peak_hz == 1.0 and peak.lin_peak_hz == pytest.approx(1.0)
+    assert not peak.resolved and math.isinf(peak.grid_step_hz)
+
+
+def _linear_table(freqs, speed=12.0, amp=1e-3):
+    """A HarmonicTable whose rides respond exactly as |T| A (base vehicle)."""
+    from porpoise.models import transmittance
+    from porpoise.postproc.analysis import HarmonicTable
+
+    f = np.asarray(freqs, dtype=float)
+    n = f.size
+    one, pair = np.ones(n), np.ones((n, 2))
+    lin = np.abs(transmittance(load_vehicle("base"), f, speed)) * amp
+    return HarmonicTable(
+        key=[f"k{i}" for i in range(n)], vehicle=["base"] * n, start=["abrupt"] * n,
+        branch=["single"] * n, speed_m_s=speed * one, freq_hz=f, amplitude_m=amp * one,
+        sim_amplitude_rad=lin, sim_phase_rad=0 * one, sim_half_range_rad=lin, sim_peak_rad=lin,
+        bounce_amplitude_m=1e-3 * one, strobe_spread=0 * one, steady=one.astype(bool),
+        sim_drift=0 * one, bounce_drift=0 * one, lin_amplitude_rad=lin, lin_phase_rad=0 * one,
+        share_off_ground=0 * pair, longest_flight_s=0 * pair, min_force_ratio=pair,
+        max_force_ratio=pair, lin_force_ratio=0.1 * pair,
+    )  # fmt: skip
+
+
+def test_peak_frequency_only_where_the_grid_resolves_it():
+    # --quick's grid (1, 1.78, 3 Hz) put "MuJoCo peak 1.916 Hz, shift +0.13" from a parabola
+    # through three points on the flanks of a peak 0.21 Hz wide (12 m/s). With steps no wider
+    # than the linear peak's half-power width the parabola places the peak (here 3.3 mHz from
+    # |T|'s, the parabola's own error on a 0.1 Hz grid); else the ridden maximum is shown,
+    # marked, and the caption says why.
+    from porpoise.postproc.analysis import CampaignAnalysis
+    from porpoise.postproc.studies.report_tables import peak_shift_table
+
+    vehicles = {"base": load_vehicle("base")}
+    (fine,) = CampaignAnalysis(vehicles, _linear_table(np.arange(1.5, 2.11, 0.1))).peak_shift()
+    assert fine.resolved and fine.grid_step_hz == pytest.approx(0.1)
+    assert 0.2 < fine.lin_bandwidth_hz < 0.22 and abs(fine.shift_hz) < 5e-3
+    coarse_an = CampaignAnalysis(vehicles, _linear_table([1.0, 1.78, 3.0]))
+    (coarse,) = coarse_an.peak_shift()
+    assert not coarse.resolved and coarse.sim_peak_hz == 1.78
+    assert coarse.grid_step_hz == pytest.approx(1.22)
+    block = peak_shift_table(coarse_an)
+    assert block.rows[0][3] == "1.780 (grid)" and "coarser than the linear peak" in block.caption
 
 
 # Dask's own start-up and shut-down may leave sockets to the garbage collector, and warns if

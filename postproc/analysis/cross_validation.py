@@ -18,6 +18,7 @@ pitch against |T|^2 G(f).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, fields
 from functools import cached_property
 from pathlib import Path
@@ -389,13 +390,23 @@ class PeakShift:
     speed_m_s : float
     sim_peak_hz : float
         Simulated peak, a parabola through the largest point of the campaign's frequency
-        grid and its neighbours [Hz].
+        grid and its neighbours [Hz]; where the grid is too coarse for that (``resolved``
+        False), the grid frequency of the largest amplitude.
     lin_peak_hz : float
         Peak of |T| on a 1 mHz grid [Hz].
     lifted : bool
         A tyre left the road in one of the speed's cases.
     branch : str
         ``up``, ``down`` or ``single, <start>``.
+    grid_step_hz : float
+        The wider of the grid steps beside the simulated maximum [Hz] (inf: one frequency).
+    lin_bandwidth_hz : float
+        Half-power width of the linear peak (|T| >= its peak / sqrt 2) within the grid's
+        range [Hz].
+    resolved : bool
+        The grid step is at most the linear peak's half-power width: the parabola has points
+        on the peak to place it between them. A grid of 1, 1.78 and 3 Hz around a peak 0.2 Hz
+        wide put it at 1.916 Hz from three points on its flanks.
     """
 
     vehicle: str
@@ -404,6 +415,9 @@ class PeakShift:
     lin_peak_hz: float
     lifted: bool
     branch: str = "single, abrupt"
+    grid_step_hz: float = 0.0
+    lin_bandwidth_hz: float = math.inf
+    resolved: bool = True
 
     @property
     def shift_hz(self) -> float:
@@ -462,15 +476,26 @@ class CampaignAnalysis:
             order = np.argsort(h.freq_hz[rows])
             rows = rows[order]
             f = h.freq_hz[rows]
-            fs = _parabolic_peak(f, h.sim_amplitude_rad[rows] / h.amplitude_m[rows])
+            gain = h.sim_amplitude_rad[rows] / h.amplitude_m[rows]
             fine = np.linspace(f.min(), f.max(), max(2, int(round((f.max() - f.min()) / 1e-3))))
             lin = np.abs(transmittance(self.vehicles[name], fine, speed))
-            fl = float(fine[np.argmax(lin)])
-            out.append(
-                PeakShift(
-                    name, speed, fs, fl, bool(np.any(h.lifted[rows])), branch_label(branch, start)
-                )
-            )
+            j = int(np.argmax(lin))
+            fl = float(fine[j])
+            on = lin >= lin[j] / math.sqrt(2.0)  # the half-power band around the peak
+            lo, hi = j, j
+            while lo > 0 and on[lo - 1]:
+                lo -= 1
+            while hi < on.size - 1 and on[hi + 1]:
+                hi += 1
+            width = float(fine[hi] - fine[lo])
+            i = int(np.argmax(gain))
+            steps = np.diff(f)[max(i - 1, 0) : i + 1]
+            step = float(steps.max()) if steps.size else math.inf
+            resolved = step <= width
+            fs = _parabolic_peak(f, gain) if resolved else float(f[i])
+            lifted = bool(np.any(h.lifted[rows]))
+            label = branch_label(branch, start)
+            out.append(PeakShift(name, speed, fs, fl, lifted, label, step, width, resolved))
         return out
 
 

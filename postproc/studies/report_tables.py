@@ -7,6 +7,7 @@ with readable headings; :mod:`.html_report` renders them.
 
 from __future__ import annotations
 
+import math
 from dataclasses import fields
 from pathlib import Path
 
@@ -278,14 +279,41 @@ def peak_shift_table(an: CampaignAnalysis) -> TableBlock | None:
     shifts = an.peak_shift()
     if not shifts:
         return None
+    coarse = [s for s in shifts if not s.resolved]
+    caption = (
+        "Frequency of the largest pitch amplitude per speed (rows shaded: a tyre left the road "
+        "at that speed)."
+    )
+    if coarse:
+        steps = [s.grid_step_hz for s in coarse]
+        widths = [s.lin_bandwidth_hz for s in coarse]
+        caption += (
+            " A MuJoCo peak marked 'grid' is the ridden frequency of the largest amplitude, "
+            "not a peak: the frequency grid beside it ("
+            + (
+                "one frequency"
+                if all(math.isinf(x) for x in steps)
+                else f"steps up to {format_number(max(x for x in steps if math.isfinite(x)))} Hz"
+            )
+            + ") is coarser than the linear peak's half-power width ("
+            f"{format_number(min(widths))}-{format_number(max(widths))} Hz), so no frequency "
+            "between the rides can be told; a finer grid there measures it."
+        )
+
+    def peak(s):
+        return f"{s.sim_peak_hz:.3f}" + ("" if s.resolved else " (grid)")
+
+    def shift(s):
+        return f"{s.shift_hz:.3f}" + ("" if s.resolved else " (grid)")
+
     return TableBlock(
         (
             C("vehicle", "text"),
             C("speed [m/s]"),
             C("branch", "text"),
-            C("MuJoCo peak [Hz]", ".3f"),
+            C("MuJoCo peak [Hz]", "text"),
             C("linear peak [Hz]", ".3f"),
-            C("shift [Hz]", ".3f"),
+            C("shift [Hz]", "text"),
             C("lift-off", "text"),
         ),
         tuple(
@@ -293,15 +321,14 @@ def peak_shift_table(an: CampaignAnalysis) -> TableBlock | None:
                 s.vehicle,
                 s.speed_m_s,
                 s.branch,
-                s.sim_peak_hz,
+                peak(s),
                 s.lin_peak_hz,
-                s.shift_hz,
+                shift(s),
                 "yes" if s.lifted else "no",
             )
             for s in shifts
         ),
-        caption="Frequency of the largest pitch amplitude per speed (rows shaded: a tyre "
-        "left the road at that speed).",
+        caption=caption,
         row_marks=tuple("lift" if s.lifted else "" for s in shifts),
     )
 
