@@ -395,6 +395,11 @@ def test_quick_campaign(quick_campaign):
                     assert ds.attrs["units"], (key, name)
     page = (out / "report.html").read_text()
     assert "<html" in page[:200].lower() and "</html>" in page[-200:].lower()
+    # The quick campaign's 6 s windows: its headline difference is of a fit that has not
+    # settled, and its random record resolves no band to +-10 %; the verdict says both.
+    words = " ".join(html.unescape(re.sub(r"<[^>]+>", " ", page)).split())
+    assert re.search(r"its fit has not settled \(the amplitude drifts [0-9.]+ % within", words)
+    assert "resolves the band RMS to ±10 % in none of these 17 bands" in words
     # Self-contained: every image inline, nothing fetched from elsewhere.
     assert not re.findall(r'src="(?!data:)', page)
     check_pngs_with_csv(out / "figures")

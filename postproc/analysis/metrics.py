@@ -349,8 +349,15 @@ def verdict_findings(an: CampaignAnalysis) -> list[Finding]:
                     f"{_sig(100 * h.share_off_ground[worst, 1])} % of the time"
                     + (
                         "; that ride is not periodic, and half its pitch range is "
-                        f"{_sig(1e3 * h.sim_half_range_rad[worst], 3)} mrad."
+                        f"{_sig(1e3 * h.sim_half_range_rad[worst], 3)} mrad"
                         if not h.periodic[worst]
+                        else ""
+                    )
+                    + (
+                        f"; its fit has not settled (the amplitude drifts "
+                        f"{_sig(100 * h.sim_drift[worst])} % within the window: a longer "
+                        "harmonic.steady_s measures it)."
+                        if not h.steady[worst]
                         else "."
                     ),
                 )
@@ -469,9 +476,13 @@ def verdict_findings(an: CampaignAnalysis) -> list[Finding]:
                         for c in group
                     )
                     weak = (
-                        f" (in {sharp} of these {total} bands the record resolves the band RMS "
-                        "to ±10 %: elsewhere the interval is wide, and a band inside it does "
-                        "not confirm much)"
+                        " (the record resolves the band RMS to ±10 % in none of these "
+                        f"{total} bands: the intervals are wide, and a band inside one "
+                        "confirms little)"
+                        if holds and sharp == 0
+                        else f" (in {sharp} of these {total} bands the record resolves the band "
+                        "RMS to ±10 %: elsewhere the interval is wide, and a band inside it "
+                        "does not confirm much)"
                         if holds and sharp < total / 2
                         else ""
                     )
