@@ -30,6 +30,7 @@ from porpoise.models import (
     Mode,
     build_mjcf,
     load_vehicle,
+    static_axle_loads,
 )
 from porpoise.postproc import summarize_ride
 from porpoise.roads import (
@@ -67,6 +68,7 @@ OPTIONS = {
     "freq_hz": "--frequency",
     "seed": "--seed",
     "driven_axles": "--driven-axles",
+    "drawbar_pull_n": "--drawbar-pull",
 }
 
 
@@ -78,13 +80,13 @@ def _parser() -> _cli.ArgumentParser:
     p.add_argument(
         "--amplitude",
         type=float,
-        default=DEFAULT_AMPLITUDE_M,
+        default=None,
         help="harmonic amplitude [m] (default 0.015)",
     )
     g = p.add_mutually_exclusive_group()
     g.add_argument("--frequency", type=_cli.positive("Hz"), help="harmonic input frequency [Hz]")
     g.add_argument("--wavelength", type=_cli.positive("m"), help="harmonic wavelength [m]")
-    p.add_argument("--seed", type=_cli.at_least(0), default=1, help="random road seed")
+    p.add_argument("--seed", type=_cli.at_least(0), default=None, help="random road seed (1)")
     p.add_argument("--duration", type=_cli.positive("s"), default=30.0, help="simulated time [s]")
     p.add_argument(
         "--timestep", type=_cli.positive("s"), default=DEFAULT_TIMESTEP_S, help="MuJoCo step [s]"
@@ -143,6 +145,31 @@ def _parser() -> _cli.ArgumentParser:
 
 def _road(parser, args, wheelbase_m: float):
     """The road and the front wheel's start distance [m]."""
+    # An option of another road is refused, not ignored (--road random --frequency 1 rode the
+    # random road and said nothing).
+    given = [
+        name
+        for name, value in (
+            ("--amplitude", args.amplitude),
+            ("--frequency", args.frequency),
+            ("--wavelength", args.wavelength),
+        )
+        if value is not None
+    ]
+    if args.road != "harmonic" and given:
+        parser.error(
+            f"argument {given[0]}: not allowed with --road {args.road}; allowed: "
+            "--amplitude, --frequency and --wavelength with --road harmonic"
+        )
+    if args.road != "random" and args.seed is not None:
+        parser.error(
+            f"argument --seed: not allowed with --road {args.road}; allowed: --seed with "
+            "--road random"
+        )
+    if args.amplitude is None:
+        args.amplitude = DEFAULT_AMPLITUDE_M
+    if args.seed is None:
+        args.seed = 1
     if args.road == "harmonic":
         if args.wavelength is not None:
             road = HarmonicRoad(args.wavelength, args.amplitude)
@@ -269,8 +296,18 @@ def _main(parser, args) -> int:
     try:
         result = run_ride(config)
     except RideDivergedError as exc:
-        option = "--timestep" if exc.cause is DivergenceCause.STEP else "--road"
-        parser.error(f"argument {option}: {exc}")
+        if exc.cause is DivergenceCause.STEP:
+            parser.error(f"argument --timestep: {exc}")
+        if drive.drawbar_pull_n > 0.0:  # the pull's moment about the CG pitches the body too
+            moment = drive.drawbar_pull_n * (vehicle.cg_height_m - drive.drawbar_height_m)
+            parser.error(
+                f"argument --drawbar-pull: {exc}; and the drawbar pull of "
+                f"{drive.drawbar_pull_n:g} N at {drive.drawbar_height_m:g} m above the road, "
+                f"whose moment about the centre of gravity is {moment:.4g} N m (the static "
+                f"axle loads are {static_axle_loads(vehicle).front_n:.4g} and "
+                f"{static_axle_loads(vehicle).rear_n:.4g} N)"
+            )
+        parser.error(f"argument --road: {exc}")
     if args.out:
         write_ride(args.out, result)
     print(summarize_ride(result).line())

@@ -297,8 +297,14 @@ def _run(parser, args, config, store, workers, client, n_cases, report_workers) 
         "run now": run.n_run,
         "skipped (already stored)": run.n_skipped,
         "rides wall [s]": f"{t_rides:.1f}",
-        "parallel speed-up": f"{run.parallel_speedup:.2f}" if run.n_run else "-",
     }
+    # The rides' own stepping time over the phase's wall: with one worker the share of it
+    # spent stepping (0.85 for --quick: the rest stores the cases), else the parallel speed-up.
+    share = f"{run.parallel_speedup:.2f}" if run.n_run else "-"
+    if client is None and workers == 1:
+        timings["time stepping / rides wall (one worker)"] = share
+    else:
+        timings["parallel speed-up (time stepping / rides wall)"] = share
     if run.failures:
         _fold(store, config)
         for case, error in run.failures:

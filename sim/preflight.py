@@ -16,6 +16,8 @@ with the file, the key, the value and what is allowed:
   the linear and sensitivity studies' scripts run too;
 - a time step at which the integrator is unstable for a vehicle on its tyres
   (:func:`porpoise.sim.step_check`: every ride would diverge);
+- a Fiala step's drawbar pull beyond what its driven tyres deliver (the vehicle would slow
+  down and leave the constant-speed path its road is fed along);
 - a harmonic input at or above the Nyquist frequency of the output rate (the stored series
   alias it and the sine fit cannot see it; the output rate is at most the step rate, so the
   step's Nyquist frequency is then respected too).
@@ -103,9 +105,35 @@ def vehicle_set_problem(
 
 
 def _modes(config):
-    from .campaign import ABLATION_STEPS
+    """Every mode the campaign rides: its ablation steps', its ``models`` or its ``mode``
+    (the step check looked at the first model only: a Fiala second model went unchecked)."""
+    return {step.mode for step in config.steps()}
 
-    return {ABLATION_STEPS[s][0] for s in config.ablation} or {config.mode}
+
+def _check_traction(config) -> None:
+    """A Fiala step's drawbar pull must leave the vehicle its speed (RideConfig refuses the
+    ride; here before the first): a campaign's roads all have height."""
+    from porpoise.models import Mode
+    from porpoise.models.tyre import rolling_resistance_n, traction_limit_n
+
+    for step in config.steps():
+        if step.mode is not Mode.FIALA or step.drive.drawbar_pull_n <= 0.0:
+            continue
+        for vehicle in config.vehicles:
+            v = step.vehicle(vehicle)
+            limit = traction_limit_n(v, step.drive.driven_axles)
+            need = step.drive.drawbar_pull_n + rolling_resistance_n(v)
+            if need > limit:
+                where = "ablation" if config.ablation else "drive"
+                raise _error(
+                    config,
+                    f"{where}.drawbar_pull_n = {step.drive.drawbar_pull_n!r} is out of range "
+                    f"for vehicle {vehicle.name}: with the rolling resistance it needs "
+                    f"{need:.6g} N of traction, more than its {step.drive.driven_axles.value} "
+                    f"axle(s) deliver (mu_s F_static: {limit:.6g} N), so it would slow down "
+                    "and leave the constant-speed path its road is fed along; allowed: < "
+                    f"{limit - rolling_resistance_n(v):.6g} N",
+                )
 
 
 def _harmonic_inputs_hz(config) -> list[tuple[str, float]]:
@@ -147,6 +175,7 @@ def check_campaign(config) -> None:
                     f"timestep_s = {config.timestep_s!r} is unstable for vehicle {v.name}: "
                     f"{check.describe()}; allowed: timestep_s <= {check.stable_below_s:.3g}",
                 )
+    _check_traction(config)
     nyquist = 0.5 * config.output_rate_hz
     for key, f in _harmonic_inputs_hz(config):
         if f >= nyquist:

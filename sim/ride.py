@@ -216,20 +216,40 @@ class RideConfig:
             raise ValueError(
                 f"start_distance_m = {self.start_distance_m!r} is out of range; allowed: finite"
             )
-        if self.mode is Mode.FIALA and self.drive.driven_axles is DrivenAxles.NONE:
-            bound = self.road.height_bound_m()
-            if bound is None or bound > 0.0:
-                # The road reaches the tyres along the path s0 + V t (their contact frames are
-                # precomputed controls, sim/road_input.py): a coasting vehicle slows down and
-                # falls behind it (85 m after 30 s at 12 m/s), where each tyre's tangent plane
-                # no longer describes the road under it.
-                raise ValueError(
-                    f"driven_axles = 'none' is not allowed on a {type(self.road).__name__}"
-                    " (its height reaches the tyres along the constant-speed path s0 + V t, "
-                    "which a coasting vehicle leaves); allowed: 'cg', 'front', 'rear' or "
-                    "'both', or 'none' on a flat road (a harmonic road of amplitude 0: a "
-                    "coast-down)"
-                )
+        if self.mode is Mode.FIALA:
+            self._check_holds_its_path()
+
+    def _check_holds_its_path(self) -> None:
+        """A Fiala vehicle must keep its constant-speed path on a road with height (module
+        docstring of porpoise.sim.road_input: the road reaches the tyres along it)."""
+        from porpoise.models.tyre import rolling_resistance_n, traction_limit_n
+
+        bound = self.road.height_bound_m()
+        if bound is not None and bound == 0.0:
+            return  # a flat road: where the vehicle is does not matter (a coast-down, a stall)
+        if self.drive.driven_axles is DrivenAxles.NONE:
+            # The road reaches the tyres along the path s0 + V t (their contact frames are
+            # precomputed controls, sim/road_input.py): a coasting vehicle slows down and
+            # falls behind it (85 m after 30 s at 12 m/s), where each tyre's tangent plane
+            # no longer describes the road under it.
+            raise ValueError(
+                f"driven_axles = 'none' is not allowed on a {type(self.road).__name__}"
+                " (its height reaches the tyres along the constant-speed path s0 + V t, "
+                "which a coasting vehicle leaves); allowed: 'cg', 'front', 'rear' or "
+                "'both', or 'none' on a flat road (a harmonic road of amplitude 0: a "
+                "coast-down)"
+            )
+        limit = traction_limit_n(self.vehicle, self.drive.driven_axles)
+        need = self.drive.drawbar_pull_n + rolling_resistance_n(self.vehicle)
+        if self.drive.drawbar_pull_n > 0.0 and need > limit:
+            raise ValueError(
+                f"drawbar_pull_n = {self.drive.drawbar_pull_n!r} is out of range on a "
+                f"{type(self.road).__name__}: with the rolling resistance it needs {need:.6g} N "
+                f"of traction, more than the {self.drive.driven_axles.value} axle(s) deliver "
+                f"(mu_s F_static: {limit:.6g} N), so the vehicle slows down and leaves the "
+                "constant-speed path its road is fed along; allowed: a pull below "
+                f"{limit - rolling_resistance_n(self.vehicle):.6g} N, or a flat road"
+            )
 
     def wheel_inputs(self, time_s):
         """Road height [m] and rate [m/s] under front/rear wheel at ``time_s``, each (n, 2)."""

@@ -149,6 +149,15 @@ def test_the_tyre_plugin_source_enters_full_model_keys(monkeypatch):
         ({"mode": "drive", "drive": {"driven_axles": "rear"}}, ["unknown key drive.driven_axles"]),
         ({"mode": "fiala", "drive": {"wheel_radius": True}}, ["unknown key drive.wheel_radius"]),
         ({"mode": "fiala", "drive": {"driven_axles": "all"}}, ["drive.driven_axles", "'both'"]),
+        # a pull beyond the driven tyres' traction: the vehicle would slow down (RideConfig too)
+        (
+            {"mode": "fiala", "drive": {"driven_axles": "rear", "drawbar_pull_n": 5e4}},
+            ["drive.drawbar_pull_n", "50000.0", "vehicle base", "allowed: < 40766.7 N"],
+        ),
+        (
+            {"ablation": {"steps": ["rig", "drawbar_pull"], "drawbar_pull_n": 1e5}},
+            ["ablation.drawbar_pull_n", "100000.0", "both axle(s)"],
+        ),
         # a coasting vehicle would leave the path its road is fed along (RideConfig too)
         (
             {"models": ["rig", "fiala"], "drive": {"driven_axles": "none"}},

@@ -62,6 +62,16 @@ BAD = [
         ["--driven-axles", "'none'", "HarmonicRoad", "allowed: 'cg', 'front'", "flat road"],
     ),
     ("ride", "--mode fiala --driven-axles none --road random", ["--driven-axles", "RandomRoad"]),
+    # beyond the driven tyres' traction the vehicle cannot hold its speed (and its path)
+    (
+        "ride",
+        "--mode fiala --driven-axles rear --drawbar-pull 1e6",
+        ["--drawbar-pull", "1000000.0", "42935.3 N", "allowed: a pull below 40766.7 N"],
+    ),
+    # an option of another road is refused, not ignored
+    ("ride", "--road random --frequency 1", ["--frequency", "not allowed with --road random"]),
+    ("ride", "--road random --amplitude 0.01", ["--amplitude", "allowed: --amplitude, --freq"]),
+    ("ride", "--road harmonic --seed 3", ["--seed", "not allowed with --road harmonic"]),
     ("ride", "--bogus 1", ["unrecognized arguments: --bogus 1"]),
     # ride.py: files
     ("ride", "--vehicle truck", ["--vehicle", "'truck'", "bundled vehicles: base"]),

@@ -19,6 +19,8 @@ from .fiala import (
     plugin_config,
     plugin_library,
     plugin_source_sha256,
+    rolling_resistance_n,
+    traction_limit_n,
 )
 
 __all__ = [
@@ -31,4 +33,6 @@ __all__ = [
     "plugin_config",
     "plugin_library",
     "plugin_source_sha256",
+    "rolling_resistance_n",
+    "traction_limit_n",
 ]
