@@ -257,6 +257,16 @@ def test_step_sentences_read_for_edge_cases():
     assert "no ride changes at all." in first
     assert "differ by -0.019 % where both keep" in second
     assert "(10.0000 -> 9.9981 mrad)" in second  # the change shows (it read "10.0 -> 10.0")
+    # Round-off reads as none (it read "differ by -0.00000000000013 % to -0.000000000000056 %"
+    # and "(26.417630 -> 26.417630 mrad)": the drive mode against the rig, the same physics).
+    same = [
+        ("rig", _analysis([0.026417630, 0.02], [0.0, 0.0])),
+        ("drive", _analysis([0.026417630 * (1 - 1.3e-15), 0.02 * (1 - 5.6e-16)], [0.0, 0.0])),
+    ]
+    text = step_sentences(build_ladder(same))[1]
+    assert "differ by 0.0 % where both keep" in text, text
+    assert "no ride changes by more than round-off (largest relative change 1e-15" in text
+    assert "mrad)" not in text.split("round-off")[1]
 
 
 def test_random_ladder_starts_from_the_rides_own_road(tmp_path):

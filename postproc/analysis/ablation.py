@@ -447,7 +447,8 @@ def _harmonic_step_sentence(h: HarmonicLadder, j: int, split_hint: bool = False)
         return f"{_sig(1e3 * abs(change[i]))} mrad ({where(i)})"
 
     def median_pct(r) -> str:
-        return f"{_sig(100 * np.median(np.abs(r - 1)))} %"
+        m = float(np.median(np.abs(r - 1)))
+        return "0 %" if m < ROUND_OFF else f"{_sig(100 * m)} %"
 
     text = f"{after} against {before}: harmonic pitch amplitudes"
     if steady.any():
@@ -471,6 +472,12 @@ def _harmonic_step_sentence(h: HarmonicLadder, j: int, split_hint: bool = False)
     change = np.abs(a1 - a0)
     if np.max(change) == 0.0:
         text += "; no ride changes at all."
+    elif np.max(change / np.maximum(np.maximum(np.abs(a0), np.abs(a1)), 1e-300)) < ROUND_OFF:
+        text += (
+            f"; no ride changes by more than round-off (largest relative change "
+            f"{float(np.max(change / np.maximum(np.abs(a0), 1e-300))):.1g}: the same "
+            "arithmetic in another order)."
+        )
     else:
         # The largest change in mrad (the largest ratio sat at a 0.03 mrad amplitude).
         i = int(np.argmax(change))
@@ -551,11 +558,17 @@ def _pair_mrad(x_rad: float, y_rad: float) -> str:
     return f"{1e3 * x_rad:.{decimals}f} -> {1e3 * y_rad:.{decimals}f} mrad"
 
 
+#: Relative changes below this are round-off (two MuJoCo models of the same physics, the
+#: drive mode's exact arithmetic against the rig's, differ by 1e-15..1e-13): they read as 0,
+#: not as -0.00000000000013 %.
+ROUND_OFF = 1e-9
+
+
 def _pct(ratio: float) -> str:
     """ratio - 1 in per cent with its sign: one decimal, or 2 significant digits below 0.05 %
-    (a -0.019 % change read "+0.0 %")."""
+    (a -0.019 % change read "+0.0 %"); 0.0 within :data:`ROUND_OFF`."""
     x = 100.0 * (ratio - 1.0)
-    if x == 0.0:
+    if abs(x) < 100.0 * ROUND_OFF:
         return "0.0"
     return f"{x:+.1f}" if abs(x) >= 0.05 else ("+" if x > 0 else "-") + _sig(abs(x))
 
