@@ -139,3 +139,24 @@ def test_same_road_ratio_is_free_of_chance(paper_1_m_s):
     model = np.abs(c.pitch_ratio_same_road - 1.0)
     assert np.max(chance) > 10 * np.max(model)
     assert c.estimator == CAMPAIGN_ESTIMATOR.label
+
+
+def test_same_road_sentence_claims_numerics_only_where_they_hold():
+    # A measured profile's ride with both tyres on differed by 0.54 % in one band while the
+    # sentence said "numerics only (< 0.5 %)"; it now gives what it measured.
+    from types import SimpleNamespace
+
+    from porpoise.postproc.analysis.metrics import _same_road_sentence
+
+    def ride(worst):
+        return SimpleNamespace(
+            vehicle="base", speed_m_s=4.0, seed=0, road_label="profile road.csv", lifted=False,
+            pitch_ratio_same_road=np.array([1.0, 1.0 + worst, 0.999]),
+            has_road_content=np.array([True, True, True]), share_off_ground=np.zeros(2),
+        )  # fmt: skip
+
+    clean = _same_road_sentence(SimpleNamespace(random=[ride(0.001)], point_contact=True))
+    assert "4 m/s within 0.1 %" in clean and "numerics only (< 0.5 %)" in clean
+    off = _same_road_sentence(SimpleNamespace(random=[ride(0.0054)], point_contact=True))
+    assert "numerics only" not in off
+    assert "the rides differ by up to 0.54 %, more than the numerics alone give" in off

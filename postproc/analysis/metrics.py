@@ -601,13 +601,29 @@ def _same_road_sentence(an: CampaignAnalysis) -> str:
         + ("speed" if _ride_naming(an.random) == (False, False) else "ride")
         + " over the bands: "
     )
+    worst = max(
+        (
+            float(np.max(np.abs(c.pitch_ratio_same_road[c.has_road_content] - 1.0)))
+            for c in clean
+            if np.any(c.has_road_content)
+        ),
+        default=0.0,
+    )
     if not clean:
         tail = "."
-    elif an.point_contact:
+    elif an.point_contact and worst <= AMPLITUDE_RTOL:
         tail = (
             f". Where the tyres stay on it is numerics only (< {100 * AMPLITUDE_RTOL:g} %); "
             "where they leave the road it is the model's error, which the ensemble comparison "
             "above mixes with the scatter of one road."
+        )
+    elif an.point_contact:  # said as measured: a measured profile's rides reached 0.54 %
+        tail = (
+            f". Where the tyres stay on, the rides differ by up to {100 * worst:.2g} %, more "
+            f"than the numerics alone give (< {100 * AMPLITUDE_RTOL:g} % on generated roads): "
+            "something of this road reaches the ride and the linear model differently (not "
+            "analysed here; a road with content finer than the ride's steps can cause it); "
+            "where they leave the road it is the model's error as well."
         )
     else:  # a rigid disc filters the road: not numerics alone even with the tyres on
         tail = (
