@@ -199,7 +199,15 @@ def test_short_random_ride_is_analysed_at_the_limit(tmp_path):
     assert any("per ride over the bands: 12 m/s seed 1 " in t for t in seeds)
     # A rigid-disc contact (drive with wheel_radius, fiala) filters the road: the ratio to the
     # same-road linear response is not "numerics only" where the tyres stay on.
-    on = dataclasses.replace(an, random=[dataclasses.replace(case, share_off_ground=np.zeros(2))])
+    # (This ride lifts off at 12 m/s, its tyres here put on by hand: its same-road ratio is
+    # not 1, and the sentence says so rather than "numerics only"; with the simulated band
+    # RMS equal to the same-road one it is numerics only.)
+    on_case = dataclasses.replace(case, share_off_ground=np.zeros(2))
+    on = dataclasses.replace(an, random=[on_case])
+    (model,) = [t for t in verdict(on) if t.startswith("Model error alone")]
+    assert "numerics only" not in model and "more than the numerics alone give" in model
+    exact = dataclasses.replace(on_case, sim_pitch_rms_rad=on_case.same_road_pitch_rms_rad)
+    on = dataclasses.replace(an, random=[exact])
     (model,) = [t for t in verdict(on) if t.startswith("Model error alone")]
     assert "it is numerics only (< 0.5 %)" in model
     disc = dataclasses.replace(on, point_contact=False)
