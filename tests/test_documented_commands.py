@@ -780,6 +780,7 @@ def test_sensitivity(tmp_path):
     assert "J" in (tmp_path / "verdict_base.txt").read_text()
     # --quick rides one seed: no standard error, said so (it printed "+- nan"), left blank.
     assert not re.search(r"\bnan\b", stdout.lower()) and "(one seed)" in stdout
+    assert "'same road' is the linear model on that very road" in stdout  # the labels
     for row in _rows(tmp_path / "simulation_check_base.csv"):
         assert row["n_seeds"] == "1" and row["broadband_simulated_standard_error"] == ""
         assert "nan" not in {v.lower() for v in row.values()}

@@ -106,10 +106,17 @@ def _write_summary_csv(path: Path, an: CampaignAnalysis) -> Path:
 
 
 def format_summary(an: CampaignAnalysis) -> str:
-    """The printed summary table: one line per speed and kind."""
+    """The printed summary table: one line per speed and kind (harmonic), per ride (random).
+
+    Columns: how many rides and how many lifted a tyre; for harmonic rides the largest
+    |sim/lin - 1| among those that kept both tyres on the road and the smallest sim/lin of
+    all; for a random ride its road (seed or profile) and the bands whose interval holds the
+    linear value.
+    """
     lines = [
-        f"{'kind':9s} {'vehicle':8s} {'V [m/s]':>7s} {'cases':>5s} {'lifted':>6s} "
-        f"{'max|sim/lin-1| unlifted':>23s} {'min sim/lin':>11s} {'bands in CI':>11s}"
+        f"{'kind':9s} {'vehicle':8s} {'V [m/s]':>7s} {'road':>12s} {'rides':>5s} "
+        f"{'lifted':>6s} {'tyres on: max|sim/lin-1|':>24s} {'all: min sim/lin':>16s} "
+        f"{'bands in CI':>11s}"
     ]
     h = an.harmonic
     if h is not None:
@@ -119,15 +126,15 @@ def format_summary(an: CampaignAnalysis) -> str:
                 un = sel & ~h.lifted
                 err = np.abs(h.amplitude_ratio[un] - 1.0)
                 lines.append(
-                    f"{'harmonic':9s} {name:8s} {v:7.3g} {int(sel.sum()):5d} "
+                    f"{'harmonic':9s} {name:8s} {v:7.3g} {'':>12s} {int(sel.sum()):5d} "
                     f"{int((sel & h.lifted).sum()):6d} "
-                    f"{(f'{100 * err.max():.3f} %' if err.size else '-'):>23s} "
-                    f"{h.amplitude_ratio[sel].min():11.3f} {'':>11s}"
+                    f"{(f'{100 * err.max():.3f} %' if err.size else '-'):>24s} "
+                    f"{h.amplitude_ratio[sel].min():16.3f} {'':>11s}"
                 )
     for c in sorted(an.random, key=lambda c: (c.vehicle, c.speed_m_s, c.seed)):
         lines.append(
-            f"{'random':9s} {c.vehicle:8s} {c.speed_m_s:7.3g} {1:5d} {int(c.lifted):6d} "
-            f"{'':>23s} {'':>11s} "
+            f"{'random':9s} {c.vehicle:8s} {c.speed_m_s:7.3g} {c.road_label[:12]:>12s} "
+            f"{1:5d} {int(c.lifted):6d} {'':>24s} {'':>16s} "
             f"{f'{int(c.pitch_within_ci.sum())}/{c.n_compared}':>11s}"
         )
     if len(lines) == 1:  # onset searches only: their table is the report's

@@ -219,7 +219,14 @@ def _write_sim(sims, path: Path) -> Path:
 
 def format_simulation(sims) -> str:
     """The simulation check as text, one line per point."""
-    lines = ["Simulation check (broadband pitch RMS, +-10 %, common random numbers):"]
+    lines = [
+        "Simulation check: elasticity of the broadband pitch RMS to the parameter changed by "
+        "+-10 %, from MuJoCo rides over one road (common random numbers); 'same road' is the "
+        "linear model on that very road (the check: equal to the simulation's up to the "
+        "numerics), 'linear secant' and 'derivative' the linear model on the road's ensemble "
+        "spectrum (they differ from one road's by its finite record, less with more seeds "
+        "and longer rides):"
+    ]
     for s in sims:
         b = s.broadband()
         error = b["simulated_standard_error"]
@@ -228,7 +235,7 @@ def format_simulation(sims) -> str:
             f"  {s.label:<6} V = {s.speed_m_s:>4g} m/s: sim {b['simulated']:+.4f} "
             f"{spread}, same road "
             f"{b['same_road']:+.4f} (max |diff| {b['max_sim_minus_same_road']:.1e}), linear "
-            f"secant {b['ensemble']:+.4f}, derivative {b['derivative']:+.4f}; "
+            f"secant {b['ensemble']:+.4f} (ensemble), derivative {b['derivative']:+.4f}; "
             f"off ground {s.share_off_ground:.2g}"
         )
     return "\n".join(lines)
