@@ -23,7 +23,8 @@
   equations with tyres that leave the road, :func:`simulate_nonlinear` ->
   :class:`NonlinearRide`.
 - :mod:`porpoise.models.tyre`: the Fiala tyre plugin of the full model;
-  :func:`plugin_source_sha256` names its source (part of every full-model case key).
+  :func:`plugin_source_sha256` names its source (part of every full-model case key);
+  :func:`traction_limit_n` and :func:`rolling_resistance_n`, what a drive can pull against.
 """
 
 from . import linear, mjcf, nonlinear
@@ -71,7 +72,13 @@ from .mjcf_options import (
     Mode,
 )
 from .nonlinear import NonlinearRide, simulate_nonlinear
-from .tyre import IDEAL_WHEEL_INERTIA_KG_M2, ideal_wheels, plugin_source_sha256
+from .tyre import (
+    IDEAL_WHEEL_INERTIA_KG_M2,
+    ideal_wheels,
+    plugin_source_sha256,
+    rolling_resistance_n,
+    traction_limit_n,
+)
 from .vehicle import (
     GRAVITY_M_S2,
     Axle,
@@ -118,6 +125,8 @@ __all__ = [
     "mjcf",
     "modes",
     "nonlinear",
+    "rolling_resistance_n",
+    "traction_limit_n",
     "sensor_column",
     "sensor_columns",
     "state_column",

@@ -113,8 +113,7 @@ def _modes(config):
 def _check_traction(config) -> None:
     """A Fiala step's drawbar pull must leave the vehicle its speed (RideConfig refuses the
     ride; here before the first): a campaign's roads all have height."""
-    from porpoise.models import Mode
-    from porpoise.models.tyre import rolling_resistance_n, traction_limit_n
+    from porpoise.models import Mode, rolling_resistance_n, traction_limit_n
 
     for step in config.steps():
         if step.mode is not Mode.FIALA or step.drive.drawbar_pull_n <= 0.0:

@@ -222,7 +222,7 @@ class RideConfig:
     def _check_holds_its_path(self) -> None:
         """A Fiala vehicle must keep its constant-speed path on a road with height (module
         docstring of porpoise.sim.road_input: the road reaches the tyres along it)."""
-        from porpoise.models.tyre import rolling_resistance_n, traction_limit_n
+        from porpoise.models import rolling_resistance_n, traction_limit_n
 
         bound = self.road.height_bound_m()
         if bound is not None and bound == 0.0:
