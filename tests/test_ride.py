@@ -323,3 +323,17 @@ def test_suggested_output_rate_is_accepted():
         RideConfig(base, road, 8.0, 3.0, 166.667, timestep_s=0.003)
     suggested = float(re.search(r"\(e\.g\. ([0-9.]+) Hz\)", str(refused.value)).group(1))
     assert RideConfig(base, road, 8.0, 3.0, suggested, timestep_s=0.003).output_rate_hz == suggested
+
+
+def test_ride_summary_shows_small_angles():
+    # A 1e-9 m road's response printed "pitch RMS 0.000 mrad": below 0.1 mrad three
+    # significant digits, above it three decimals as before.
+    from porpoise.postproc.analysis.ride_summary import RideSummary
+
+    def line(rms):
+        return RideSummary(rms, None, "no fit", np.zeros(2), np.zeros(2)).line()
+
+    assert line(7.4e-10).startswith("pitch RMS 7.4e-07 mrad;")
+    assert line(3.2e-5).startswith("pitch RMS 0.032 mrad;")
+    assert line(0.024488).startswith("pitch RMS 24.488 mrad;")
+    assert line(0.0).startswith("pitch RMS 0.000 mrad;")

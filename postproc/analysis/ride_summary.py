@@ -43,17 +43,24 @@ class RideSummary:
         """The summary as one line of text."""
         if self.steady is not None:
             steady = (
-                f"steady pitch amplitude {1e3 * self.steady.amplitude:.3f} mrad at "
+                f"steady pitch amplitude {_mrad(self.steady.amplitude)} mrad at "
                 f"{self.steady.freq_hz:.4g} Hz (drift {100 * self.steady.convergence:.2g} %)"
             )
         else:
             steady = f"steady pitch amplitude n/a ({self.steady_note})"
         off = self.share_off_ground
         return (
-            f"pitch RMS {1e3 * self.pitch_rms_rad:.3f} mrad; {steady}; off the ground: front "
+            f"pitch RMS {_mrad(self.pitch_rms_rad)} mrad; {steady}; off the ground: front "
             f"{100 * off[0]:.1f} %, rear {100 * off[1]:.1f} % of the time (longest flight "
             f"{self.longest_flight_s[0]:.3f} / {self.longest_flight_s[1]:.3f} s)"
         )
+
+
+def _mrad(x_rad: float) -> str:
+    """A pitch angle in mrad: three decimals from 0.1 mrad up, else three significant digits
+    (a 1e-9 m road's response read "0.000 mrad")."""
+    x = 1e3 * float(x_rad)
+    return f"{x:.3f}" if abs(x) >= 0.1 or x == 0.0 else f"{x:.3g}"
 
 
 def summarize_ride(result) -> RideSummary:
