@@ -601,9 +601,10 @@ def test_ride_prints_what_the_readme_quotes(tmp_path):
     # (a 30 s and a 150 s rig ride: 0.5 s together).
     text = " ".join((ROOT / "README.md").read_text().split())
     quoted = re.search(r'for this one "(pitch RMS [^"]+)"', text).group(1)
+    head, tail = quoted.split(" ... ")
     argv = quick_argv(README_RIDE, {"ride.h5": str(tmp_path / "ride.h5")}, quick=False)
     status, stdout = run_main("scripts/ride.py", argv)
-    assert status == 0 and stdout.startswith(quoted), (stdout, quoted)
+    assert status == 0 and stdout.startswith(head) and stdout.rstrip().endswith(tail), stdout
     long = re.search(r"`--duration 150` gives ([0-9.]+) mrad \(drift ([0-9.]+) %\), front tyre "
                      r"off ([0-9.]+) %", text)  # fmt: skip
     status, stdout = run_main("scripts/ride.py", [*argv[:-2], "--duration", "150"])

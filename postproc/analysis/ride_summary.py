@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from porpoise.models import transmittance
 from porpoise.roads import RampedRoad
 
 from .steady_state import SineFit, SteadyStateError, fit_steady_sine, settling_time_s
@@ -31,6 +32,10 @@ class RideSummary:
         Share of time each tyre (front, rear) was off the ground, step rate [1].
     longest_flight_s : (2,) ndarray
         Longest flight per tyre [s].
+    linear_amplitude_rad : float or None
+        The linear model's |T(jw)| A at the harmonic input (None for other roads): what the
+        steady amplitude is checked against (the rig with both tyres on matches it; with
+        lift-off, or the full model's contact geometry, it does not).
     """
 
     pitch_rms_rad: float
@@ -38,6 +43,7 @@ class RideSummary:
     steady_note: str
     share_off_ground: np.ndarray
     longest_flight_s: np.ndarray
+    linear_amplitude_rad: float | None = None
 
     def line(self) -> str:
         """The summary as one line of text."""
@@ -53,6 +59,11 @@ class RideSummary:
             f"pitch RMS {_mrad(self.pitch_rms_rad)} mrad; {steady}; off the ground: front "
             f"{100 * off[0]:.1f} %, rear {100 * off[1]:.1f} % of the time (longest flight "
             f"{self.longest_flight_s[0]:.3f} / {self.longest_flight_s[1]:.3f} s)"
+            + (
+                f"; linear model |T| A {_mrad(self.linear_amplitude_rad)} mrad"
+                if self.linear_amplitude_rad is not None
+                else ""
+            )
         )
 
 
@@ -77,6 +88,10 @@ def summarize_ride(result) -> RideSummary:
     if isinstance(road, RampedRoad):  # the transient starts when the ramp ends
         road, ramp_s = road.road, road.ramp_m / cfg.speed_m_s
     freq = getattr(road, "input_frequency_hz", None)
+    linear = None
+    if freq is not None:
+        gain = abs(complex(transmittance(cfg.vehicle, float(freq(cfg.speed_m_s)), cfg.speed_m_s)))
+        linear = gain * float(road.amplitude_m)
     if freq is not None and getattr(road, "amplitude_m", None) == 0.0:
         note = "a flat road (amplitude 0): no input to respond to"
     elif freq is not None:
@@ -98,4 +113,5 @@ def summarize_ride(result) -> RideSummary:
         steady_note=note,
         share_off_ground=np.asarray(result.liftoff.share_off_ground),
         longest_flight_s=np.asarray(result.liftoff.longest_flight_s),
+        linear_amplitude_rad=linear,
     )
