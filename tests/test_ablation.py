@@ -37,6 +37,7 @@ def _table(sim_amp, lifted_share):
         steady=np.ones(n, dtype=bool),
         sim_drift=np.zeros(n),
         bounce_drift=np.zeros(n),
+        path_lag_wavelengths=np.zeros(n),
         lin_amplitude_rad=np.array([0.085, 0.012, 0.010][:n]),
         lin_phase_rad=np.zeros(n),
         share_off_ground=np.column_stack([lifted_share, np.zeros(n)]),

@@ -441,7 +441,7 @@ def test_report_of_one_harmonic_frequency():
         freq_hz=1.0 * one, amplitude_m=1e-3 * one, sim_amplitude_rad=1e-3 * one,
         sim_phase_rad=0 * one, sim_half_range_rad=1e-3 * one, sim_peak_rad=1e-3 * one,
         bounce_amplitude_m=1e-3 * one, strobe_spread=0 * one, steady=one.astype(bool),
-        sim_drift=0 * one, bounce_drift=0 * one,
+        sim_drift=0 * one, bounce_drift=0 * one, path_lag_wavelengths=0 * one,
         lin_amplitude_rad=1e-3 * one, lin_phase_rad=0 * one, share_off_ground=0 * pair,
         longest_flight_s=0 * pair, min_force_ratio=pair, max_force_ratio=pair,
         lin_force_ratio=0.1 * pair,
@@ -466,7 +466,8 @@ def _linear_table(freqs, speed=12.0, amp=1e-3):
         branch=["single"] * n, speed_m_s=speed * one, freq_hz=f, amplitude_m=amp * one,
         sim_amplitude_rad=lin, sim_phase_rad=0 * one, sim_half_range_rad=lin, sim_peak_rad=lin,
         bounce_amplitude_m=1e-3 * one, strobe_spread=0 * one, steady=one.astype(bool),
-        sim_drift=0 * one, bounce_drift=0 * one, lin_amplitude_rad=lin, lin_phase_rad=0 * one,
+        sim_drift=0 * one, bounce_drift=0 * one, path_lag_wavelengths=0 * one,
+        lin_amplitude_rad=lin, lin_phase_rad=0 * one,
         share_off_ground=0 * pair, longest_flight_s=0 * pair, min_force_ratio=pair,
         max_force_ratio=pair, lin_force_ratio=0.1 * pair,
     )  # fmt: skip

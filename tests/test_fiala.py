@@ -325,3 +325,38 @@ def test_models_campaign_separates_liftoff_from_the_simplifications(tmp_path):
     with h5py.File(store.path) as f:
         modes = {json.loads(g.attrs["ride"])["mode"] for g in f["cases"].values()}
     assert modes == {"RIG", "FIALA"}
+
+
+def test_a_ride_that_strays_from_its_path_is_named(tmp_path):
+    # The road reaches the full model's tyres along its constant-speed path. With lift-off at
+    # 1 m/s, 1.5 Hz (both axles driven) the vehicle falls behind it by a sizeable part of the
+    # 0.67 m wavelength (the paper campaign: up to 0.38 m); at 12 m/s, 1.5 Hz it stays within
+    # 1 % of its 8 m wavelength. The models sentence counts and names the strays.
+    from porpoise.postproc.analysis import PATH_LAG_LIMIT, build_ladder, step_sentences
+    from porpoise.postproc.studies import analyse_cases
+    from porpoise.sim import ResultsStore, parse_campaign, run_campaign
+
+    cfg = parse_campaign(
+        {
+            "name": "strays",
+            "vehicles": ["base"],
+            "speeds_m_s": [1.0, 12.0],
+            "models": ["rig", "fiala"],
+            "drive": {"driven_axles": "both"},
+            "harmonic": {"frequencies_hz": [1.5], "settle_s": 3.0, "steady_s": 6.0},
+            "postproc": {"bundled": False},
+        }
+    )
+    store = ResultsStore(tmp_path / "out")
+    assert not run_campaign(cfg, store, workers=1, progress=False).failures
+    steps = [(name, analyse_cases(store, cases, cfg.postproc)) for name, cases in
+             cfg.step_cases().items()]  # fmt: skip
+    rig, full = (an.harmonic for _, an in steps)
+    assert np.all(rig.path_lag_wavelengths == 0.0)
+    lag = dict(zip(full.speed_m_s, full.path_lag_wavelengths, strict=True))
+    assert lag[1.0] > 10 * PATH_LAG_LIMIT and lag[12.0] < PATH_LAG_LIMIT, lag
+    text = step_sentences(build_ladder(steps))[1]
+    assert (
+        "In 1 of 2 rides the vehicle strayed from its constant-speed path by more than 1 %" in text
+    )
+    assert "at 1 m/s, 1.50 Hz" in text.split("strayed")[1], text

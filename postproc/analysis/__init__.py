@@ -116,6 +116,7 @@ from .confidence import (
 )
 from .cross_validation import (
     AMPLITUDE_RTOL,
+    PATH_LAG_LIMIT,
     CampaignAnalysis,
     HarmonicTable,
     LiftOffRecord,
@@ -124,6 +125,7 @@ from .cross_validation import (
     branch_label,
     compare_harmonic,
     compare_random,
+    path_deviation_m,
 )
 from .linear_prediction import (
     WHEELBASE_ZERO_RESIDUAL,
@@ -205,6 +207,7 @@ __all__ = [
     "FrequencySpeedMap",
     "HarmonicLadder",
     "HarmonicTable",
+    "PATH_LAG_LIMIT",
     "LiftOffRecord",
     "OnsetPoint",
     "OverallMetrics",
@@ -235,6 +238,7 @@ __all__ = [
     "central_elasticity",
     "coexistence",
     "compare_harmonic",
+    "path_deviation_m",
     "compare_random",
     "coupling_family",
     "coupling_scale",

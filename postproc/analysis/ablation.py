@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .branches import PERIODIC_SPREAD
-from .cross_validation import CampaignAnalysis, branch_label
+from .cross_validation import PATH_LAG_LIMIT, CampaignAnalysis, branch_label
 from .linear_prediction import geometry_ratio
 from .metrics import _sig, _span
 
@@ -103,6 +103,10 @@ class HarmonicLadder:
         (``HarmonicTable.strobe_spread``; 0 for the linear column): above
         ``PERIODIC_SPREAD`` the ride is not periodic, and its first-harmonic fit moves with the
         fit window, so a step's small share of such a ride is not resolved.
+    path_lag : (n, n_steps) ndarray
+        How far a travelling step's vehicle strayed from its constant-speed path, in
+        wavelengths (``HarmonicTable.path_lag_wavelengths``; 0 for the linear column and the
+        rig): beyond ``PATH_LAG_LIMIT`` the ride is not on the road under its wheels.
     """
 
     steps: tuple[str, ...]
@@ -117,6 +121,7 @@ class HarmonicLadder:
     geometry_ratio: np.ndarray
     geometry: tuple
     strobe_spread: np.ndarray
+    path_lag: np.ndarray
 
     @property
     def contribution_rad(self) -> np.ndarray:
@@ -254,6 +259,7 @@ def build_ladder(steps: list[tuple[str, CampaignAnalysis]]) -> AblationLadder:
         amp = np.empty((len(keys), len(names)))
         lifted = np.zeros((len(keys), len(names)), dtype=bool)
         spread = np.zeros((len(keys), len(names)))
+        lag = np.zeros((len(keys), len(names)))
         amp[:, 0] = h0.lin_amplitude_rad
         geometry = np.ones((len(keys), len(names)))
         for j, (name, an) in enumerate(steps, start=1):
@@ -266,6 +272,7 @@ def build_ladder(steps: list[tuple[str, CampaignAnalysis]]) -> AblationLadder:
             amp[:, j] = h.sim_amplitude_rad[rows]
             lifted[:, j] = h.lifted[rows]
             spread[:, j] = np.nan_to_num(h.strobe_spread[rows], nan=np.inf)
+            lag[:, j] = h.path_lag_wavelengths[rows]
             if not an.point_contact or an.exact_geometry is not False:
                 geometry[:, j] = _geometry_ratios(an, h0)
         harmonic = HarmonicLadder(
@@ -281,6 +288,7 @@ def build_ladder(steps: list[tuple[str, CampaignAnalysis]]) -> AblationLadder:
             geometry,
             ((False, False), *((not an.point_contact, an.exact_geometry) for _, an in steps)),
             spread,
+            lag,
         )
     randoms = []
     for c0 in first.random:
@@ -490,6 +498,22 @@ def _harmonic_step_sentence(h: HarmonicLadder, j: int, split_hint: bool = False)
         f" Lift-off in {int(h.lifted[:, j - 1].sum())} -> {int(h.lifted[:, j].sum())} of "
         f"{len(ratio)} rides."
     )
+    strayed = h.path_lag[:, j] > PATH_LAG_LIMIT
+    if strayed.any():
+        k = int(np.argmax(h.path_lag[:, j]))
+        lost = strayed & h.lifted[:, j]
+        metres = h.path_lag[k, j] * h.speed_m_s[k] / h.freq_hz[k]
+        text += (
+            f" In {int(strayed.sum())} of {len(ratio)} rides the vehicle strayed from its "
+            f"constant-speed path by more than {100 * PATH_LAG_LIMIT:g} % of a wavelength "
+            f"({int(lost.sum())} of them with a tyre off the road), up to "
+            f"{h.path_lag[k, j]:.2g} wavelengths ({_sig(metres, 2)} m) at {where(k)}: its "
+            "0.2 Hz speed controller does not hold it closer. The road reaches the tyres "
+            "along that path, not under the wheels, so these rides are not on the exact road, "
+            "and their differences from the step before include that error (the tyres' "
+            "tangent planes miss a sine by (2 pi lag)^2 / 2 of its amplitude, more where the "
+            "lag is a sizeable part of a wavelength)."
+        )
     if h.geometry[j][1] is None:
         text += (
             " This step's servo at the ground (drive_at_ground) has no linear counterpart: "

@@ -47,6 +47,8 @@ __all__ = [
     "AMPLITUDE_RTOL",
     "CampaignAnalysis",
     "HarmonicTable",
+    "PATH_LAG_LIMIT",
+    "path_deviation_m",
     "LiftOffRecord",
     "PeakShift",
     "RandomCase",
@@ -125,6 +127,11 @@ class HarmonicTable:
         The pitch and bounce fits' amplitude drift over their window,
         |A(last half) - A(last quarter)| / A (:attr:`~.steady_state.SineFit.convergence`):
         how far a first-harmonic amplitude of a ride that has not settled may still move.
+    path_lag_wavelengths : (n,) ndarray
+        Largest distance of a travelling vehicle (drive, fiala) from its constant-speed
+        path x0 + V t over the fit window, in wavelengths of the road (0 for the rig). The
+        road reaches the tyres along that path (their contact frames are computed for it),
+        so beyond :data:`PATH_LAG_LIMIT` a ride is not on the road under its wheels.
     lin_amplitude_rad, lin_phase_rad : (n,) ndarray
         |T(jw)| A and arg T(jw).
     share_off_ground : (n, 2) ndarray
@@ -153,6 +160,7 @@ class HarmonicTable:
     steady: np.ndarray
     sim_drift: np.ndarray
     bounce_drift: np.ndarray
+    path_lag_wavelengths: np.ndarray
     lin_amplitude_rad: np.ndarray
     lin_phase_rad: np.ndarray
     share_off_ground: np.ndarray
@@ -517,6 +525,23 @@ def _parabolic_peak(f: np.ndarray, y: np.ndarray) -> float:
     return float(-b / (2.0 * a)) if a < 0 else float(f[i])
 
 
+#: Largest distance from the constant-speed path, in wavelengths, at which a travelling
+#: ride counts as on its road: the tyres' contact frames are computed for the path, and a
+#: wheel delta away meets its tangent plane there, which misses a sine by (k delta)^2 / 2 of
+#: its amplitude: 2e-3 at 1 % of a wavelength. The paper campaign's full model lagged up to
+#: 0.58 wavelengths (1 m/s, 1.5 Hz, 0.38 m, with lift-off: its speed controller at 0.2 Hz
+#: lets it fall behind in the flights).
+PATH_LAG_LIMIT = 0.01
+
+
+def path_deviation_m(t_s, position_m, speed_m_s: float, start_distance_m: float, a_m: float):
+    """A travelling ride's position [m] minus its constant-speed path: the chassis at
+    x0 + V t with x0 = start_distance_m - a (porpoise.sim.road_input: the front wheel at the
+    road's start_distance_m at t = 0)."""
+    t = np.asarray(t_s, dtype=float)
+    return np.asarray(position_m, dtype=float) - (start_distance_m - a_m + speed_m_s * t)
+
+
 def compare_harmonic(
     key: str,
     vehicle: Vehicle,
@@ -531,6 +556,7 @@ def compare_harmonic(
     start: str = "abrupt",
     branch: str = "single",
     road_front_m: np.ndarray | None = None,
+    path_deviation_m: np.ndarray | None = None,
 ) -> HarmonicTable:
     """One harmonic ride against the linear model, as a table of one row.
 
@@ -558,6 +584,9 @@ def compare_harmonic(
         taken against x1's own phase in the fitted window, as T = phi / x1 is (a sweep case's
         road continues the phase of the case before it, so x1 need not start at phase 0).
         Without it, x1 = A sin(2 pi f t) is assumed (a ride entering the road at t = 0).
+    path_deviation_m : (n_steps,) ndarray, optional
+        A travelling vehicle's position minus its constant-speed path x0 + V t [m], same
+        samples (:func:`path_deviation_m`); gives ``path_lag_wavelengths`` (0 without it).
     """
     f, amp = freq_hz, amplitude_m
     try:
@@ -577,6 +606,9 @@ def compare_harmonic(
         )
         phase -= road.phase_rad
     bounce = fit_steady_sine(t_s, bounce_m, f, settle_s, convergence_rtol=np.inf)
+    lag = 0.0
+    if path_deviation_m is not None:  # over the fit window, in wavelengths V / f
+        lag = float(np.max(np.abs(np.asarray(path_deviation_m)[window]))) * f / speed_m_s
     spread = max(
         stroboscopic_spread(t_s, pitch_rad, f, fit.start_s, fit.amplitude),
         stroboscopic_spread(t_s, bounce_m, f, fit.start_s, bounce.amplitude),
@@ -599,6 +631,7 @@ def compare_harmonic(
         steady=np.array([steady]),
         sim_drift=np.array([fit.convergence]),
         bounce_drift=np.array([bounce.convergence]),
+        path_lag_wavelengths=np.array([lag]),
         lin_amplitude_rad=np.array([abs(T) * amp]),
         lin_phase_rad=np.array([float(np.angle(T))]),
         share_off_ground=np.array([liftoff.share_off_ground]),

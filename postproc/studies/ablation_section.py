@@ -235,6 +235,7 @@ def write_ladder_csv(ladder: AblationLadder, out_dir: Path) -> list[Path]:
                     *[f"amplitude_rad_{s}" for s in ladder.steps],
                     *[f"share_{s}" for s in ladder.steps[1:]],
                     *[f"geometry_ratio_{s}" for s in ladder.steps[1:]],
+                    *[f"path_lag_wavelengths_{s}" for s in ladder.steps[1:]],
                 ]
             )
             for i in range(len(h.vehicle)):
@@ -248,6 +249,7 @@ def write_ladder_csv(ladder: AblationLadder, out_dir: Path) -> list[Path]:
                         *[f"{x:.9g}" for x in h.amplitude_rad[i]],
                         *[f"{x:.6g}" for x in h.share[i]],
                         *[f"{x:.9g}" for x in h.geometry_ratio[i, 1:]],
+                        *[f"{x:.4g}" for x in h.path_lag[i, 1:]],
                     ]
                 )
         files.append(p)

@@ -33,6 +33,7 @@ from ..analysis import (
     compare_harmonic,
     compare_random,
     overall_metrics,
+    path_deviation_m,
 )
 from .parallel import PostPool
 
@@ -172,8 +173,11 @@ def _compare(store: ResultsStore, cases: list[Case], spec: PostprocSpec):
     bands = ThirdOctaveBands.standard(spec.band_lo_hz, spec.band_hi_hz)
     rows: list[HarmonicTable] = []
     randoms = []
+    # A travelling mode's position: how far it strays from the path its road is fed along.
+    travelling = bool(cases) and all(c.mode is not Mode.RIG for c in cases)
+    names = _SERIES + (("position_m",) if travelling else ())
     stored = store.read_cases(
-        [c.key for c in cases], names=_SERIES, attrs=("liftoff", "code_version")
+        [c.key for c in cases], names=names, attrs=("liftoff", "code_version")
     )
     versions: Counter = Counter()
     for case, (attrs, series) in zip(cases, stored, strict=True):
@@ -195,6 +199,15 @@ def _compare(store: ResultsStore, cases: list[Case], spec: PostprocSpec):
                     start=case.start.value,
                     branch=case.branch.value,
                     road_front_m=series["road_m"][:, 0],
+                    path_deviation_m=path_deviation_m(
+                        t,
+                        series["position_m"],
+                        case.speed_m_s,
+                        case.start_distance_m,
+                        case.vehicle.a,
+                    )
+                    if travelling
+                    else None,
                 )
             )
         else:
@@ -252,6 +265,7 @@ def write_derived(f: h5py.File, an: CampaignAnalysis) -> None:
             d.attrs["bounce_amplitude_m"] = h.bounce_amplitude_m[i]
             d.attrs["strobe_spread"] = h.strobe_spread[i]
             d.attrs["sim_drift"] = h.sim_drift[i]
+            d.attrs["path_lag_wavelengths"] = h.path_lag_wavelengths[i]
             d.attrs["bounce_drift"] = h.bounce_drift[i]
             d.attrs["periodic"] = bool(h.periodic[i])
             d.attrs["coexisting"] = bool(coexisting[i])
