@@ -24,7 +24,8 @@
   :class:`NonlinearRide`.
 - :mod:`porpoise.models.tyre`: the Fiala tyre plugin of the full model;
   :func:`plugin_source_sha256` names its source (part of every full-model case key);
-  :func:`traction_limit_n` and :func:`rolling_resistance_n`, what a drive can pull against.
+  :func:`traction_limit_n`, :func:`max_drawbar_pull_n` and :func:`rolling_resistance_n`, what a
+  drive can pull against.
 """
 
 from . import linear, mjcf, nonlinear
@@ -75,6 +76,7 @@ from .nonlinear import NonlinearRide, simulate_nonlinear
 from .tyre import (
     IDEAL_WHEEL_INERTIA_KG_M2,
     ideal_wheels,
+    max_drawbar_pull_n,
     plugin_source_sha256,
     rolling_resistance_n,
     traction_limit_n,
@@ -124,6 +126,7 @@ __all__ = [
     "load_vehicle",
     "mjcf",
     "modes",
+    "max_drawbar_pull_n",
     "nonlinear",
     "rolling_resistance_n",
     "traction_limit_n",

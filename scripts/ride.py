@@ -223,6 +223,8 @@ def _check_step(parser, args, vehicle, integrator, mode, road) -> None:
     # The harmonic input's frequency, whatever its start (a ramped road is not a HarmonicRoad).
     harmonic = road.road if isinstance(road, RampedRoad) else road
     freq = [args.speed / harmonic.wavelength_m] if isinstance(harmonic, HarmonicRoad) else []
+    if freq and args.frequency is not None:
+        freq = [args.frequency]  # as given: V / (V / f) lost its last digit (100 Hz -> 99.99...)
     nyquist = 0.5 * args.output_rate
     if freq and freq[0] >= nyquist:  # the recorded series would alias it: nothing to fit
         option = "--wavelength" if args.wavelength is not None else "--frequency"

@@ -19,7 +19,8 @@ A campaign file (``campaigns/paper.toml`` is the embedded default)::
     horizontal_forces = false           # drive: exact geometry, force along the road normal
     drive_at_ground = false             # drive: speed servo at the road, not at the CG
     driven_axles = "cg"                 # fiala: "front", "rear", "both" (torque at the
-                                        #   wheels), "cg" (servo) or "none" (coasting)
+                                        #   wheels) or "cg" (servo); not "none" (coasting:
+                                        #   scripts/ride.py, on a flat road only)
     touch_only = true                   # fiala: the Fiala normal force (false: the rig's law)
     drawbar_pull_n = 0.0                # fiala: a drawbar pull [N] ...
     drawbar_height_m = 0.5              #   ... at this height above the road [m]

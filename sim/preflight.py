@@ -113,25 +113,26 @@ def _modes(config):
 def _check_traction(config) -> None:
     """A Fiala step's drawbar pull must leave the vehicle its speed (RideConfig refuses the
     ride; here before the first): a campaign's roads all have height."""
-    from porpoise.models import Mode, rolling_resistance_n, traction_limit_n
+    from porpoise.models import Mode, max_drawbar_pull_n
 
     for step in config.steps():
-        if step.mode is not Mode.FIALA or step.drive.drawbar_pull_n <= 0.0:
+        pull = step.drive.drawbar_pull_n
+        if step.mode is not Mode.FIALA or pull <= 0.0:
             continue
         for vehicle in config.vehicles:
             v = step.vehicle(vehicle)
-            limit = traction_limit_n(v, step.drive.driven_axles)
-            need = step.drive.drawbar_pull_n + rolling_resistance_n(v)
-            if need > limit:
+            limit = max_drawbar_pull_n(v, step.drive.driven_axles, step.drive.drawbar_height_m)
+            if pull >= limit:
                 where = "ablation" if config.ablation else "drive"
                 raise _error(
                     config,
-                    f"{where}.drawbar_pull_n = {step.drive.drawbar_pull_n!r} is out of range "
-                    f"for vehicle {vehicle.name}: with the rolling resistance it needs "
-                    f"{need:.6g} N of traction, more than its {step.drive.driven_axles.value} "
-                    f"axle(s) deliver (mu_s F_static: {limit:.6g} N), so it would slow down "
-                    "and leave the constant-speed path its road is fed along; allowed: < "
-                    f"{limit - rolling_resistance_n(v):.6g} N",
+                    f"{where}.drawbar_pull_n = {pull!r} is out of range for vehicle "
+                    f"{vehicle.name}: its {step.drive.driven_axles.value} axle(s) hold at most "
+                    f"{limit:.6g} N at constant speed (each driven tyre's peak force at its "
+                    "load under the pull, within the drivetrain's torque limit, less the rolling "
+                    "resistance), so it would slow down and leave the constant-speed path its "
+                    f"road is fed along; allowed: < {limit:.6g} N (within about 8 % of it the "
+                    "start transient can still stall it)",
                 )
 
 

@@ -222,7 +222,7 @@ class RideConfig:
     def _check_holds_its_path(self) -> None:
         """A Fiala vehicle must keep its constant-speed path on a road with height (module
         docstring of porpoise.sim.road_input: the road reaches the tyres along it)."""
-        from porpoise.models import rolling_resistance_n, traction_limit_n
+        from porpoise.models import max_drawbar_pull_n
 
         bound = self.road.height_bound_m()
         if bound is not None and bound == 0.0:
@@ -239,16 +239,19 @@ class RideConfig:
                 "'both', or 'none' on a flat road (a harmonic road of amplitude 0: a "
                 "coast-down)"
             )
-        limit = traction_limit_n(self.vehicle, self.drive.driven_axles)
-        need = self.drive.drawbar_pull_n + rolling_resistance_n(self.vehicle)
-        if self.drive.drawbar_pull_n > 0.0 and need > limit:
+        pull = self.drive.drawbar_pull_n
+        limit = max_drawbar_pull_n(
+            self.vehicle, self.drive.driven_axles, self.drive.drawbar_height_m
+        )
+        if pull > 0.0 and pull >= limit:
             raise ValueError(
-                f"drawbar_pull_n = {self.drive.drawbar_pull_n!r} is out of range on a "
-                f"{type(self.road).__name__}: with the rolling resistance it needs {need:.6g} N "
-                f"of traction, more than the {self.drive.driven_axles.value} axle(s) deliver "
-                f"(mu_s F_static: {limit:.6g} N), so the vehicle slows down and leaves the "
-                "constant-speed path its road is fed along; allowed: a pull below "
-                f"{limit - rolling_resistance_n(self.vehicle):.6g} N, or a flat road"
+                f"drawbar_pull_n = {pull!r} is out of range on a {type(self.road).__name__}: "
+                f"the {self.drive.driven_axles.value} axle(s) hold at most {limit:.6g} N at "
+                "constant speed (each driven tyre's peak force at its load under the pull, "
+                "within the drivetrain's torque limit, less the rolling resistance), so the "
+                "vehicle would slow down and leave the constant-speed path its road is fed "
+                f"along; allowed: a pull below {limit:.6g} N (within about 8 % of it the start "
+                "transient can still stall it), or a flat road"
             )
 
     def wheel_inputs(self, time_s):

@@ -152,7 +152,7 @@ def test_the_tyre_plugin_source_enters_full_model_keys(monkeypatch):
         # a pull beyond the driven tyres' traction: the vehicle would slow down (RideConfig too)
         (
             {"mode": "fiala", "drive": {"driven_axles": "rear", "drawbar_pull_n": 5e4}},
-            ["drive.drawbar_pull_n", "50000.0", "vehicle base", "allowed: < 40766.7 N"],
+            ["drive.drawbar_pull_n", "50000.0", "vehicle base", "allowed: < 40446 N"],
         ),
         (
             {"ablation": {"steps": ["rig", "drawbar_pull"], "drawbar_pull_n": 1e5}},

@@ -66,7 +66,7 @@ BAD = [
     (
         "ride",
         "--mode fiala --driven-axles rear --drawbar-pull 1e6",
-        ["--drawbar-pull", "1000000.0", "42935.3 N", "allowed: a pull below 40766.7 N"],
+        ["--drawbar-pull", "1000000.0", "at most 40446 N", "allowed: a pull below 40446 N"],
     ),
     # an option of another road is refused, not ignored
     ("ride", "--road random --frequency 1", ["--frequency", "not allowed with --road random"]),

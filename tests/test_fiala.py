@@ -330,7 +330,7 @@ def test_models_campaign_separates_liftoff_from_the_simplifications(tmp_path):
 def test_a_ride_that_strays_from_its_path_is_named(tmp_path):
     # The road reaches the full model's tyres along its constant-speed path. With lift-off at
     # 1 m/s, 1.5 Hz (both axles driven) the vehicle falls behind it by a sizeable part of the
-    # 0.67 m wavelength (the paper campaign: up to 0.38 m); at 12 m/s, 1.5 Hz it stays within
+    # 0.67 m wavelength (the paper campaign: up to 0.36 m); at 12 m/s, 1.5 Hz it stays within
     # 1 % of its 8 m wavelength. The models sentence counts and names the strays.
     from porpoise.postproc.analysis import PATH_LAG_LIMIT, build_ladder, step_sentences
     from porpoise.postproc.studies import analyse_cases
@@ -360,3 +360,21 @@ def test_a_ride_that_strays_from_its_path_is_named(tmp_path):
         "In 1 of 2 rides the vehicle strayed from its constant-speed path by more than 1 %" in text
     )
     assert "at 1 m/s, 1.50 Hz" in text.split("strayed")[1], text
+
+
+def test_the_largest_drawbar_pull_is_what_a_level_ride_holds(base):
+    # models.max_drawbar_pull_n (each driven tyre's peak force at its load under the pull,
+    # within the drivetrain's torque limit, less the rolling resistance) against level rides
+    # at 5 m/s: at 92 % of it the speed holds, at 103 % it is lost; so the bound is within
+    # 8 % of what holds (the start transient's slip passes the tyre's peak at 97 %). The pull
+    # moves load off the front: front drive holds less than rear drive.
+    from porpoise.models import max_drawbar_pull_n
+
+    limits = {ax: max_drawbar_pull_n(base, ax, 0.5) for ax in (DrivenAxles.FRONT, DrivenAxles.REAR)}
+    assert limits[DrivenAxles.FRONT] < limits[DrivenAxles.REAR]
+    for ax, limit in limits.items():
+        for share, holds in ((0.92, True), (1.03, False)):
+            opts = DriveOptions(driven_axles=ax, drawbar_pull_n=share * limit, drawbar_height_m=0.5)
+            r = run_ride(RideConfig(base, HarmonicRoad(10.0, 0.0), 5.0, 20.0, 100.0,
+                                    mode=Mode.FIALA, drive=opts))  # fmt: skip
+            assert bool(r.extra["speed_m_s"][-1] > 4.95) is holds, (ax, share)

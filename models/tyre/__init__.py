@@ -16,6 +16,7 @@ from .fiala import (
     TyrePluginError,
     ideal_wheels,
     load_plugin,
+    max_drawbar_pull_n,
     plugin_config,
     plugin_library,
     plugin_source_sha256,
@@ -33,6 +34,7 @@ __all__ = [
     "plugin_config",
     "plugin_library",
     "plugin_source_sha256",
+    "max_drawbar_pull_n",
     "rolling_resistance_n",
     "traction_limit_n",
 ]

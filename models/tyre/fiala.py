@@ -28,8 +28,11 @@ import tempfile
 from pathlib import Path
 
 import mujoco
+import numpy as np
 
 __all__ = [
+    "fiala_force_n",
+    "max_drawbar_pull_n",
     "rolling_resistance_n",
     "traction_limit_n",
     "PLUGIN_NAME",
@@ -263,6 +266,74 @@ def traction_limit_n(vehicle, driven_axles) -> float:
         DrivenAxles.REAR: rear,
         DrivenAxles.BOTH: front + rear,
     }[driven_axles]
+
+
+def fiala_force_n(axle, slip, normal_n):
+    """The plugin's longitudinal force [N] at a steady slip ratio (``fiala_fx`` of fiala.c):
+    C kappa up to mu F_z / 2, then mu F_z - (mu F_z)^2 / (4 C |kappa|), with mu falling from
+    mu_s to mu_k as |kappa| goes to 1; 0 off the road."""
+    kappa = np.asarray(slip, dtype=float)
+    fz = np.asarray(normal_n, dtype=float)
+    c = axle.longitudinal_slip_stiffness_n
+    mu_s, mu_k = axle.friction_static, axle.friction_sliding
+    mu = mu_s - (mu_s - mu_k) * np.minimum(np.abs(kappa), 1.0)
+    grip = mu * fz
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sliding = np.sign(kappa) * (grip - grip**2 / (4.0 * np.abs(kappa) * c))
+    out = np.where(np.abs(kappa) <= grip / (2.0 * c), c * kappa, sliding)
+    return np.where(fz > 0.0, out, 0.0)
+
+
+def _peak_force_n(axle, normal_n: float) -> float:
+    """The largest force of :func:`fiala_force_n` over slip ratios 1e-5..1 [N]."""
+    kappa = np.geomspace(1e-5, 1.0, 4001)
+    return float(np.max(fiala_force_n(axle, kappa, normal_n)))
+
+
+def max_drawbar_pull_n(vehicle, driven_axles, drawbar_height_m: float) -> float:
+    """The largest drawbar pull [N] the vehicle holds at constant speed on a level road.
+
+    In steady state the pull P equals the tyres' longitudinal forces: a driven axle's is its
+    torque over R less its rolling resistance f F_z, with the torque at most mu_s F_static R
+    (the drivetrain's limit, ``plugin_config``) and the force at most the peak of the tyre's
+    law at its load (:func:`fiala_force_n`); an undriven axle's is -f F_z. The pull moves
+    P h_d / (a + b) of load from the front axle to the rear (tests/test_fiala.py). Solved for
+    P by bisection. inf for the servo at the centre of gravity; 0 where not even the rolling
+    resistance is held. A bound, not a margin: on a level road at 5 m/s rides at 92 % of it
+    hold their speed, at 97 % and above they lose it (the start transient's slip passes the
+    tyre's peak, where its force falls: tests/test_fiala.py)."""
+    from ..linear import static_axle_loads
+    from ..mjcf_options import DrivenAxles
+
+    if driven_axles is DrivenAxles.CG:
+        return math.inf
+    loads = static_axle_loads(vehicle)
+    static = (loads.front_n, loads.rear_n)
+    driven = (
+        driven_axles in (DrivenAxles.FRONT, DrivenAxles.BOTH),
+        driven_axles in (DrivenAxles.REAR, DrivenAxles.BOTH),
+    )
+    axles = (vehicle.front, vehicle.rear)
+    shift = drawbar_height_m / vehicle.wheelbase_m
+
+    def surplus(pull: float) -> float:
+        fz = (max(static[0] - pull * shift, 0.0), static[1] + pull * shift)
+        total = 0.0
+        for axle, f_static, f_z, on in zip(axles, static, fz, driven, strict=True):
+            roll = axle.rolling_resistance * f_z
+            if on:
+                total += min(axle.friction_static * f_static - roll, _peak_force_n(axle, f_z))
+            else:
+                total -= roll
+        return total - pull
+
+    lo, hi = 0.0, sum(a.friction_static * f for a, f in zip(axles, static, strict=True))
+    if surplus(lo) <= 0.0:
+        return 0.0
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if surplus(mid) > 0.0 else (lo, mid)
+    return lo
 
 
 def rolling_resistance_n(vehicle) -> float:

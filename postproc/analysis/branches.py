@@ -11,7 +11,7 @@ how it started (abrupt or ramped) or where it came from (a sweep up or down in f
 - :func:`states_differ`: two steady states of the same (vehicle, speed, frequency, amplitude)
   are different branches when their pitch amplitude differs by more than
   :data:`BRANCH_PITCH_RTOL`, their bounce amplitude by more than :data:`BRANCH_BOUNCE_RTOL`
-  (each widened by the two fits' drifts, where a ride has not settled),
+  (each widened by the larger of the two fits' drifts, where a ride has not settled),
   a tyre's time off the road by more than :data:`BRANCH_SHARE_ATOL`, or one of them lifts a
   tyre and the other does not.
 - :func:`coexistence`: per (vehicle, speed), the frequency intervals where the branches
@@ -120,8 +120,10 @@ def states_differ(a: SteadyState, b: SteadyState) -> bool:
     # A ride that has not settled is known to within its drift: two such fits of one modulated
     # state differ by their windows (8 m/s, 1.8 Hz over 4 s: 27.1 against 24.9 mrad; over
     # 30 s 26.39 against 26.27).
-    pitch_tol = BRANCH_PITCH_RTOL + a.pitch_drift + b.pitch_drift
-    bounce_tol = BRANCH_BOUNCE_RTOL + a.bounce_drift + b.bounce_drift
+    # The larger of the two drifts (not their sum: two non-periodic branches of large drift
+    # would merge too easily).
+    pitch_tol = BRANCH_PITCH_RTOL + max(a.pitch_drift, b.pitch_drift)
+    bounce_tol = BRANCH_BOUNCE_RTOL + max(a.bounce_drift, b.bounce_drift)
     return bool(
         rel(a.pitch_amplitude_rad, b.pitch_amplitude_rad) > pitch_tol
         or rel(a.bounce_amplitude_m, b.bounce_amplitude_m) > bounce_tol

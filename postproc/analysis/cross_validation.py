@@ -529,8 +529,8 @@ def _parabolic_peak(f: np.ndarray, y: np.ndarray) -> float:
 #: ride counts as on its road: the tyres' contact frames are computed for the path, and a
 #: wheel delta away meets its tangent plane there, which misses a sine by (k delta)^2 / 2 of
 #: its amplitude: 2e-3 at 1 % of a wavelength. The paper campaign's full model lagged up to
-#: 0.58 wavelengths (1 m/s, 1.5 Hz, 0.38 m, with lift-off: its speed controller at 0.2 Hz
-#: lets it fall behind in the flights).
+#: 0.53 wavelengths over a fit window (1 m/s, 1.5 Hz, 0.36 m, with lift-off: its speed
+#: controller at 0.2 Hz lets it fall behind in the flights).
 PATH_LAG_LIMIT = 0.01
 
 

@@ -133,7 +133,7 @@ def format_summary(an: CampaignAnalysis) -> str:
                 )
     for c in sorted(an.random, key=lambda c: (c.vehicle, c.speed_m_s, c.seed)):
         lines.append(
-            f"{'random':9s} {c.vehicle:8s} {c.speed_m_s:7.3g} {c.road_label[:12]:>12s} "
+            f"{'random':9s} {c.vehicle:8s} {c.speed_m_s:7.3g} {c.road_label:>12s} "
             f"{1:5d} {int(c.lifted):6d} {'':>24s} {'':>16s} "
             f"{f'{int(c.pitch_within_ci.sum())}/{c.n_compared}':>11s}"
         )

@@ -106,8 +106,8 @@ def nonlinear_section(
                 f"{int(coex.sum())} of {len(h)} harmonic rides sit on one of several "
                 f"coexisting steady states (another start or the sweep from the other side "
                 f"settled elsewhere: pitch amplitude differing by > {100 * BRANCH_PITCH_RTOL:g} "
-                f"%, bounce by > {100 * BRANCH_BOUNCE_RTOL:g} % (both widened by the two "
-                "fits' drifts over their windows where a ride has not settled), a tyre's "
+                f"%, bounce by > {100 * BRANCH_BOUNCE_RTOL:g} % (both widened by the larger "
+                "fit's drift over its window where a ride has not settled), a tyre's "
                 f"time off the road by > {100 * BRANCH_SHARE_ATOL:g} points, or a tyre lifting "
                 "in one and not the other)."
                 if tested

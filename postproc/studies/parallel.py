@@ -108,8 +108,8 @@ def post_pool(workers: int = 1):
             try:
                 yield pool
             except BaseException:
-                # Ctrl-C, SIGTERM or a failure in the block: nothing waits for its PNGs (the
-                # figures not yet started are dropped; the two being rendered end in < 1 s).
+                # Ctrl-C, SIGTERM or a failure in the block: the tasks not yet started (PNGs,
+                # analyses) are dropped; leaving the executor still waits for the ones running.
                 executor.shutdown(wait=False, cancel_futures=True)
                 raise
             pool.wait()
@@ -118,5 +118,7 @@ def post_pool(workers: int = 1):
 def _ignore_sigint() -> None:
     """A worker's start: Ctrl-C reaches the whole process group, and the caller decides (as
     the ride workers do, porpoise.sim.workers); a worker's own KeyboardInterrupt would print
-    its traceback."""
+    its traceback. SIGTERM ends a worker plainly: a handler of the caller's, inherited through
+    the fork (run_campaign.py raises on it), would raise inside the worker's task."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)

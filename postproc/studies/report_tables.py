@@ -286,7 +286,8 @@ def peak_shift_table(an: CampaignAnalysis) -> TableBlock | None:
     )
     if coarse:
         steps = [s.grid_step_hz for s in coarse]
-        widths = [s.lin_bandwidth_hz for s in coarse]
+        # A speed of one frequency has no width within its grid: it tells nothing here.
+        widths = [s.lin_bandwidth_hz for s in coarse if math.isfinite(s.grid_step_hz)] or [math.nan]
         caption += (
             " A MuJoCo peak marked 'grid' is the ridden frequency of the largest amplitude, "
             "not a peak: the frequency grid beside it ("
@@ -295,9 +296,13 @@ def peak_shift_table(an: CampaignAnalysis) -> TableBlock | None:
                 if all(math.isinf(x) for x in steps)
                 else f"steps up to {format_number(max(x for x in steps if math.isfinite(x)))} Hz"
             )
-            + ") is coarser than the linear peak's half-power width ("
-            f"{format_number(min(widths))}-{format_number(max(widths))} Hz), so no frequency "
-            "between the rides can be told; a finer grid there measures it."
+            + (
+                ") is coarser than the linear peak's half-power width ("
+                f"{format_number(min(widths))}-{format_number(max(widths))} Hz)"
+                if math.isfinite(widths[0])
+                else ")"
+            )
+            + ", so no frequency between the rides can be told; a finer grid there measures it."
         )
 
     def peak(s):
