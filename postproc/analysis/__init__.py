@@ -44,7 +44,8 @@ Cross-validation of a campaign (:mod:`~postproc.analysis.cross_validation`, ``me
 ========================================================================================
 - :func:`compare_harmonic` -> one-row :class:`HarmonicTable` (:meth:`HarmonicTable.concatenate`
   stacks them); :func:`compare_random` -> :class:`RandomCase`; both take a
-  :class:`LiftOffRecord` of the ride.
+  :class:`LiftOffRecord` of the ride. :func:`path_deviation_m` is a travelling ride's distance
+  from the constant-speed path its road is fed along, judged against :data:`PATH_LAG_LIMIT`.
 - :class:`CampaignAnalysis` -- the campaign's cases together; :meth:`~CampaignAnalysis.peak_shift`
   -> :class:`PeakShift`; :func:`branch_label` names a ride's sweep or start in tables.
 - :func:`case_metrics` -> :class:`CaseMetric` (the rows of ``summary.csv``),
