@@ -283,6 +283,18 @@ def test_the_forkserver_preloads_the_task_functions_module():
     assert workers._module_of(simulate_group) == "porpoise.sim.campaign_run"
 
 
+def _tiny_campaign(tmp_path):
+    """(output folder, argv of run_campaign.py) of TINY: two short harmonic rides at 8 m/s."""
+    toml = tmp_path / "tiny.toml"
+    toml.write_text(
+        'name = "tiny"\nvehicles = ["base"]\nspeeds_m_s = [8.0]\n[harmonic]\n'
+        "frequencies_hz = [1.5, 2.0]\nsettle_s = 0.5\nsteady_s = 2.7\n"
+        "[postproc]\nbundled = false\n"
+    )
+    out = tmp_path / "o"
+    return out, ["--config", str(toml), "--out", str(out), "--no-progress"]
+
+
 @pytest.mark.filterwarnings("default::porpoise.sim.SettingWarning")  # TINY's short settle time
 def test_report_bug_after_the_rides_keeps_results_h5(tmp_path, monkeypatch, capsys):
     # A report that raises what no check foresaw (injected): main left the shards alone,
@@ -292,14 +304,7 @@ def test_report_bug_after_the_rides_keeps_results_h5(tmp_path, monkeypatch, caps
 
     from porpoise.scripts import run_campaign as script
 
-    toml = tmp_path / "tiny.toml"
-    toml.write_text(
-        'name = "tiny"\nvehicles = ["base"]\nspeeds_m_s = [8.0]\n[harmonic]\n'
-        "frequencies_hz = [1.5, 2.0]\nsettle_s = 0.5\nsteady_s = 2.7\n"
-        "[postproc]\nbundled = false\n"
-    )
-    out = tmp_path / "o"
-    argv = ["--config", str(toml), "--out", str(out), "--no-progress"]
+    out, argv = _tiny_campaign(tmp_path)
 
     def broken(*args, **kwargs):
         raise ZeroDivisionError("injected")
@@ -330,14 +335,7 @@ def test_stopped_in_the_report_is_one_line_and_keeps_every_ride(
     from porpoise.postproc.studies import campaign_report
     from porpoise.scripts import run_campaign as script
 
-    toml = tmp_path / "tiny.toml"
-    toml.write_text(
-        'name = "tiny"\nvehicles = ["base"]\nspeeds_m_s = [8.0]\n[harmonic]\n'
-        "frequencies_hz = [1.5, 2.0]\nsettle_s = 0.5\nsteady_s = 2.7\n"
-        "[postproc]\nbundled = false\n"
-    )
-    out = tmp_path / "o"
-    argv = ["--config", str(toml), "--out", str(out), "--no-progress"]
+    out, argv = _tiny_campaign(tmp_path)
 
     def stop(*args, **kwargs):
         if raised == "ctrl-c":
