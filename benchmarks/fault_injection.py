@@ -822,10 +822,14 @@ def _(env):
     assert "warning:" in proc.stderr and "steps per period" in proc.stderr
 
 
-@case("warnings", "a 900 Hz input at 1 ms warns (ride.py)")
+@case("warnings", "a 400 Hz input at 1 ms warns (ride.py)")
 def _(env):
-    proc = script("ride", "--frequency", 900, "--output-rate", 1000, "--quick")
-    assert proc.returncode == 0 and "amplitude is lost" in proc.stderr, proc.stderr[-300:]
+    # 24 % of its amplitude held away over the steps, below the 500 Hz Nyquist frequency of
+    # the 1 kHz output (at or above it the input is refused: nothing to fit).
+    proc = script("ride", "--frequency", 400, "--output-rate", 1000, "--quick")
+    assert proc.returncode == 0 and "24.3 % of its amplitude is lost" in proc.stderr, proc.stderr[
+        -300:
+    ]
 
 
 @case("warnings", "k = 1e9 warns that the step resolves the tyre mode coarsely")
