@@ -24,8 +24,8 @@
   :class:`NonlinearRide`.
 - :mod:`porpoise.models.tyre`: the Fiala tyre plugin of the full model;
   :func:`plugin_source_sha256` names its source (part of every full-model case key);
-  :func:`traction_limit_n`, :func:`max_drawbar_pull_n` and :func:`rolling_resistance_n`, what a
-  drive can pull against.
+  :func:`max_drawbar_pull_n` and :func:`rolling_resistance_n`, what a drive can pull
+  against.
 """
 
 from . import linear, mjcf, nonlinear
@@ -79,7 +79,6 @@ from .tyre import (
     max_drawbar_pull_n,
     plugin_source_sha256,
     rolling_resistance_n,
-    traction_limit_n,
 )
 from .vehicle import (
     GRAVITY_M_S2,
@@ -129,7 +128,6 @@ __all__ = [
     "max_drawbar_pull_n",
     "nonlinear",
     "rolling_resistance_n",
-    "traction_limit_n",
     "sensor_column",
     "sensor_columns",
     "state_column",

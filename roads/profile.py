@@ -195,6 +195,8 @@ class MeasuredRoad(Road):
                 f"spacing_m = {self.spacing_m!r} is out of range; allowed: <= the road "
                 f"length {span!r} m of {self.path}"
             )
+        from scipy.interpolate import CubicSpline  # where used: it takes ~1 s to import
+
         if self.spacing_m is None and uniform:
             grid, h, dx, rule = s, h_file, span / (s.size - 1), "file points"
         else:
@@ -207,11 +209,7 @@ class MeasuredRoad(Road):
                 rule = "requested spacing"
                 dx = float(self.spacing_m)
                 grid = dx * np.arange(math.floor(span / dx * (1.0 + 1e-12)) + 1)
-            from scipy.interpolate import CubicSpline
-
             h = CubicSpline(s, h_file)(grid)
-        from scipy.interpolate import CubicSpline
-
         state = {
             "sha256": digest,
             "length_m": float(grid[-1]),

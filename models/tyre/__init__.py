@@ -21,7 +21,6 @@ from .fiala import (
     plugin_library,
     plugin_source_sha256,
     rolling_resistance_n,
-    traction_limit_n,
 )
 
 __all__ = [
@@ -36,5 +35,4 @@ __all__ = [
     "plugin_source_sha256",
     "max_drawbar_pull_n",
     "rolling_resistance_n",
-    "traction_limit_n",
 ]

@@ -34,7 +34,6 @@ __all__ = [
     "fiala_force_n",
     "max_drawbar_pull_n",
     "rolling_resistance_n",
-    "traction_limit_n",
     "PLUGIN_NAME",
     "SENSOR_COLUMNS",
     "TyrePluginError",
@@ -245,27 +244,6 @@ def plugin_config(vehicle, options, loads, userdata_adr: int, prefix: str = "") 
             f"tread_c_{side}": repr(tread_damping_n_s_m(axle)),
         }
     return out
-
-
-def traction_limit_n(vehicle, driven_axles) -> float:
-    """The largest steady pull the driven tyres deliver [N]: the drivetrain's torque limit
-    mu_s F_static R per driven axle over R, summed (``plugin_config``); inf for the servo at
-    the centre of gravity (``DrivenAxles.CG``), 0 for none. A drawbar pull and the rolling
-    resistance beyond it stop the vehicle (tests/test_fiala.py)."""
-    from ..linear import static_axle_loads
-    from ..mjcf_options import DrivenAxles
-
-    if driven_axles is DrivenAxles.CG:
-        return math.inf
-    loads = static_axle_loads(vehicle)
-    front = vehicle.front.friction_static * loads.front_n
-    rear = vehicle.rear.friction_static * loads.rear_n
-    return {
-        DrivenAxles.NONE: 0.0,
-        DrivenAxles.FRONT: front,
-        DrivenAxles.REAR: rear,
-        DrivenAxles.BOTH: front + rear,
-    }[driven_axles]
 
 
 def fiala_force_n(axle, slip, normal_n):
